@@ -1,0 +1,26 @@
+//! isorig-core: pose-independent skeleton extraction from a human triangle mesh.
+//!
+//! The pipeline reads as the module list, in the order it runs:
+//! [`mesh`] (load, weld, clean) → [`volume`] (a watertight working surface for
+//! many-piece inputs) → [`geodesic`] → [`features`] (five extremities, left and
+//! right) → [`isolines`] → [`centreline`] → [`joints`] → [`skeleton`]; [`pipeline`]
+//! runs them in order and times each stage. [`mannequin`] builds procedural test
+//! humans with known joints.
+//!
+//! The crate knows nothing of files or the web: it takes bytes or arrays and
+//! returns plain data.
+
+pub mod centreline;
+pub mod error;
+pub mod features;
+pub mod geodesic;
+pub mod isolines;
+pub mod joints;
+pub mod mannequin;
+pub mod mesh;
+pub mod pipeline;
+pub mod skeleton;
+pub mod volume;
+
+pub use error::Error;
+pub use mesh::TriMesh;

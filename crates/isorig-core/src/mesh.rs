@@ -1,0 +1,434 @@
+//! Load and clean a triangle mesh: parse OBJ bytes with tobj, triangulate,
+//! weld coincident vertices (UV seams split them), drop degenerate and duplicate
+//! faces, and find connected components.
+//!
+//! The cleaned mesh keeps a map back to the loaded vertices, so later stages
+//! (skin weights, export) can return per-vertex data in the input's order.
+
+use crate::Error;
+use glam::Vec3;
+use std::collections::HashMap;
+
+/// Plain triangle mesh: positions and counter-clockwise triangles.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TriMesh {
+    pub positions: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Limits applied while loading, so a huge file fails with a message instead of
+/// exhausting memory.
+#[derive(Debug, Clone, Copy)]
+pub struct LoadLimits {
+    pub max_vertices: usize,
+    pub max_faces: usize,
+}
+
+impl Default for LoadLimits {
+    fn default() -> Self {
+        // About 1.5 GB of working memory at the top end, well inside a browser tab's
+        // 4 GB wasm32 address space.
+        LoadLimits {
+            max_vertices: 5_000_000,
+            max_faces: 10_000_000,
+        }
+    }
+}
+
+/// The input as loaded, and its cleaned, welded version.
+#[derive(Debug, Clone)]
+pub struct LoadedMesh {
+    /// Vertices as the loader returned them (all groups concatenated, in file order
+    /// within each group).
+    pub input_positions: Vec<Vec3>,
+    /// Triangles over `input_positions` (after triangulation).
+    pub input_triangles: Vec<[u32; 3]>,
+    /// Welded, cleaned mesh.
+    pub mesh: TriMesh,
+    /// For each input vertex, its vertex in `mesh`.
+    pub welded_from_input: Vec<u32>,
+    /// Connected component of each welded vertex, 0 = the largest by area.
+    pub component: Vec<u32>,
+    /// Surface area of each component, largest first.
+    pub component_area: Vec<f32>,
+}
+
+impl TriMesh {
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for p in &self.positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        (lo, hi)
+    }
+
+    pub fn triangle_area(&self, t: [u32; 3]) -> f32 {
+        let [a, b, c] = t.map(|i| self.positions[i as usize]);
+        0.5 * (b - a).cross(c - a).length()
+    }
+
+    pub fn area(&self) -> f32 {
+        self.triangles.iter().map(|t| self.triangle_area(*t)).sum()
+    }
+
+    /// Mean edge length over all triangle edges.
+    pub fn mean_edge_length(&self) -> f32 {
+        if self.triangles.is_empty() {
+            return 0.0;
+        }
+        let mut sum = 0.0f64;
+        for t in &self.triangles {
+            for k in 0..3 {
+                let a = self.positions[t[k] as usize];
+                let b = self.positions[t[(k + 1) % 3] as usize];
+                sum += a.distance(b) as f64;
+            }
+        }
+        (sum / (3 * self.triangles.len()) as f64) as f32
+    }
+
+    /// Unique undirected edges, each as (lower, higher) vertex index.
+    pub fn edges(&self) -> Vec<(u32, u32)> {
+        let mut edges: Vec<(u32, u32)> = self
+            .triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        edges
+    }
+
+    /// Connected components by shared vertices: component index per vertex and the count.
+    /// Vertices used by no triangle get their own components.
+    pub fn components(&self) -> (Vec<u32>, usize) {
+        let n = self.positions.len();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                let up = parent[parent[x as usize] as usize];
+                parent[x as usize] = up;
+                x = up;
+            }
+            x
+        }
+        for t in &self.triangles {
+            let r0 = find(&mut parent, t[0]);
+            for &v in &t[1..] {
+                let r = find(&mut parent, v);
+                if r != r0 {
+                    parent[r as usize] = r0;
+                }
+            }
+        }
+        let mut label = vec![u32::MAX; n];
+        let mut count = 0u32;
+        let mut out = vec![0u32; n];
+        for v in 0..n {
+            let r = find(&mut parent, v as u32) as usize;
+            if label[r] == u32::MAX {
+                label[r] = count;
+                count += 1;
+            }
+            out[v] = label[r];
+        }
+        (out, count as usize)
+    }
+
+    /// The sub-mesh of the triangles whose vertices satisfy `keep`, compacted.
+    pub fn filter_vertices(&self, keep: impl Fn(u32) -> bool) -> TriMesh {
+        let mut remap = vec![u32::MAX; self.positions.len()];
+        let mut out = TriMesh::default();
+        for t in &self.triangles {
+            if !t.iter().all(|&v| keep(v)) {
+                continue;
+            }
+            let nt = t.map(|v| {
+                if remap[v as usize] == u32::MAX {
+                    remap[v as usize] = out.positions.len() as u32;
+                    out.positions.push(self.positions[v as usize]);
+                }
+                remap[v as usize]
+            });
+            out.triangles.push(nt);
+        }
+        out
+    }
+
+    /// Check that every coordinate is finite and every index is in range.
+    pub fn validate(&self) -> Result<(), Error> {
+        if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::NonFiniteVertex(i + 1));
+        }
+        let n = self.positions.len() as u32;
+        if let Some(t) = self.triangles.iter().find(|t| t.iter().any(|&v| v >= n)) {
+            return Err(Error::BadIndex(format!(
+                "triangle {t:?} but only {n} vertices"
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Parse OBJ bytes. Polygons are triangulated; points and lines are ignored.
+pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(Error::EmptyInput);
+    }
+    // A cheap pre-scan: refuse binary data and oversized files before the parser
+    // allocates for them.
+    if bytes.contains(&0) {
+        return Err(Error::NotObj("it contains binary data".into()));
+    }
+    let (mut v_lines, mut f_lines) = (0usize, 0usize);
+    for line in bytes.split(|&b| b == b'\n') {
+        let line = line.trim_ascii_start();
+        if line.starts_with(b"v ") || line.starts_with(b"v\t") {
+            v_lines += 1;
+        } else if line.starts_with(b"f ") || line.starts_with(b"f\t") {
+            f_lines += 1;
+        }
+    }
+    if v_lines == 0 {
+        return Err(Error::NotObj("it has no vertex ('v') lines".into()));
+    }
+    if v_lines > limits.max_vertices {
+        return Err(Error::TooLarge {
+            vertices: v_lines,
+            limit: limits.max_vertices,
+        });
+    }
+    if f_lines == 0 {
+        return Err(Error::NoFaces);
+    }
+    if f_lines > limits.max_faces {
+        return Err(Error::TooLarge {
+            vertices: v_lines,
+            limit: limits.max_vertices,
+        });
+    }
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let mut reader = std::io::BufReader::new(bytes);
+    let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .map_err(|e| match e {
+        tobj::LoadError::FaceVertexOutOfBounds => {
+            Error::BadIndex("a face index is out of range".into())
+        }
+        tobj::LoadError::ReadError => Error::NotObj("it is not valid UTF-8 text".into()),
+        other => Error::NotObj(other.to_string()),
+    })?;
+    let mut mesh = TriMesh::default();
+    for model in &models {
+        let base = mesh.positions.len() as u32;
+        let m = &model.mesh;
+        mesh.positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2])),
+        );
+        mesh.triangles.extend(
+            m.indices
+                .chunks_exact(3)
+                .map(|c| [c[0] + base, c[1] + base, c[2] + base]),
+        );
+    }
+    mesh.validate()?;
+    if mesh.triangles.is_empty() {
+        return Err(Error::NoFaces);
+    }
+    Ok(mesh)
+}
+
+/// Weld vertices closer than `tolerance`, drop degenerate and duplicate triangles.
+/// Returns the welded mesh and, for each input vertex, its welded vertex.
+pub fn weld(input: &TriMesh, tolerance: f32) -> (TriMesh, Vec<u32>) {
+    let cell = tolerance.max(f32::MIN_POSITIVE);
+    let key = |p: Vec3| {
+        let q = (p / cell).floor();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
+    let mut welded = TriMesh::default();
+    let mut map = Vec::with_capacity(input.positions.len());
+    for p in &input.positions {
+        let (kx, ky, kz) = key(*p);
+        let mut found = None;
+        'search: for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                        for &w in list {
+                            if welded.positions[w as usize].distance(*p) <= tolerance {
+                                found = Some(w);
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let w = found.unwrap_or_else(|| {
+            let w = welded.positions.len() as u32;
+            welded.positions.push(*p);
+            grid.entry((kx, ky, kz)).or_default().push(w);
+            w
+        });
+        map.push(w);
+    }
+    let mut seen = std::collections::HashSet::new();
+    for t in &input.triangles {
+        let wt = t.map(|v| map[v as usize]);
+        if wt[0] == wt[1] || wt[1] == wt[2] || wt[0] == wt[2] {
+            continue;
+        }
+        if welded.triangle_area(wt) <= 0.0 {
+            continue;
+        }
+        let mut sorted = wt;
+        sorted.sort_unstable();
+        if seen.insert(sorted) {
+            welded.triangles.push(wt);
+        }
+    }
+    (welded, map)
+}
+
+/// Parse, weld and analyse a mesh.
+pub fn load_obj(bytes: &[u8], limits: LoadLimits) -> Result<LoadedMesh, Error> {
+    let input = parse_obj(bytes, limits)?;
+    clean(input)
+}
+
+/// Weld and analyse a mesh given as arrays (the path for non-OBJ inputs).
+pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
+    input.validate()?;
+    if input.triangles.is_empty() {
+        return Err(Error::NoFaces);
+    }
+    let (lo, hi) = input.bounds();
+    let diagonal = (hi - lo).length();
+    if !(diagonal > 0.0) {
+        return Err(Error::Degenerate("all vertices are at one point".into()));
+    }
+    // Seam duplicates are bit-identical or nearly so; 1e-6 of the size welds them
+    // and leaves real, separate parts apart.
+    let (mesh, welded_from_input) = weld(&input, diagonal * 1e-6);
+    if mesh.triangles.is_empty() {
+        return Err(Error::NoFaces);
+    }
+    let (raw_component, count) = mesh.components();
+    let mut area = vec![0.0f32; count];
+    for t in &mesh.triangles {
+        area[raw_component[t[0] as usize] as usize] += mesh.triangle_area(*t);
+    }
+    let mut order: Vec<usize> = (0..count).collect();
+    order.sort_by(|&a, &b| area[b].total_cmp(&area[a]));
+    let mut rank = vec![0u32; count];
+    for (r, &c) in order.iter().enumerate() {
+        rank[c] = r as u32;
+    }
+    let component = raw_component.iter().map(|&c| rank[c as usize]).collect();
+    let component_area = order.iter().map(|&c| area[c]).collect();
+    Ok(LoadedMesh {
+        input_positions: input.positions,
+        input_triangles: input.triangles,
+        mesh,
+        welded_from_input,
+        component,
+        component_area,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CUBE_WITH_SEAMS: &str =
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+        v 0 0 0\n\
+        f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 9 5 8\nf 4 9 5 8\n";
+
+    #[test]
+    fn quads_are_triangulated_and_seams_welded() {
+        let loaded = load_obj(CUBE_WITH_SEAMS.as_bytes(), LoadLimits::default()).unwrap();
+        assert_eq!(loaded.input_positions.len(), 9);
+        assert_eq!(loaded.mesh.positions.len(), 8);
+        // 6 quads -> 12 triangles; the repeated face is dropped.
+        assert_eq!(loaded.mesh.triangles.len(), 12);
+        assert_eq!(loaded.welded_from_input[8], loaded.welded_from_input[0]);
+        assert_eq!(loaded.component_area.len(), 1);
+        assert!((loaded.mesh.area() - 6.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn bad_inputs_get_their_own_errors() {
+        let limits = LoadLimits::default();
+        assert_eq!(parse_obj(b"", limits), Err(Error::EmptyInput));
+        assert_eq!(parse_obj(b"  \n", limits), Err(Error::EmptyInput));
+        assert!(matches!(
+            parse_obj(b"hello world\n", limits),
+            Err(Error::NotObj(_))
+        ));
+        assert!(matches!(
+            parse_obj(&[0x89, b'P', b'N', b'G', 0, 1, 2], limits),
+            Err(Error::NotObj(_))
+        ));
+        assert_eq!(
+            parse_obj(b"v 0 0 0\nv 1 0 0\n", limits),
+            Err(Error::NoFaces)
+        );
+        assert_eq!(
+            parse_obj(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", limits),
+            Err(Error::NonFiniteVertex(2))
+        );
+        assert_eq!(
+            parse_obj(b"v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n", limits),
+            Err(Error::NonFiniteVertex(2))
+        );
+        assert!(matches!(
+            parse_obj(b"v 0 0 0\nv 1 0 0\nf 1 2 7\n", limits),
+            Err(Error::BadIndex(_))
+        ));
+        let small = LoadLimits {
+            max_vertices: 2,
+            max_faces: 10,
+        };
+        assert!(matches!(
+            parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", small),
+            Err(Error::TooLarge { .. })
+        ));
+    }
+
+    #[test]
+    fn degenerate_faces_are_dropped() {
+        let loaded = load_obj(
+            b"v 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\n",
+            LoadLimits::default(),
+        );
+        assert!(matches!(loaded, Err(Error::Degenerate(_))));
+        let loaded = load_obj(
+            b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
+            LoadLimits::default(),
+        );
+        assert_eq!(loaded.err(), Some(Error::NoFaces));
+    }
+
+    #[test]
+    fn components_are_ranked_by_area() {
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 0 0\nv 9 0 0\nv 5 4 0\nf 1 2 3\nf 4 5 6\n";
+        let loaded = load_obj(obj.as_bytes(), LoadLimits::default()).unwrap();
+        assert_eq!(loaded.component_area.len(), 2);
+        assert_eq!(loaded.component[3], 0, "the big triangle is component 0");
+        assert_eq!(loaded.component[0], 1);
+    }
+}
