@@ -51,7 +51,26 @@ impl Default for Options {
     }
 }
 
+/// What the pipeline saw on the way, for inspection and drawing (input frame).
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct DebugData {
+    /// Isolines from the head: (level index, closed polyline points).
+    pub head_isolines: Vec<(usize, Vec<[f32; 3]>)>,
+    /// Limb isolines, per limb name (`arm_l`, `arm_r`, `leg_l`, `leg_r`).
+    pub limb_isolines: Vec<(String, Vec<Vec<[f32; 3]>>)>,
+    /// Centreline points per limb and for the torso.
+    pub centrelines: Vec<(String, Vec<[f32; 3]>)>,
+}
+
+/// The result of one extraction.
+#[derive(Debug, Clone)]
+pub struct Extraction {
+    pub skeleton: Skeleton,
+    /// Present when `Options::keep_debug` is set.
+    pub debug: Option<DebugData>,
+}
+
 /// Extract a skeleton from OBJ bytes.
-pub fn extract_obj(_bytes: &[u8], _options: &Options) -> Result<Skeleton, Error> {
+pub fn extract_obj(_bytes: &[u8], _options: &Options) -> Result<Extraction, Error> {
     Err(Error::BadOption("not implemented yet".into()))
 }
