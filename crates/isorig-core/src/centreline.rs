@@ -1,1 +1,175 @@
-//! (in progress)
+//! Centrelines: the centres of successive isolines along a limb (or the torso).
+//!
+//! A limb is cut by the isolines of a distance field that is zero at its end and
+//! grows towards the body (the paper uses the geodesic distance from the limb's
+//! extremity, which cuts the limb nearly at right angles). Each level gives one
+//! [`Section`]: the length-weighted centre of its loops, their perimeter, and the
+//! circularity of the largest loop. Joined in order, the centres are the centreline.
+
+use crate::isolines::{self, Isoline};
+use crate::TriMesh;
+use glam::Vec3;
+
+/// One cut across a limb.
+#[derive(Debug, Clone)]
+pub struct Section {
+    /// Value of the field (distance from the tip) at this cut.
+    pub level: f32,
+    pub centre: Vec3,
+    /// Total length of the loops at this level.
+    pub perimeter: f32,
+    /// 4πS/C² of the largest loop.
+    pub circularity: f32,
+    /// The loops themselves, kept for drawing.
+    pub loops: Vec<Isoline>,
+}
+
+/// Sections from the tip towards the root.
+#[derive(Debug, Clone, Default)]
+pub struct Centreline {
+    pub sections: Vec<Section>,
+}
+
+impl Centreline {
+    pub fn points(&self) -> Vec<Vec3> {
+        self.sections.iter().map(|s| s.centre).collect()
+    }
+
+    /// Index of the section whose level is nearest to `level`.
+    pub fn nearest(&self, level: f32) -> Option<usize> {
+        (0..self.sections.len()).min_by(|&a, &b| {
+            (self.sections[a].level - level)
+                .abs()
+                .total_cmp(&(self.sections[b].level - level).abs())
+        })
+    }
+}
+
+/// Cut the region `triangles` by `field = k * step`, k = 1, 2, … up to `max_level`.
+/// Levels whose loops are not closed (they run into the region's border) end the
+/// limb; levels with no loop at all are skipped.
+pub fn trace(
+    mesh: &TriMesh,
+    field: &[f32],
+    triangles: &[usize],
+    step: f32,
+    max_level: f32,
+) -> Centreline {
+    let mut sections = Vec::new();
+    if !(step > 0.0) {
+        return Centreline { sections };
+    }
+    // Bucket triangles by the levels they cross so each level scans only its own.
+    let field_max = triangles
+        .iter()
+        .flat_map(|&t| mesh.triangles[t].map(|v| field[v as usize]))
+        .filter(|x| x.is_finite())
+        .fold(0.0f32, f32::max);
+    let levels = (max_level.min(field_max) / step).floor() as usize;
+    let mut by_level: Vec<Vec<usize>> = vec![Vec::new(); levels + 1];
+    for &t in triangles {
+        let values = mesh.triangles[t].map(|v| field[v as usize]);
+        if !values.iter().all(|x| x.is_finite()) {
+            continue;
+        }
+        let lo = values.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let first = (lo / step).floor().max(0.0) as usize + 1;
+        let last = ((hi / step).floor() as usize).min(levels);
+        for k in first..=last {
+            by_level[k].push(t);
+        }
+    }
+    for (k, tris) in by_level.iter().enumerate().skip(1) {
+        let level = k as f32 * step;
+        let loops = isolines::extract(mesh, field, level, tris.iter().copied());
+        if loops.is_empty() {
+            continue;
+        }
+        if loops.iter().any(|l| !l.closed) {
+            break;
+        }
+        sections.push(section(level, loops));
+    }
+    Centreline { sections }
+}
+
+fn section(level: f32, loops: Vec<Isoline>) -> Section {
+    let lengths: Vec<f32> = loops.iter().map(|l| l.length()).collect();
+    let perimeter: f32 = lengths.iter().sum();
+    let centre = if perimeter > 0.0 {
+        loops
+            .iter()
+            .zip(&lengths)
+            .map(|(l, w)| l.centre() * *w)
+            .sum::<Vec3>()
+            / perimeter
+    } else {
+        loops[0].centre()
+    };
+    let largest = (0..loops.len())
+        .max_by(|&a, &b| lengths[a].total_cmp(&lengths[b]))
+        .unwrap_or(0);
+    let circularity = loops[largest].circularity();
+    Section {
+        level,
+        centre,
+        perimeter,
+        circularity,
+        loops,
+    }
+}
+
+/// The torso's centreline from the head's distance field: at each level the
+/// longest loop among `triangles` (the body without the limbs).
+pub fn trace_torso(
+    mesh: &TriMesh,
+    from_head: &[f32],
+    triangles: &[usize],
+    step: f32,
+    max_level: f32,
+) -> Centreline {
+    let mut sections = Vec::new();
+    let levels = (max_level / step).floor() as usize;
+    for k in 1..=levels {
+        let level = k as f32 * step;
+        let mut loops = isolines::extract(mesh, from_head, level, triangles.iter().copied());
+        if loops.is_empty() {
+            continue;
+        }
+        loops.sort_by(|a, b| b.length().total_cmp(&a.length()));
+        loops.truncate(1);
+        sections.push(section(level, loops));
+    }
+    Centreline { sections }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::volume;
+
+    #[test]
+    fn a_capsule_has_a_straight_centreline_on_its_axis() {
+        // Capsule along y from 0 to 1, radius 0.1; the field is the distance from its bottom tip.
+        let capsule = |p: Vec3| {
+            let y = p.y.clamp(0.0, 1.0);
+            (p - Vec3::new(0.0, y, 0.0)).length() - 0.1
+        };
+        let mesh =
+            volume::mesh_implicit(&capsule, Vec3::splat(-0.2), Vec3::new(0.2, 1.2, 0.2), 0.01);
+        let tip = Vec3::new(0.0, -0.1, 0.0);
+        let field: Vec<f32> = mesh.positions.iter().map(|p| p.distance(tip)).collect();
+        let all: Vec<usize> = (0..mesh.triangles.len()).collect();
+        let line = trace(&mesh, &field, &all, 0.05, 1.0);
+        assert!(line.sections.len() >= 15);
+        for s in &line.sections[4..] {
+            assert!(
+                Vec3::new(s.centre.x, 0.0, s.centre.z).length() < 0.01,
+                "centre {:?}",
+                s.centre
+            );
+            assert!(s.circularity > 0.9, "round section {}", s.circularity);
+        }
+    }
+}

@@ -1,1 +1,301 @@
-//! (in progress)
+//! The five feature points (head top, two hand tips, two foot tips) and which is which.
+//!
+//! * **Finding them** (after Yu 2008): the ends of the head and limbs are the points
+//!   farthest, along the surface, from everything else. Farthest-point sampling in
+//!   geodesic distance picks them one by one: each new point is the vertex farthest
+//!   from all points picked so far.
+//! * **Naming them** (the paper): geodesic distance does not change with pose, and
+//!   the head-to-hand distances are the shortest of all pairs; the head is the point
+//!   they share, the hands the other ends, the feet the rest. When the two shortest
+//!   pairs share no point, the head is the point with the smallest sum of distances
+//!   to the others, which the same proportions imply.
+//! * **Checking them**: a human's limbs are long protrusions. Each hand and foot must
+//!   lie well beyond the level where its region separates from the rest in the
+//!   distance field from the head (see `isolines::separation_levels`); a cube or a
+//!   sphere has no such protrusions and is refused as "not a human".
+
+use crate::geodesic::Geodesic;
+use crate::isolines;
+use crate::pipeline::GeodesicSolver;
+use crate::Error;
+
+/// Extremities by role, as vertex indices of the working mesh. Sides are still
+/// unknown here: `hands[0]` and `feet[0]` are on the same side of the body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Extremities {
+    pub head: u32,
+    pub hands: [u32; 2],
+    pub feet: [u32; 2],
+}
+
+/// Pick `count` points by geodesic farthest-point sampling. Returns the points and,
+/// for each, its distance to the points picked before it.
+pub fn farthest_points(geodesic: &Geodesic, start: u32, count: usize) -> Vec<(u32, f32)> {
+    let mut picked: Vec<(u32, f32)> = Vec::new();
+    let mut sources = vec![start];
+    for i in 0..=count {
+        let d = geodesic.distances(&sources, GeodesicSolver::Dijkstra);
+        let Some((far, distance)) = d
+            .iter()
+            .enumerate()
+            .filter(|(_, x)| x.is_finite())
+            .max_by(|a, b| a.1.total_cmp(b.1))
+        else {
+            break;
+        };
+        if i == 0 {
+            // The start vertex is arbitrary: restart from the farthest point from it.
+            sources = vec![far as u32];
+            picked.push((far as u32, f32::INFINITY));
+            continue;
+        }
+        if picked.len() == count {
+            break;
+        }
+        picked.push((far as u32, *distance));
+        sources.push(far as u32);
+    }
+    picked
+}
+
+/// The five most persistent maxima of the geodesic distance from the body's
+/// centre: the tips of the five longest protrusions. Also returns the persistence
+/// of the first six, for the "is this a human" check.
+fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), Error> {
+    // The centre: the vertex whose largest distance to three far-apart points is smallest.
+    let far = farthest_points(geodesic, 0, 3);
+    if far.len() < 3 {
+        return Err(Error::NotHuman("it has fewer than five extremities".into()));
+    }
+    let fields: Vec<Vec<f32>> = far
+        .iter()
+        .map(|&(p, _)| geodesic.distances(&[p], GeodesicSolver::Dijkstra))
+        .collect();
+    let centre = (0..geodesic.vertex_count())
+        .min_by(|&a, &b| {
+            let ma = fields.iter().map(|f| f[a]).fold(0.0, f32::max);
+            let mb = fields.iter().map(|f| f[b]).fold(0.0, f32::max);
+            ma.total_cmp(&mb)
+        })
+        .unwrap_or(0) as u32;
+    let from_centre = geodesic.distances(&[centre], GeodesicSolver::Dijkstra);
+    let peaks =
+        isolines::persistent_maxima(|v| geodesic.neighbours(v).iter().map(|e| e.0), &from_centre);
+    if peaks.len() < 5 {
+        return Err(Error::NotHuman(format!(
+            "it has {} extremities, not five",
+            peaks.len()
+        )));
+    }
+    let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
+    let persistence = peaks.iter().take(6).map(|p| p.1).collect();
+    Ok((points, persistence))
+}
+
+/// Name five extremities from their pairwise geodesic distances `pair[i][j]`.
+pub fn identify(points: [u32; 5], pair: &[[f32; 5]; 5]) -> Extremities {
+    let mut pairs: Vec<(f32, usize, usize)> = (0..5)
+        .flat_map(|i| (i + 1..5).map(move |j| (i, j)))
+        .map(|(i, j)| (pair[i][j], i, j))
+        .collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (first, second) = (pairs[0], pairs[1]);
+    let shared = [first.1, first.2]
+        .into_iter()
+        .find(|&p| p == second.1 || p == second.2);
+    let head = match shared {
+        Some(h) if is_consistent_head(h, pair) => h,
+        _ => (0..5)
+            .min_by(|&a, &b| {
+                let sa: f32 = pair[a].iter().sum();
+                let sb: f32 = pair[b].iter().sum();
+                sa.total_cmp(&sb)
+            })
+            .unwrap_or(0),
+    };
+    let mut others: Vec<usize> = (0..5).filter(|&i| i != head).collect();
+    others.sort_by(|&a, &b| pair[head][a].total_cmp(&pair[head][b]));
+    let (hand_a, hand_b, foot_a, foot_b) = (others[0], others[1], others[2], others[3]);
+    // Same side: the pairing with the smaller total hand-foot distance.
+    let straight = pair[hand_a][foot_a] + pair[hand_b][foot_b];
+    let crossed = pair[hand_a][foot_b] + pair[hand_b][foot_a];
+    let feet = if straight <= crossed {
+        [foot_a, foot_b]
+    } else {
+        [foot_b, foot_a]
+    };
+    Extremities {
+        head: points[head],
+        hands: [points[hand_a], points[hand_b]],
+        feet: [points[feet[0]], points[feet[1]]],
+    }
+}
+
+/// The head's two nearest points (the hands) must be nearer to it than the other two are.
+fn is_consistent_head(head: usize, pair: &[[f32; 5]; 5]) -> bool {
+    let mut d: Vec<f32> = (0..5)
+        .filter(|&i| i != head)
+        .map(|i| pair[head][i])
+        .collect();
+    d.sort_by(f32::total_cmp);
+    d[1] < d[2]
+}
+
+/// Geodesic distance fields from each extremity, and the checks that make the
+/// shape a plausible human.
+pub struct FeatureFields {
+    pub extremities: Extremities,
+    /// Distance from the head top.
+    pub from_head: Vec<f32>,
+    /// Distance from each hand tip (same order as `extremities.hands`).
+    pub from_hands: [Vec<f32>; 2],
+    /// Distance from each foot tip.
+    pub from_feet: [Vec<f32>; 2],
+    /// Head-isoline levels at which each hand's region and the legs' region separate.
+    pub arm_separation: [f32; 2],
+    pub leg_separation: f32,
+    /// Mean head-to-foot geodesic distance: the body's own length scale.
+    pub body_length: f32,
+}
+
+pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields, Error> {
+    let n = geodesic.vertex_count();
+    if n < 20 {
+        return Err(Error::NotHuman(format!("the mesh has only {n} vertices")));
+    }
+    let (points, persistence) = persistent_extremities(geodesic)?;
+    let fields: Vec<Vec<f32>> = points
+        .iter()
+        .map(|&p| geodesic.distances(&[p], solver))
+        .collect();
+    let mut pair = [[0.0f32; 5]; 5];
+    for i in 0..5 {
+        for j in 0..5 {
+            // Average both directions: the solvers are not exactly symmetric.
+            pair[i][j] = 0.5 * (fields[i][points[j] as usize] + fields[j][points[i] as usize]);
+        }
+    }
+    let extremities = identify(points, &pair);
+    let field_of = |v: u32| -> Vec<f32> {
+        let i = points.iter().position(|&p| p == v).unwrap_or(0);
+        fields[i].clone()
+    };
+    let from_head = field_of(extremities.head);
+    let marks = [
+        extremities.hands[0],
+        extremities.hands[1],
+        extremities.feet[0],
+        extremities.feet[1],
+    ];
+    let separation = isolines::separation_levels(
+        |v| geodesic.neighbours(v).iter().map(|e| e.0),
+        &from_head,
+        &marks,
+    );
+    let foot_reach = [from_head[marks[2] as usize], from_head[marks[3] as usize]];
+    let body_length = 0.5 * (foot_reach[0] + foot_reach[1]);
+    let fields = FeatureFields {
+        extremities,
+        from_hands: [
+            field_of(extremities.hands[0]),
+            field_of(extremities.hands[1]),
+        ],
+        from_feet: [field_of(extremities.feet[0]), field_of(extremities.feet[1])],
+        from_head,
+        arm_separation: [separation[0], separation[1]],
+        leg_separation: separation[2].min(separation[3]),
+        body_length,
+    };
+    if std::env::var("ISORIG_TRACE").is_ok() {
+        eprintln!("TRACE pers {persistence:?} points {:?} pair {:?} ext {:?} sep arms {:?} legs {} len {} reach {:?}", points.map(|p| geodesic_pos(geodesic,p)), pair, extremities, fields.arm_separation, fields.leg_separation, body_length, marks.map(|m| fields.from_head[m as usize]));
+    }
+    check_human(&fields, &marks, &persistence)?;
+    Ok(fields)
+}
+
+/// Refuse shapes whose five farthest points are not the ends of a head and four limbs.
+fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Result<(), Error> {
+    let length = f.body_length;
+    if !(length.is_finite() && length > 0.0) {
+        return Err(Error::NotHuman(
+            "its extremities are not connected to each other".into(),
+        ));
+    }
+    // Five protrusions stand out; a sixth (a nose, a knuckle, a cube's corner) must be
+    // clearly smaller than the smallest of them.
+    let fifth = persistence.get(4).copied().unwrap_or(0.0);
+    let sixth = persistence.get(5).copied().unwrap_or(0.0);
+    if fifth < 0.05 * length {
+        return Err(Error::NotHuman(
+            "it has fewer than five limb-like extremities".into(),
+        ));
+    }
+    if sixth > 0.75 * fifth {
+        return Err(Error::NotHuman(
+            "it has more than five extremities of similar size".into(),
+        ));
+    }
+    let names = ["hand", "hand", "foot", "foot"];
+    let separations = [
+        f.arm_separation[0],
+        f.arm_separation[1],
+        f.leg_separation,
+        f.leg_separation,
+    ];
+    for ((&m, separation), name) in marks.iter().zip(separations).zip(names) {
+        let reach = f.from_head[m as usize];
+        // An arm or a leg sticks out by at least a fifth of the body's length.
+        if !separation.is_finite() || reach - separation < 0.2 * length {
+            return Err(Error::NotHuman(format!(
+                "it has no clear {name}: fewer than five limb-like extremities (a head, two arms, two legs)"
+            )));
+        }
+    }
+    // The arms branch off nearer the head than the legs do.
+    if f.arm_separation.iter().any(|&a| a >= f.leg_separation) {
+        return Err(Error::NotHuman(
+            "its limbs do not branch like arms and legs".into(),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_rule_names_a_t_pose() {
+        // Rough geodesic distances of a T-pose, points in a shuffled order:
+        // 0 foot, 1 hand, 2 head, 3 foot, 4 hand.
+        let head_hand = 1.15;
+        let hand_hand = 1.8;
+        let head_foot = 1.7;
+        let hand_foot_same = 2.0;
+        let hand_foot_cross = 2.1;
+        let foot_foot = 1.0;
+        let mut pair = [[0.0f32; 5]; 5];
+        let mut set = |i: usize, j: usize, d: f32| {
+            pair[i][j] = d;
+            pair[j][i] = d;
+        };
+        set(2, 1, head_hand);
+        set(2, 4, head_hand + 0.01);
+        set(1, 4, hand_hand);
+        set(2, 0, head_foot);
+        set(2, 3, head_foot);
+        set(0, 3, foot_foot);
+        set(1, 0, hand_foot_same);
+        set(4, 3, hand_foot_same);
+        set(1, 3, hand_foot_cross);
+        set(4, 0, hand_foot_cross);
+        let e = identify([10, 11, 12, 13, 14], &pair);
+        assert_eq!(e.head, 12);
+        assert_eq!(e.hands, [11, 14]);
+        assert_eq!(e.feet, [10, 13], "hands and feet paired by side");
+    }
+}
+
+fn geodesic_pos(_g: &Geodesic, p: u32) -> u32 {
+    p
+}

@@ -39,7 +39,10 @@ impl Eq for Entry {}
 impl Ord for Entry {
     fn cmp(&self, other: &Self) -> Ordering {
         // Min-heap on distance.
-        other.distance.total_cmp(&self.distance).then(other.vertex.cmp(&self.vertex))
+        other
+            .distance
+            .total_cmp(&self.distance)
+            .then(other.vertex.cmp(&self.vertex))
     }
 }
 impl PartialOrd for Entry {
@@ -98,7 +101,8 @@ impl Geodesic {
 
     /// Neighbours of `v` with edge lengths.
     pub fn neighbours(&self, v: u32) -> &[(u32, f32)] {
-        &self.neighbours[self.first_neighbour[v as usize] as usize..self.first_neighbour[v as usize + 1] as usize]
+        &self.neighbours[self.first_neighbour[v as usize] as usize
+            ..self.first_neighbour[v as usize + 1] as usize]
     }
 
     /// Distance from the nearest of `sources` to every vertex; `f32::INFINITY`
@@ -111,10 +115,17 @@ impl Geodesic {
         for &s in sources {
             if (s as usize) < n {
                 distance[s as usize] = 0.0;
-                heap.push(Entry { distance: 0.0, vertex: s });
+                heap.push(Entry {
+                    distance: 0.0,
+                    vertex: s,
+                });
             }
         }
-        while let Some(Entry { distance: d, vertex: v }) = heap.pop() {
+        while let Some(Entry {
+            distance: d,
+            vertex: v,
+        }) = heap.pop()
+        {
             if settled[v as usize] || d > distance[v as usize] {
                 continue;
             }
@@ -123,17 +134,23 @@ impl Geodesic {
                 let candidate = d + length;
                 if candidate < distance[w as usize] {
                     distance[w as usize] = candidate;
-                    heap.push(Entry { distance: candidate, vertex: w });
+                    heap.push(Entry {
+                        distance: candidate,
+                        vertex: w,
+                    });
                 }
             }
             if solver == GeodesicSolver::Dijkstra {
                 continue;
             }
             // Across each triangle (v, a, b): with v and a settled, reach b.
-            let range = self.first_triangle[v as usize] as usize..self.first_triangle[v as usize + 1] as usize;
+            let range = self.first_triangle[v as usize] as usize
+                ..self.first_triangle[v as usize + 1] as usize;
             for &t in &self.vertex_triangles[range] {
                 let tri = self.triangles[t as usize];
-                let Some(k) = tri.iter().position(|&x| x == v) else { continue };
+                let Some(k) = tri.iter().position(|&x| x == v) else {
+                    continue;
+                };
                 let (x, y) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
                 for (a, b) in [(x, y), (y, x)] {
                     if !settled[a as usize] || settled[b as usize] {
@@ -142,7 +159,10 @@ impl Geodesic {
                     let candidate = self.unfold(v, d, a, distance[a as usize], b);
                     if candidate < distance[b as usize] {
                         distance[b as usize] = candidate;
-                        heap.push(Entry { distance: candidate, vertex: b });
+                        heap.push(Entry {
+                            distance: candidate,
+                            vertex: b,
+                        });
                     }
                 }
             }
@@ -154,7 +174,11 @@ impl Geodesic {
     /// and `db` at `b`, unfolded into the plane of triangle (a, b, c); infinity when
     /// the straight path would not cross edge ab (the edge updates cover that case).
     fn unfold(&self, a: u32, da: f32, b: u32, db: f32, c: u32) -> f32 {
-        let (pa, pb, pc) = (self.positions[a as usize], self.positions[b as usize], self.positions[c as usize]);
+        let (pa, pb, pc) = (
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        );
         let ab = pb - pa;
         let length = ab.length();
         if length <= 0.0 {
@@ -211,8 +235,13 @@ pub(crate) mod tests {
         for j in 0..=n {
             for i in 0..=n {
                 let interior = i > 0 && j > 0 && i < n && j < n;
-                let jitter = if interior { Vec3::new(random(), random(), 0.0) * 0.4 } else { Vec3::ZERO };
-                mesh.positions.push((Vec3::new(i as f32, j as f32, 0.0) + jitter) / n as f32);
+                let jitter = if interior {
+                    Vec3::new(random(), random(), 0.0) * 0.4
+                } else {
+                    Vec3::ZERO
+                };
+                mesh.positions
+                    .push((Vec3::new(i as f32, j as f32, 0.0) + jitter) / n as f32);
             }
         }
         let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
@@ -236,17 +265,43 @@ pub(crate) mod tests {
         let t = (1.0 + 5f32.sqrt()) / 2.0;
         let mut mesh = TriMesh {
             positions: [
-                [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
-                [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
-                [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
+                [-1.0, t, 0.0],
+                [1.0, t, 0.0],
+                [-1.0, -t, 0.0],
+                [1.0, -t, 0.0],
+                [0.0, -1.0, t],
+                [0.0, 1.0, t],
+                [0.0, -1.0, -t],
+                [0.0, 1.0, -t],
+                [t, 0.0, -1.0],
+                [t, 0.0, 1.0],
+                [-t, 0.0, -1.0],
+                [-t, 0.0, 1.0],
             ]
             .iter()
             .map(|p| Vec3::from_array(*p).normalize())
             .collect(),
             triangles: vec![
-                [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-                [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-                [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+                [0, 11, 5],
+                [0, 5, 1],
+                [0, 1, 7],
+                [0, 7, 10],
+                [0, 10, 11],
+                [1, 5, 9],
+                [5, 11, 4],
+                [11, 10, 2],
+                [10, 7, 6],
+                [7, 1, 8],
+                [3, 9, 4],
+                [3, 4, 2],
+                [3, 2, 6],
+                [3, 6, 8],
+                [3, 8, 9],
+                [4, 9, 5],
+                [2, 4, 11],
+                [6, 2, 10],
+                [8, 6, 7],
+                [9, 8, 1],
             ],
         };
         for _ in 0..subdivisions {
@@ -256,7 +311,8 @@ pub(crate) mod tests {
                 let m = [0, 1, 2].map(|k| {
                     let (a, b) = (tri[k].min(tri[(k + 1) % 3]), tri[k].max(tri[(k + 1) % 3]));
                     *midpoint.entry((a, b)).or_insert_with(|| {
-                        let p = (mesh.positions[a as usize] + mesh.positions[b as usize]).normalize();
+                        let p =
+                            (mesh.positions[a as usize] + mesh.positions[b as usize]).normalize();
                         mesh.positions.push(p);
                         (mesh.positions.len() - 1) as u32
                     })
@@ -272,8 +328,12 @@ pub(crate) mod tests {
     }
 
     fn mean_relative_error(computed: &[f32], exact: &[f32], min_exact: f32) -> f32 {
-        let pairs: Vec<(f32, f32)> =
-            computed.iter().zip(exact).filter(|(_, e)| **e > min_exact).map(|(c, e)| (*c, *e)).collect();
+        let pairs: Vec<(f32, f32)> = computed
+            .iter()
+            .zip(exact)
+            .filter(|(_, e)| **e > min_exact)
+            .map(|(c, e)| (*c, *e))
+            .collect();
         pairs.iter().map(|(c, e)| (c - e).abs() / e).sum::<f32>() / pairs.len() as f32
     }
 
@@ -282,7 +342,11 @@ pub(crate) mod tests {
         let mesh = jittered_grid(40);
         let geodesic = Geodesic::new(&mesh);
         let source = 0u32; // a corner
-        let exact: Vec<f32> = mesh.positions.iter().map(|p| p.distance(mesh.positions[0])).collect();
+        let exact: Vec<f32> = mesh
+            .positions
+            .iter()
+            .map(|p| p.distance(mesh.positions[0]))
+            .collect();
         let unfolded = geodesic.distances(&[source], GeodesicSolver::Unfolding);
         let dijkstra = geodesic.distances(&[source], GeodesicSolver::Dijkstra);
         let edge = mesh.mean_edge_length();
@@ -292,7 +356,10 @@ pub(crate) mod tests {
         let error_unfolded = mean_relative_error(&unfolded, &exact, 0.1);
         let error_dijkstra = mean_relative_error(&dijkstra, &exact, 0.1);
         assert!(error_unfolded < 0.005, "unfolding error {error_unfolded}");
-        assert!(error_dijkstra > 0.02, "edge Dijkstra should be several % long, got {error_dijkstra}");
+        assert!(
+            error_dijkstra > 0.02,
+            "edge Dijkstra should be several % long, got {error_dijkstra}"
+        );
     }
 
     #[test]
@@ -300,13 +367,23 @@ pub(crate) mod tests {
         let mesh = icosphere(4);
         let geodesic = Geodesic::new(&mesh);
         let source = 0u32;
-        let exact: Vec<f32> =
-            mesh.positions.iter().map(|p| p.dot(mesh.positions[0]).clamp(-1.0, 1.0).acos()).collect();
+        let exact: Vec<f32> = mesh
+            .positions
+            .iter()
+            .map(|p| p.dot(mesh.positions[0]).clamp(-1.0, 1.0).acos())
+            .collect();
         let unfolded = geodesic.distances(&[source], GeodesicSolver::Unfolding);
         let error = mean_relative_error(&unfolded, &exact, 0.2);
         assert!(error < 0.01, "mean relative error on the sphere {error}");
-        let error_dijkstra = mean_relative_error(&geodesic.distances(&[source], GeodesicSolver::Dijkstra), &exact, 0.2);
-        assert!(error < error_dijkstra / 3.0, "unfolding {error} vs dijkstra {error_dijkstra}");
+        let error_dijkstra = mean_relative_error(
+            &geodesic.distances(&[source], GeodesicSolver::Dijkstra),
+            &exact,
+            0.2,
+        );
+        assert!(
+            error < error_dijkstra / 3.0,
+            "unfolding {error} vs dijkstra {error_dijkstra}"
+        );
     }
 
     #[test]
@@ -314,14 +391,23 @@ pub(crate) mod tests {
         let mut mesh = jittered_grid(4);
         // A separate triangle that no source reaches.
         let base = mesh.positions.len() as u32;
-        mesh.positions.extend([Vec3::new(5.0, 0.0, 0.0), Vec3::new(6.0, 0.0, 0.0), Vec3::new(5.0, 1.0, 0.0)]);
+        mesh.positions.extend([
+            Vec3::new(5.0, 0.0, 0.0),
+            Vec3::new(6.0, 0.0, 0.0),
+            Vec3::new(5.0, 1.0, 0.0),
+        ]);
         mesh.triangles.push([base, base + 1, base + 2]);
         let geodesic = Geodesic::new(&mesh);
         let last_grid_vertex = base - 1;
         let d = geodesic.distances(&[0, last_grid_vertex], GeodesicSolver::Unfolding);
         assert_eq!(d[0], 0.0);
         assert_eq!(d[last_grid_vertex as usize], 0.0);
-        assert!(d[..base as usize].iter().all(|x| x.is_finite() && *x <= 1.0 + 1e-4), "the far corners are 1 away");
+        assert!(
+            d[..base as usize]
+                .iter()
+                .all(|x| x.is_finite() && *x <= 1.0 + 1e-4),
+            "the far corners are 1 away"
+        );
         assert!(d[base as usize..].iter().all(|x| x.is_infinite()));
     }
 }

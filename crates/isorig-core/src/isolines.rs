@@ -1,1 +1,378 @@
-//! (in progress)
+//! Isolines of a per-vertex scalar field (here geodesic distance), and the
+//! regions the level sets cut the body into.
+//!
+//! * [`extract`] traces the level set `f = level` as polylines of points on mesh
+//!   edges (marching triangles), chained into loops through shared edges.
+//! * [`separation_levels`] answers the paper's loop-counting question ("at which
+//!   level does the arm's loop split from the torso's?") topologically: sweeping
+//!   the level down from the farthest point, it records the level at which the
+//!   region beyond the level that holds one extremity first joins the region of
+//!   another. Small bumps (a nose, a knuckle) make extra loops but never
+//!   separate two extremities, so they cannot confuse it.
+
+use crate::TriMesh;
+use glam::Vec3;
+use std::collections::HashMap;
+
+/// One connected piece of a level set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Isoline {
+    pub points: Vec<Vec3>,
+    /// False when the line ends on a mesh boundary (a hole).
+    pub closed: bool,
+}
+
+impl Isoline {
+    fn segments(&self) -> impl Iterator<Item = (Vec3, Vec3)> + '_ {
+        let n = self.points.len();
+        let count = if self.closed { n } else { n.saturating_sub(1) };
+        (0..count).map(move |i| (self.points[i], self.points[(i + 1) % n]))
+    }
+
+    pub fn length(&self) -> f32 {
+        self.segments().map(|(a, b)| a.distance(b)).sum()
+    }
+
+    /// Centre weighted by length (a dense cluster of points does not pull it).
+    pub fn centre(&self) -> Vec3 {
+        let (mut sum, mut total) = (Vec3::ZERO, 0.0);
+        for (a, b) in self.segments() {
+            let l = a.distance(b);
+            sum += (a + b) * 0.5 * l;
+            total += l;
+        }
+        if total > 0.0 {
+            sum / total
+        } else {
+            self.points.iter().copied().sum::<Vec3>() / self.points.len().max(1) as f32
+        }
+    }
+
+    /// Area enclosed, from the vector area of the closed polygon.
+    pub fn area(&self) -> f32 {
+        let c = self.centre();
+        let mut vector_area = Vec3::ZERO;
+        let n = self.points.len();
+        for i in 0..n {
+            vector_area += (self.points[i] - c).cross(self.points[(i + 1) % n] - c);
+        }
+        0.5 * vector_area.length()
+    }
+
+    /// 4πS/C²: 1 for a circle, lower for flattened sections.
+    pub fn circularity(&self) -> f32 {
+        let c = self.length();
+        if c <= 0.0 {
+            return 0.0;
+        }
+        4.0 * std::f32::consts::PI * self.area() / (c * c)
+    }
+}
+
+/// Point where the level crosses edge (a, b); values equal to the level count as above it.
+fn crossing(positions: &[Vec3], values: &[f32], a: u32, b: u32, level: f32) -> Vec3 {
+    let (fa, fb) = (values[a as usize], values[b as usize]);
+    let t = ((level - fa) / (fb - fa)).clamp(0.0, 1.0);
+    positions[a as usize].lerp(positions[b as usize], t)
+}
+
+/// Trace `values = level` over the given triangles (indices into `mesh.triangles`).
+pub fn extract(
+    mesh: &TriMesh,
+    values: &[f32],
+    level: f32,
+    triangles: impl IntoIterator<Item = usize>,
+) -> Vec<Isoline> {
+    let above = |v: u32| values[v as usize] >= level;
+    // Each crossed triangle gives one segment between two crossed edges.
+    let mut segments: Vec<[(u32, u32); 2]> = Vec::new();
+    for i in triangles {
+        let t = &mesh.triangles[i];
+        if !t.iter().all(|&v| values[v as usize].is_finite()) {
+            continue;
+        }
+        let flags = t.map(above);
+        if flags[0] == flags[1] && flags[1] == flags[2] {
+            continue;
+        }
+        let mut crossed = [(0u32, 0u32); 2];
+        let mut k = 0;
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            if flags[e] != flags[(e + 1) % 3] && k < 2 {
+                crossed[k] = (a.min(b), a.max(b));
+                k += 1;
+            }
+        }
+        segments.push(crossed);
+    }
+    chain(&mesh.positions, values, level, &segments)
+}
+
+/// Join segments that share an edge into polylines.
+fn chain(
+    positions: &[Vec3],
+    values: &[f32],
+    level: f32,
+    segments: &[[(u32, u32); 2]],
+) -> Vec<Isoline> {
+    let mut by_edge: HashMap<(u32, u32), Vec<u32>> = HashMap::with_capacity(segments.len() * 2);
+    for (i, s) in segments.iter().enumerate() {
+        for e in s {
+            by_edge.entry(*e).or_default().push(i as u32);
+        }
+    }
+    let mut used = vec![false; segments.len()];
+    let mut lines = Vec::new();
+    let next_segment = |edge: (u32, u32), from: u32, used: &[bool]| -> Option<u32> {
+        by_edge
+            .get(&edge)?
+            .iter()
+            .copied()
+            .find(|&s| s != from && !used[s as usize])
+    };
+    for start in 0..segments.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        // Walk forward from the segment's second edge, then backward from its first.
+        let mut forward = vec![segments[start][0], segments[start][1]];
+        let mut closed = false;
+        for direction in 0..2 {
+            let mut current = start as u32;
+            loop {
+                let edge = if direction == 0 {
+                    *forward.last().unwrap_or(&segments[start][1])
+                } else {
+                    forward[0]
+                };
+                match next_segment(edge, current, &used) {
+                    Some(s) => {
+                        used[s as usize] = true;
+                        let seg = segments[s as usize];
+                        let other = if seg[0] == edge { seg[1] } else { seg[0] };
+                        if direction == 0 && other == forward[0] {
+                            closed = true;
+                            break;
+                        }
+                        if direction == 0 {
+                            forward.push(other);
+                        } else {
+                            forward.insert(0, other);
+                        }
+                        current = s;
+                    }
+                    None => break,
+                }
+            }
+            if closed {
+                break;
+            }
+        }
+        let points = forward
+            .iter()
+            .map(|&(a, b)| crossing(positions, values, a, b, level))
+            .collect();
+        lines.push(Isoline { points, closed });
+    }
+    lines
+}
+
+/// For each of `marks` (vertices), the level at which its superlevel region
+/// `{values > level}` first joins the region of another mark, sweeping the level
+/// down from the maximum. A mark that never joins another gets `-inf`.
+pub fn separation_levels<I: IntoIterator<Item = u32>>(
+    neighbours: impl Fn(u32) -> I,
+    values: &[f32],
+    marks: &[u32],
+) -> Vec<f32> {
+    let n = values.len();
+    let mut order: Vec<u32> = (0..n as u32)
+        .filter(|&v| values[v as usize].is_finite())
+        .collect();
+    order.sort_by(|&a, &b| values[b as usize].total_cmp(&values[a as usize]));
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut added = vec![false; n];
+    // Which marks each root's region holds (bitmask; at most 32 marks).
+    let mut holds = vec![0u32; n];
+    for (i, &m) in marks.iter().enumerate() {
+        holds[m as usize] |= 1 << i;
+    }
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let up = parent[parent[x as usize] as usize];
+            parent[x as usize] = up;
+            x = up;
+        }
+        x
+    }
+    let mut separation = vec![f32::NEG_INFINITY; marks.len()];
+    for &v in &order {
+        added[v as usize] = true;
+        for w in neighbours(v) {
+            if !added[w as usize] {
+                continue;
+            }
+            let (rv, rw) = (find(&mut parent, v), find(&mut parent, w));
+            if rv == rw {
+                continue;
+            }
+            let (hv, hw) = (holds[rv as usize], holds[rw as usize]);
+            if hv != 0 && hw != 0 {
+                for (i, s) in separation.iter_mut().enumerate() {
+                    if (hv | hw) & (1 << i) != 0 && *s == f32::NEG_INFINITY {
+                        *s = values[v as usize];
+                    }
+                }
+            }
+            parent[rw as usize] = rv;
+            holds[rv as usize] = hv | hw;
+        }
+    }
+    separation
+}
+
+/// Local maxima of `values` with their persistence (peak value minus the level at
+/// which the peak's region joins that of a higher peak), most persistent first.
+/// The highest peak has infinite persistence.
+pub fn persistent_maxima<I: IntoIterator<Item = u32>>(
+    neighbours: impl Fn(u32) -> I,
+    values: &[f32],
+) -> Vec<(u32, f32)> {
+    let n = values.len();
+    let mut order: Vec<u32> = (0..n as u32)
+        .filter(|&v| values[v as usize].is_finite())
+        .collect();
+    order.sort_by(|&a, &b| values[b as usize].total_cmp(&values[a as usize]));
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut added = vec![false; n];
+    // Peak vertex of each root's region.
+    let mut peak: Vec<u32> = (0..n as u32).collect();
+    let mut result = Vec::new();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let up = parent[parent[x as usize] as usize];
+            parent[x as usize] = up;
+            x = up;
+        }
+        x
+    }
+    for &v in &order {
+        added[v as usize] = true;
+        for w in neighbours(v) {
+            if !added[w as usize] {
+                continue;
+            }
+            let (rv, rw) = (find(&mut parent, v), find(&mut parent, w));
+            if rv == rw {
+                continue;
+            }
+            let (pv, pw) = (peak[rv as usize], peak[rw as usize]);
+            // The lower peak dies here (elder rule); v itself is not a peak once it joins.
+            let (elder, younger) = if values[pv as usize] >= values[pw as usize] {
+                (pv, pw)
+            } else {
+                (pw, pv)
+            };
+            if younger != v {
+                result.push((younger, values[younger as usize] - values[v as usize]));
+            }
+            parent[rw as usize] = rv;
+            peak[rv as usize] = elder;
+        }
+    }
+    // Roots left are the highest peaks of their connected pieces.
+    for v in 0..n as u32 {
+        if added[v as usize] && find(&mut parent, v) == v {
+            result.push((peak[v as usize], f32::INFINITY));
+        }
+    }
+    result.sort_by(|a, b| b.1.total_cmp(&a.1));
+    result
+}
+
+/// Vertices of the region `{values > level}` connected to `seed`.
+pub fn region_beyond<I: IntoIterator<Item = u32>>(
+    neighbours: impl Fn(u32) -> I,
+    values: &[f32],
+    seed: u32,
+    level: f32,
+) -> Vec<bool> {
+    let mut inside = vec![false; values.len()];
+    if values[seed as usize] <= level {
+        return inside;
+    }
+    let mut stack = vec![seed];
+    inside[seed as usize] = true;
+    while let Some(v) = stack.pop() {
+        for w in neighbours(v) {
+            if !inside[w as usize] && values[w as usize] > level {
+                inside[w as usize] = true;
+                stack.push(w);
+            }
+        }
+    }
+    inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geodesic::tests::{icosphere, jittered_grid};
+
+    #[test]
+    fn level_of_height_on_a_sphere_is_one_closed_circle() {
+        let mesh = icosphere(3);
+        let values: Vec<f32> = mesh.positions.iter().map(|p| p.z).collect();
+        let lines = extract(&mesh, &values, 0.3, 0..mesh.triangles.len());
+        assert_eq!(lines.len(), 1);
+        let line = &lines[0];
+        assert!(line.closed);
+        let radius = (1.0f32 - 0.09).sqrt();
+        let circumference = 2.0 * std::f32::consts::PI * radius;
+        assert!(
+            (line.length() - circumference).abs() / circumference < 0.02,
+            "{}",
+            line.length()
+        );
+        assert!((line.centre() - Vec3::new(0.0, 0.0, 0.3)).length() < 0.02);
+        assert!(
+            line.circularity() > 0.97,
+            "circle circularity {}",
+            line.circularity()
+        );
+    }
+
+    #[test]
+    fn open_lines_end_on_the_boundary() {
+        let mesh = jittered_grid(10);
+        let values: Vec<f32> = mesh.positions.iter().map(|p| p.x).collect();
+        let lines = extract(&mesh, &values, 0.55, 0..mesh.triangles.len());
+        assert_eq!(lines.len(), 1);
+        assert!(!lines[0].closed);
+        assert!((lines[0].length() - 1.0).abs() < 0.1);
+    }
+
+    #[test]
+    fn two_bumps_separate_below_their_saddle() {
+        // A path graph with values 5 4 3 2 3 4 6: two peaks joined at value 2.
+        let values = [5.0, 4.0, 3.0, 2.0, 3.0, 4.0, 6.0];
+        let neighbours = |v: u32| {
+            let mut out = Vec::new();
+            if v > 0 {
+                out.push(v - 1);
+            }
+            if v < 6 {
+                out.push(v + 1);
+            }
+            out
+        };
+        let levels = separation_levels(neighbours, &values, &[0, 6]);
+        assert_eq!(levels, vec![2.0, 2.0]);
+        let peaks = persistent_maxima(neighbours, &values);
+        assert_eq!(peaks, vec![(6, f32::INFINITY), (0, 3.0)]);
+        let region = region_beyond(neighbours, &values, 6, 3.5);
+        assert_eq!(region, vec![false, false, false, false, false, true, true]);
+    }
+}

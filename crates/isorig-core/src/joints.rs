@@ -1,1 +1,222 @@
-//! (in progress)
+//! Joints on a limb centreline.
+//!
+//! The paper's rule (Hao 2011): with `C_i` the centre of section `i`, the angle
+//! between `C_{i-t} - C_i` and `C_{i+t} - C_i` is 180° on a straight stretch and
+//! has a minimum at a bent joint. Where the smallest angle in a joint's search
+//! range stays above the threshold the limb is straight there, and the section of
+//! smallest circularity 4πS/C² marks the joint instead (mid-bone sections are
+//! round, sections at a joint are not).
+//!
+//! Baselines from the paper's Table 1: circularity minima alone (Yu 2008) and the
+//! perimeter minimum (Ju 2000).
+//!
+//! Each joint is searched within a range of distance from the limb's tip, given
+//! in units of the body's own geodesic length (head to foot), since the
+//! proportions of a human limb do not change with pose.
+
+use crate::centreline::Centreline;
+use glam::Vec3;
+
+/// How a joint was chosen, for reporting and drawing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Rule {
+    AngleMinimum,
+    CircularityMinimum,
+    PerimeterMinimum,
+    /// Placed at the middle of its range: the limb is straight there, or its
+    /// centreline does not reach the range.
+    Proportion,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointChoice {
+    pub position: Vec3,
+    /// Index of the chosen section.
+    pub section: Option<usize>,
+    pub rule: Rule,
+    /// Angle at the chosen section, degrees (180 when not computed).
+    pub angle_deg: f32,
+}
+
+/// Centreline angle at each section, degrees; 180 where the window does not fit.
+pub fn angles_deg(line: &Centreline, window: usize) -> Vec<f32> {
+    let points = line.points();
+    let n = points.len();
+    (0..n)
+        .map(|i| {
+            if i < window || i + window >= n {
+                return 180.0;
+            }
+            let a = points[i - window] - points[i];
+            let b = points[i + window] - points[i];
+            match (a.try_normalize(), b.try_normalize()) {
+                (Some(a), Some(b)) => a.dot(b).clamp(-1.0, 1.0).acos().to_degrees(),
+                _ => 180.0,
+            }
+        })
+        .collect()
+}
+
+/// Which quantity picks the joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Criterion {
+    /// Angle minimum, else circularity minimum (the paper).
+    AngleThenCircularity {
+        threshold_deg: f32,
+    },
+    /// Angle minimum, else the middle of the range (a straight elbow shows no mark).
+    AngleThenProportion {
+        threshold_deg: f32,
+    },
+    Circularity,
+    Perimeter,
+}
+
+/// Find a joint among the sections whose level lies in `range` (distance from the tip).
+pub fn find_joint(
+    line: &Centreline,
+    range: (f32, f32),
+    window: usize,
+    criterion: Criterion,
+) -> JointChoice {
+    let angles = angles_deg(line, window);
+    let in_range: Vec<usize> = (0..line.sections.len())
+        .filter(|&i| (range.0..=range.1).contains(&line.sections[i].level))
+        .collect();
+    let Some(&first) = in_range.first() else {
+        return proportional(line, range);
+    };
+    let arg_min = |key: &dyn Fn(usize) -> f32| {
+        in_range
+            .iter()
+            .copied()
+            .min_by(|&a, &b| key(a).total_cmp(&key(b)))
+            .unwrap_or(first)
+    };
+    let (index, rule) = match criterion {
+        Criterion::AngleThenCircularity { threshold_deg } => {
+            let i = arg_min(&|i| angles[i]);
+            if angles[i] < threshold_deg {
+                (i, Rule::AngleMinimum)
+            } else {
+                (
+                    arg_min(&|i| line.sections[i].circularity),
+                    Rule::CircularityMinimum,
+                )
+            }
+        }
+        Criterion::AngleThenProportion { threshold_deg } => {
+            let i = arg_min(&|i| angles[i]);
+            if angles[i] < threshold_deg {
+                (i, Rule::AngleMinimum)
+            } else {
+                let middle = 0.5 * (range.0 + range.1);
+                (
+                    arg_min(&|i| (line.sections[i].level - middle).abs()),
+                    Rule::Proportion,
+                )
+            }
+        }
+        Criterion::Circularity => (
+            arg_min(&|i| line.sections[i].circularity),
+            Rule::CircularityMinimum,
+        ),
+        Criterion::Perimeter => (
+            arg_min(&|i| line.sections[i].perimeter),
+            Rule::PerimeterMinimum,
+        ),
+    };
+    JointChoice {
+        position: line.sections[index].centre,
+        section: Some(index),
+        rule,
+        angle_deg: angles[index],
+    }
+}
+
+/// Fallback when the centreline does not reach the range: interpolate along what
+/// there is, or give up with the last centre.
+fn proportional(line: &Centreline, range: (f32, f32)) -> JointChoice {
+    let target = 0.5 * (range.0 + range.1);
+    let position = line
+        .nearest(target)
+        .map(|i| line.sections[i].centre)
+        .unwrap_or(Vec3::ZERO);
+    JointChoice {
+        position,
+        section: None,
+        rule: Rule::Proportion,
+        angle_deg: 180.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::centreline::Section;
+
+    fn line_through(points: &[Vec3], circularity: &[f32]) -> Centreline {
+        Centreline {
+            sections: points
+                .iter()
+                .zip(circularity)
+                .enumerate()
+                .map(|(i, (p, c))| Section {
+                    level: i as f32,
+                    centre: *p,
+                    perimeter: *c,
+                    circularity: *c,
+                    loops: Vec::new(),
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn a_right_angle_is_found_by_its_angle() {
+        // Along x to (10, 0), then along y: the bend is at index 10.
+        let points: Vec<Vec3> = (0..=20)
+            .map(|i| {
+                if i <= 10 {
+                    Vec3::new(i as f32, 0.0, 0.0)
+                } else {
+                    Vec3::new(10.0, (i - 10) as f32, 0.0)
+                }
+            })
+            .collect();
+        let line = line_through(&points, &[1.0; 21]);
+        let angles = angles_deg(&line, 3);
+        assert!((angles[10] - 90.0).abs() < 1e-3);
+        let joint = find_joint(
+            &line,
+            (2.0, 18.0),
+            3,
+            Criterion::AngleThenCircularity {
+                threshold_deg: 160.0,
+            },
+        );
+        assert_eq!(joint.section, Some(10));
+        assert_eq!(joint.rule, Rule::AngleMinimum);
+    }
+
+    #[test]
+    fn a_straight_limb_falls_back_to_circularity() {
+        let points: Vec<Vec3> = (0..=20).map(|i| Vec3::new(i as f32, 0.0, 0.0)).collect();
+        let mut circularity = [0.9f32; 21];
+        circularity[7] = 0.6;
+        circularity[15] = 0.5; // outside the range
+        let line = line_through(&points, &circularity);
+        let joint = find_joint(
+            &line,
+            (3.0, 12.0),
+            3,
+            Criterion::AngleThenCircularity {
+                threshold_deg: 160.0,
+            },
+        );
+        assert_eq!(joint.section, Some(7));
+        assert_eq!(joint.rule, Rule::CircularityMinimum);
+        let joint = find_joint(&line, (3.0, 12.0), 3, Criterion::Perimeter);
+        assert_eq!(joint.rule, Rule::PerimeterMinimum);
+    }
+}

@@ -6,7 +6,7 @@
 //! (skin weights, export) can return per-vertex data in the input's order.
 
 use crate::Error;
-use glam::Vec3;
+use glam::{DMat3, DVec3, Mat3, Vec3};
 use std::collections::HashMap;
 
 /// Plain triangle mesh: positions and counter-clockwise triangles.
@@ -157,6 +157,40 @@ impl TriMesh {
         out
     }
 
+    /// Principal axes of the surface (area-weighted covariance of the triangles),
+    /// as the columns of a rotation, largest spread first. The frame turns with the
+    /// mesh, so work done in it does not depend on how the input was oriented.
+    pub fn principal_frame(&self) -> Mat3 {
+        let mut total = 0.0f64;
+        let mut mean = DVec3::ZERO;
+        for t in &self.triangles {
+            let a = self.triangle_area(*t) as f64;
+            let c = t
+                .iter()
+                .map(|&v| self.positions[v as usize].as_dvec3())
+                .sum::<DVec3>()
+                / 3.0;
+            mean += c * a;
+            total += a;
+        }
+        if total <= 0.0 {
+            return Mat3::IDENTITY;
+        }
+        mean /= total;
+        let mut cov = DMat3::ZERO;
+        for t in &self.triangles {
+            let a = self.triangle_area(*t) as f64;
+            for &v in t {
+                let d = self.positions[v as usize].as_dvec3() - mean;
+                cov += DMat3::from_cols(d * d.x, d * d.y, d * d.z) * (a / 3.0);
+            }
+        }
+        let axes = symmetric_eigenvectors(cov / total);
+        let x = axes.x_axis.normalize_or(DVec3::X);
+        let y = (axes.y_axis - x * axes.y_axis.dot(x)).normalize_or(x.any_orthonormal_vector());
+        Mat3::from_cols(x.as_vec3(), y.as_vec3(), x.cross(y).as_vec3())
+    }
+
     /// Check that every coordinate is finite and every index is in range.
     pub fn validate(&self) -> Result<(), Error> {
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
@@ -170,6 +204,49 @@ impl TriMesh {
         }
         Ok(())
     }
+}
+
+/// Eigenvectors of a symmetric 3×3 matrix by Jacobi rotations, as columns sorted
+/// by decreasing eigenvalue.
+fn symmetric_eigenvectors(m: DMat3) -> DMat3 {
+    let mut a = m.to_cols_array_2d();
+    let mut v = DMat3::IDENTITY.to_cols_array_2d();
+    for _sweep in 0..50 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        if off < 1e-30 {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q].abs() < 1e-300 {
+                continue;
+            }
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
+            for k in 0..3 {
+                let (akp, akq) = (a[k][p], a[k][q]);
+                a[k][p] = c * akp - s * akq;
+                a[k][q] = s * akp + c * akq;
+            }
+            for k in 0..3 {
+                let (apk, aqk) = (a[p][k], a[q][k]);
+                a[p][k] = c * apk - s * aqk;
+                a[q][k] = s * apk + c * aqk;
+            }
+            for row in v.iter_mut() {
+                let (vp, vq) = (row[p], row[q]);
+                row[p] = c * vp - s * vq;
+                row[q] = s * vp + c * vq;
+            }
+        }
+    }
+    // v is stored as columns-of-arrays: v[col][row]; the rotations above act on
+    // its second index, so eigenvector j is (v[0][j], v[1][j], v[2][j]).
+    let vector = |j: usize| DVec3::new(v[0][j], v[1][j], v[2][j]);
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&i, &j| a[j][j].total_cmp(&a[i][i]));
+    DMat3::from_cols(vector(order[0]), vector(order[1]), vector(order[2]))
 }
 
 /// Parse OBJ bytes. Polygons are triangulated; points and lines are ignored.
@@ -421,6 +498,28 @@ mod tests {
             LoadLimits::default(),
         );
         assert_eq!(loaded.err(), Some(Error::NoFaces));
+    }
+
+    #[test]
+    fn principal_frame_follows_a_long_box() {
+        // A box long along (1, 1, 0): its first principal axis is that diagonal.
+        let mut obj = String::new();
+        let axis = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let side = Vec3::new(-1.0, 1.0, 0.0).normalize();
+        for i in 0..8 {
+            let p = axis * if i & 1 == 0 { -2.0 } else { 2.0 }
+                + side * if i & 2 == 0 { -0.5 } else { 0.5 }
+                + Vec3::Z * if i & 4 == 0 { -0.2 } else { 0.2 };
+            obj += &format!("v {} {} {}\n", p.x, p.y, p.z);
+        }
+        obj += "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+        let mesh = load_obj(obj.as_bytes(), LoadLimits::default())
+            .unwrap()
+            .mesh;
+        let frame = mesh.principal_frame();
+        assert!(frame.x_axis.dot(axis).abs() > 0.999, "{:?}", frame);
+        assert!(frame.y_axis.dot(side).abs() > 0.999, "{:?}", frame);
+        assert!((frame.determinant() - 1.0).abs() < 1e-4);
     }
 
     #[test]

@@ -1,18 +1,60 @@
 //! Runs the stages in order and times each one.
-//! (API contract; body in progress.)
+//!
+//! 1. **load**: parse, weld, clean ([`mesh`]).
+//! 2. **surface**: choose the working surface. A mesh that is one closed piece
+//!    (after dropping small inner parts such as eyes and teeth) is used as it is;
+//!    anything else (armour shells, separate limb segments, open scans, very
+//!    large meshes) is replaced by a watertight proxy of its solid ([`volume`]),
+//!    built in the mesh's principal frame so that it turns with the input.
+//! 3. **geodesic**: the five extremities and their distance fields ([`features`]).
+//! 4. **isolines**: limb regions and centrelines ([`isolines`], [`centreline`]).
+//! 5. **joints**: limb joints ([`joints`]), then the whole named skeleton ([`skeleton`]).
 
-use crate::skeleton::Skeleton;
-use crate::Error;
+use crate::centreline::{self, Centreline};
+use crate::features::{self, FeatureFields};
+use crate::geodesic::Geodesic;
+use crate::isolines;
+use crate::joints::{self, Criterion, JointChoice};
+use crate::mesh::{self, LoadLimits, LoadedMesh};
+use crate::skeleton::{self, Skeleton};
+use crate::{volume, Error, TriMesh};
+use glam::Vec3;
 
 /// Which method places the limb joints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
+    /// The default: the paper's centrelines and angle minima, with the cue that
+    /// marks each joint best where the limb is straight (the narrowest section for
+    /// wrists, proportion for elbows, circularity for knees). See [`joints`].
+    Isorig,
     /// Hao et al. 2011: isolines from each limb end, angle minima, else circularity minima.
     Paper,
     /// Yu 2008: isolines from the head only, circularity minima.
     Circularity,
-    /// Ju 2000: perimeter changes along the limb.
+    /// Ju 2000: perimeter minima along the limb.
     Perimeter,
+}
+
+impl Method {
+    pub const ALL: [Method; 4] = [
+        Method::Isorig,
+        Method::Paper,
+        Method::Circularity,
+        Method::Perimeter,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Isorig => "isorig",
+            Method::Paper => "paper",
+            Method::Circularity => "circularity",
+            Method::Perimeter => "perimeter",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
 }
 
 /// Which geodesic distance solver.
@@ -24,16 +66,46 @@ pub enum GeodesicSolver {
     Unfolding,
 }
 
+impl GeodesicSolver {
+    pub fn name(self) -> &'static str {
+        match self {
+            GeodesicSolver::Dijkstra => "dijkstra",
+            GeodesicSolver::Unfolding => "unfolding",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<GeodesicSolver> {
+        [GeodesicSolver::Dijkstra, GeodesicSolver::Unfolding]
+            .into_iter()
+            .find(|m| m.name() == name)
+    }
+}
+
+/// How the working surface is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SurfaceMode {
+    /// The input itself when it is one clean closed piece, else the solid proxy.
+    Auto,
+    /// Always the solid proxy.
+    Proxy,
+}
+
 #[derive(Debug, Clone)]
 pub struct Options {
     pub method: Method,
     pub solver: GeodesicSolver,
-    /// Number of isoline levels between the head and the farthest extremity.
+    /// Number of isoline levels between the head and the feet.
     pub levels: usize,
     /// Angle window, in levels.
     pub window: usize,
     /// Above this smallest centreline angle a joint counts as unbent (degrees).
     pub angle_threshold_deg: f32,
+    pub surface: SurfaceMode,
+    /// Proxy voxel size as a fraction of the bounding-box diagonal.
+    pub proxy_cell: f32,
+    /// Inputs with more vertices than this go through the proxy, for speed.
+    pub max_direct_vertices: usize,
+    pub limits: LoadLimits,
     /// Keep the isolines and centrelines for inspection.
     pub keep_debug: bool,
 }
@@ -41,13 +113,47 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Options {
-            method: Method::Paper,
+            method: Method::Isorig,
             solver: GeodesicSolver::Unfolding,
             levels: 150,
             window: 4,
             angle_threshold_deg: 160.0,
+            surface: SurfaceMode::Auto,
+            proxy_cell: 1.0 / 220.0,
+            max_direct_vertices: 60_000,
+            limits: LoadLimits::default(),
             keep_debug: false,
         }
+    }
+}
+
+impl Options {
+    fn validate(&self) -> Result<(), Error> {
+        if !(20..=1000).contains(&self.levels) {
+            return Err(Error::BadOption(format!(
+                "levels must be between 20 and 1000, not {}",
+                self.levels
+            )));
+        }
+        if !(1..=50).contains(&self.window) {
+            return Err(Error::BadOption(format!(
+                "the angle window must be between 1 and 50, not {}",
+                self.window
+            )));
+        }
+        if !(90.0..=180.0).contains(&self.angle_threshold_deg) {
+            return Err(Error::BadOption(format!(
+                "the angle threshold must be between 90 and 180 degrees, not {}",
+                self.angle_threshold_deg
+            )));
+        }
+        if !(self.proxy_cell > 0.0005 && self.proxy_cell < 0.05) {
+            return Err(Error::BadOption(format!(
+                "proxy cell {} is out of range",
+                self.proxy_cell
+            )));
+        }
+        Ok(())
     }
 }
 
@@ -60,6 +166,15 @@ pub struct DebugData {
     pub limb_isolines: Vec<(String, Vec<Vec<[f32; 3]>>)>,
     /// Centreline points per limb and for the torso.
     pub centrelines: Vec<(String, Vec<[f32; 3]>)>,
+    /// Per limb and the torso: level, centreline angle (degrees), circularity and
+    /// perimeter at each section.
+    pub profiles: Vec<(String, Vec<[f32; 4]>)>,
+    /// Per limb: its tip and its root (centre of the head isoline where it leaves the torso).
+    pub limb_ends: Vec<(String, [f32; 3], [f32; 3])>,
+    pub body_length: f32,
+    pub leg_separation: f32,
+    /// Whether the working surface was the input or the solid proxy, and its size.
+    pub surface: String,
 }
 
 /// The result of one extraction.
@@ -70,7 +185,442 @@ pub struct Extraction {
     pub debug: Option<DebugData>,
 }
 
+/// Stage names reported to progress callbacks and in `timings_ms`.
+pub const STAGES: [&str; 5] = ["load", "surface", "geodesic", "isolines", "joints"];
+
+/// Clock that works natively and in wasm (where `std::time::Instant` panics):
+/// the caller supplies it. Returns milliseconds.
+pub type Clock<'a> = &'a dyn Fn() -> f64;
+
 /// Extract a skeleton from OBJ bytes.
-pub fn extract_obj(_bytes: &[u8], _options: &Options) -> Result<Extraction, Error> {
-    Err(Error::BadOption("not implemented yet".into()))
+pub fn extract_obj(bytes: &[u8], options: &Options) -> Result<Extraction, Error> {
+    let clock = native_clock();
+    extract_obj_with(bytes, options, &clock, &mut |_| {})
+}
+
+/// Extract from OBJ bytes with a caller's clock and a progress callback that is
+/// told the name of each stage as it starts.
+pub fn extract_obj_with(
+    bytes: &[u8],
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Extraction, Error> {
+    options.validate()?;
+    let start = clock();
+    progress("load");
+    let loaded = mesh::load_obj(bytes, options.limits)?;
+    let mut extraction = extract_loaded(&loaded, options, clock, progress)?;
+    extraction.skeleton.timings_ms.insert(
+        "load".into(),
+        extraction.skeleton.timings_ms["surface_start"] - start,
+    );
+    finish_timings(&mut extraction.skeleton, clock() - start);
+    Ok(extraction)
+}
+
+/// Extract from arrays (positions xyz, triangle indices), for non-OBJ inputs.
+pub fn extract_arrays(
+    positions: &[f32],
+    indices: &[u32],
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Extraction, Error> {
+    options.validate()?;
+    let start = clock();
+    progress("load");
+    if positions.len() % 3 != 0 || indices.len() % 3 != 0 {
+        return Err(Error::BadIndex(
+            "positions and indices must come in threes".into(),
+        ));
+    }
+    if positions.len() / 3 > options.limits.max_vertices {
+        return Err(Error::TooLarge {
+            vertices: positions.len() / 3,
+            limit: options.limits.max_vertices,
+        });
+    }
+    let input = TriMesh {
+        positions: positions
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect(),
+        triangles: indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+    };
+    let loaded = mesh::clean(input)?;
+    let mut extraction = extract_loaded(&loaded, options, clock, progress)?;
+    extraction.skeleton.timings_ms.insert(
+        "load".into(),
+        extraction.skeleton.timings_ms["surface_start"] - start,
+    );
+    finish_timings(&mut extraction.skeleton, clock() - start);
+    Ok(extraction)
+}
+
+fn finish_timings(skeleton: &mut Skeleton, total: f64) {
+    skeleton.timings_ms.remove("surface_start");
+    skeleton.timings_ms.insert("total".into(), total);
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn native_clock() -> impl Fn() -> f64 {
+    let origin = std::time::Instant::now();
+    move || origin.elapsed().as_secs_f64() * 1000.0
+}
+
+#[cfg(target_arch = "wasm32")]
+fn native_clock() -> impl Fn() -> f64 {
+    || 0.0
+}
+
+/// The working surface: the input's main piece when it is clean and closed, else the proxy.
+pub fn working_surface(loaded: &LoadedMesh, options: &Options) -> Result<(TriMesh, String), Error> {
+    let mesh = &loaded.mesh;
+    let total_area: f32 = loaded.component_area.iter().sum();
+    let main_share =
+        loaded.component_area.first().copied().unwrap_or(0.0) / total_area.max(f32::MIN_POSITIVE);
+    let main = mesh.filter_vertices(|v| loaded.component[v as usize] == 0);
+    let direct = options.surface == SurfaceMode::Auto
+        && main_share > 0.97
+        && main.positions.len() <= options.max_direct_vertices
+        && is_closed(&main);
+    if direct {
+        let note = format!("input surface ({} vertices)", main.positions.len());
+        return Ok((main, note));
+    }
+    let (lo, hi) = mesh.bounds();
+    let extent = hi - lo;
+    let smallest = extent.min_element();
+    if smallest <= extent.max_element() * 1e-4 {
+        return Err(Error::Degenerate("it is flat".into()));
+    }
+    let cell = (hi - lo).length() * options.proxy_cell;
+    let frame = mesh.principal_frame();
+    let proxy = volume::solid_proxy(mesh, frame, cell, 1)?;
+    let note = format!(
+        "solid proxy ({} vertices; input had {} pieces, largest {:.0} % of the area)",
+        proxy.positions.len(),
+        loaded.component_area.len(),
+        main_share * 100.0
+    );
+    Ok((proxy, note))
+}
+
+/// Every edge is shared by exactly two triangles.
+fn is_closed(mesh: &TriMesh) -> bool {
+    let mut edges: Vec<(u32, u32)> = mesh
+        .triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+        .collect();
+    edges.sort_unstable();
+    edges.chunk_by(|a, b| a == b).all(|run| run.len() == 2)
+}
+
+/// The limbs, in the order used inside the pipeline: two arms then two legs,
+/// same-side pairs at the same index (sides are decided at the end).
+pub struct Limb {
+    pub tip: u32,
+    /// Distance from the limb's tip.
+    pub from_tip: Vec<f32>,
+    /// Vertices of the limb: beyond its separation level in the head's field.
+    pub region: Vec<bool>,
+    pub centreline: Centreline,
+    /// Centre of the head isoline where the limb leaves the torso.
+    pub root: Vec3,
+    /// Distal joint (wrist, ankle) and proximal joint (elbow, knee).
+    pub distal: JointChoice,
+    pub proximal: JointChoice,
+}
+
+fn extract_loaded(
+    loaded: &LoadedMesh,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Extraction, Error> {
+    let mut timings = std::collections::BTreeMap::new();
+    let mut mark = clock();
+    timings.insert("surface_start".to_string(), mark);
+    let mut lap = |name: &str, timings: &mut std::collections::BTreeMap<String, f64>| {
+        let now = clock();
+        timings.insert(name.to_string(), now - mark);
+        mark = now;
+    };
+
+    progress("surface");
+    let (surface, surface_note) = working_surface(loaded, options)?;
+    lap("surface", &mut timings);
+
+    progress("geodesic");
+    let geodesic = Geodesic::new(&surface);
+    let fields = features::find(&geodesic, options.solver)?;
+    lap("geodesic", &mut timings);
+
+    progress("isolines");
+    let step = fields.body_length / options.levels as f32;
+    let neighbours = |v: u32| geodesic.neighbours(v).iter().map(|e| e.0);
+    let e = fields.extremities;
+    let tips = [e.hands[0], e.hands[1], e.feet[0], e.feet[1]];
+    let separations = [
+        fields.arm_separation[0],
+        fields.arm_separation[1],
+        fields.leg_separation,
+        fields.leg_separation,
+    ];
+    let mut limbs = Vec::with_capacity(4);
+    for (i, (&tip, &separation)) in tips.iter().zip(&separations).enumerate() {
+        let from_tip = if i < 2 {
+            fields.from_hands[i].clone()
+        } else {
+            fields.from_feet[i - 2].clone()
+        };
+        // The region just beyond the separation: a hair above it, so the other
+        // limb (legs join each other exactly there) is not included.
+        let region =
+            isolines::region_beyond(neighbours, &fields.from_head, tip, separation + 0.5 * step);
+        limbs.push(trace_limb(
+            &surface, &fields, tip, from_tip, region, separation, step, options,
+        ));
+    }
+    let torso_triangles: Vec<usize> = (0..surface.triangles.len())
+        .filter(|&t| {
+            surface.triangles[t]
+                .iter()
+                .all(|&v| !limbs.iter().any(|l| l.region[v as usize]))
+        })
+        .collect();
+    let torso = centreline::trace_torso(
+        &surface,
+        &fields.from_head,
+        &torso_triangles,
+        step,
+        fields.leg_separation,
+    );
+    lap("isolines", &mut timings);
+
+    progress("joints");
+    let mut skeleton_positions = skeleton::assemble(&skeleton::BodyParts {
+        positions: &surface.positions,
+        head_top: surface.positions[e.head as usize],
+        limbs: &limbs,
+        torso: &torso,
+        body_length: fields.body_length,
+        leg_separation: fields.leg_separation,
+    })?;
+    let features = skeleton_positions.features;
+    let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);
+    skeleton.warnings.append(&mut skeleton_positions.warnings);
+    lap("joints", &mut timings);
+    skeleton.timings_ms = timings;
+
+    let debug = options
+        .keep_debug
+        .then(|| debug_data(&surface, &fields, &limbs, &torso, step, surface_note));
+    Ok(Extraction { skeleton, debug })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn trace_limb(
+    surface: &TriMesh,
+    fields: &FeatureFields,
+    tip: u32,
+    from_tip: Vec<f32>,
+    region: Vec<bool>,
+    separation: f32,
+    step: f32,
+    options: &Options,
+) -> Limb {
+    let triangles: Vec<usize> = (0..surface.triangles.len())
+        .filter(|&t| surface.triangles[t].iter().all(|&v| region[v as usize]))
+        .collect();
+    let tip_head = fields.from_head[tip as usize];
+    let centreline = match options.method {
+        // Yu 2008 cuts the limbs with the head's isolines.
+        Method::Circularity => {
+            let towards_root: Vec<f32> = fields.from_head.iter().map(|f| tip_head - f).collect();
+            centreline::trace(
+                surface,
+                &towards_root,
+                &triangles,
+                step,
+                tip_head - separation,
+            )
+        }
+        _ => centreline::trace(surface, &from_tip, &triangles, step, f32::INFINITY),
+    };
+    // Root: centre of the head isoline just beyond the separation, around this limb.
+    let root_loops = isolines::extract(
+        surface,
+        &fields.from_head,
+        separation + step,
+        triangles.iter().copied(),
+    );
+    let root = root_loops
+        .iter()
+        .max_by(|a, b| a.length().total_cmp(&b.length()))
+        .map(|l| l.centre())
+        .or_else(|| centreline.sections.last().map(|s| s.centre))
+        .unwrap_or(surface.positions[tip as usize]);
+    let is_arm = fields.extremities.hands.contains(&tip);
+    let (distal_rule, proximal_rule) = joint_rules(options, is_arm);
+    let scaled = |r: (f32, f32)| (r.0 * fields.body_length, r.1 * fields.body_length);
+    let distal = joints::find_joint(
+        &centreline,
+        scaled(distal_rule.0),
+        options.window,
+        distal_rule.1,
+    );
+    let proximal = joints::find_joint(
+        &centreline,
+        scaled(proximal_rule.0),
+        options.window,
+        proximal_rule.1,
+    );
+    Limb {
+        tip,
+        from_tip,
+        region,
+        centreline,
+        root,
+        distal,
+        proximal,
+    }
+}
+
+/// Search range (distance from the tip, in body lengths) and criterion for the
+/// distal (wrist, ankle) and proximal (elbow, knee) joint of a limb.
+///
+/// The ranges are human proportions measured on artist rigs of several
+/// characters in many poses (tip-to-wrist 0.10–0.14 of the head-to-foot
+/// geodesic length, tip-to-elbow 0.22–0.29, toe-to-ankle 0.12–0.14,
+/// toe-to-knee 0.30–0.35), widened by a margin.
+type JointRule = ((f32, f32), Criterion);
+fn joint_rules(options: &Options, is_arm: bool) -> (JointRule, JointRule) {
+    let (distal_range, proximal_range) = if is_arm {
+        ((0.085, 0.15), (0.20, 0.30))
+    } else {
+        ((0.10, 0.16), (0.27, 0.36))
+    };
+    let threshold_deg = options.angle_threshold_deg;
+    let paper = Criterion::AngleThenCircularity { threshold_deg };
+    let (distal, proximal) = match options.method {
+        Method::Isorig => {
+            // Straight-limb cues measured on the bench: the wrist is the narrowest
+            // section between hand and forearm; a straight elbow shows nothing
+            // reliable; a straight knee is least round. Ankles are always bent.
+            let bent = Criterion::AngleThenCircularity {
+                threshold_deg: threshold_deg.max(170.0),
+            };
+            if is_arm {
+                (
+                    Criterion::Perimeter,
+                    Criterion::AngleThenProportion {
+                        threshold_deg: threshold_deg.max(170.0),
+                    },
+                )
+            } else {
+                (paper, bent)
+            }
+        }
+        Method::Paper => (paper, paper),
+        Method::Circularity => (Criterion::Circularity, Criterion::Circularity),
+        Method::Perimeter => (Criterion::Perimeter, Criterion::Perimeter),
+    };
+    ((distal_range, distal), (proximal_range, proximal))
+}
+
+fn debug_data(
+    surface: &TriMesh,
+    fields: &FeatureFields,
+    limbs: &[Limb],
+    torso: &Centreline,
+    step: f32,
+    surface_note: String,
+) -> DebugData {
+    let all = 0..surface.triangles.len();
+    let mut head_isolines = Vec::new();
+    let max = fields
+        .from_head
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(0.0, f32::max);
+    let levels = (max / step) as usize;
+    for k in 1..=levels {
+        for line in isolines::extract(surface, &fields.from_head, k as f32 * step, all.clone()) {
+            head_isolines.push((k, line.points.iter().map(|p| p.to_array()).collect()));
+        }
+    }
+    let names = ["limb_0", "limb_1", "limb_2", "limb_3"];
+    let limb_isolines = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            let loops = l
+                .centreline
+                .sections
+                .iter()
+                .flat_map(|s| {
+                    s.loops
+                        .iter()
+                        .map(|lp| lp.points.iter().map(|p| p.to_array()).collect())
+                })
+                .collect();
+            (n.to_string(), loops)
+        })
+        .collect();
+    let mut centrelines: Vec<(String, Vec<[f32; 3]>)> = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            (
+                n.to_string(),
+                l.centreline.points().iter().map(|p| p.to_array()).collect(),
+            )
+        })
+        .collect();
+    centrelines.push((
+        "torso".into(),
+        torso.points().iter().map(|p| p.to_array()).collect(),
+    ));
+    let profile = |line: &Centreline| {
+        let angles = joints::angles_deg(line, 4);
+        line.sections
+            .iter()
+            .zip(angles)
+            .map(|(s, a)| [s.level, a, s.circularity, s.perimeter])
+            .collect()
+    };
+    let mut profiles: Vec<(String, Vec<[f32; 4]>)> = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| (n.to_string(), profile(&l.centreline)))
+        .collect();
+    profiles.push(("torso".into(), profile(torso)));
+    let limb_ends = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            (
+                n.to_string(),
+                surface.positions[l.tip as usize].to_array(),
+                l.root.to_array(),
+            )
+        })
+        .collect();
+    DebugData {
+        head_isolines,
+        limb_isolines,
+        centrelines,
+        profiles,
+        limb_ends,
+        body_length: fields.body_length,
+        leg_separation: fields.leg_separation,
+        surface: surface_note,
+    }
 }

@@ -1,6 +1,9 @@
 //! The named humanoid skeleton: the 22 canonical joints of the bench protocol,
 //! their parents, and the skeleton file format.
 
+use crate::centreline::Centreline;
+use crate::pipeline::Limb;
+use crate::Error;
 use glam::Vec3;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -130,6 +133,173 @@ impl Skeleton {
         // Serialising plain numbers and strings cannot fail.
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
+}
+
+/// Proportions that place the joints the isolines do not mark, measured on
+/// artist rigs (Mixamo and MakeHuman characters, many poses) and kept as named
+/// constants so they can be re-measured. Trunk levels are fractions of the
+/// head-to-crotch geodesic distance along the torso centreline; the shoulder and
+/// hip heights are fractions of the pelvis-to-neck distance, measured from the
+/// pelvis; lateral offsets are in body lengths (head-to-foot geodesic).
+mod proportion {
+    pub const HEAD: f32 = 0.26;
+    pub const NECK: f32 = 0.32;
+    pub const CHEST: f32 = 0.51;
+    pub const SPINE: f32 = 0.64;
+    pub const PELVIS: f32 = 0.82;
+    pub const SHOULDER_HEIGHT: f32 = 0.90;
+    pub const SHOULDER_LATERAL: f32 = 0.095;
+    pub const HIP_HEIGHT: f32 = -0.07;
+    pub const HIP_LATERAL: f32 = 0.05;
+}
+
+/// What the earlier stages found, for placing the named joints.
+pub struct BodyParts<'a> {
+    pub positions: &'a [Vec3],
+    pub head_top: Vec3,
+    /// Two arms then two legs; index 0 and 2 are on one side, 1 and 3 on the other.
+    pub limbs: &'a [Limb],
+    pub torso: &'a Centreline,
+    /// Mean head-to-foot geodesic distance.
+    pub body_length: f32,
+    /// Head-field level at which the legs separate (the crotch).
+    pub leg_separation: f32,
+}
+
+/// Joint positions in [`JOINT_NAMES`] order, the named extremities, and warnings.
+pub struct Assembled {
+    pub joints: [Vec3; 22],
+    pub features: Features,
+    pub warnings: Vec<String>,
+}
+
+/// Point on a centreline at `level`, interpolated between sections.
+fn point_at(line: &Centreline, level: f32) -> Option<Vec3> {
+    let s = &line.sections;
+    let first = s.first()?;
+    if level <= first.level {
+        return Some(first.centre);
+    }
+    for w in s.windows(2) {
+        if level <= w[1].level {
+            let t = (level - w[0].level) / (w[1].level - w[0].level).max(f32::MIN_POSITIVE);
+            return Some(w[0].centre.lerp(w[1].centre, t));
+        }
+    }
+    s.last().map(|l| l.centre)
+}
+
+/// Place all 22 joints and decide the character's left and right.
+///
+/// Left and right come from the body itself: "up" runs from the pelvis to the
+/// neck, "forward" is where the feet point (ankle to toe tip, averaged over both
+/// feet, made perpendicular to up), and the character's left is up × forward
+/// (facing +Z with +Y up, its left hand is at +X). Each limb takes the side its
+/// root lies on, so crossed hands or feet do not swap names.
+pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
+    use proportion::*;
+    let mut warnings = Vec::new();
+    let limbs = parts.limbs;
+    if limbs.len() != 4 {
+        return Err(Error::NotHuman("it does not have four limbs".into()));
+    }
+    let tip = |i: usize| parts.positions[limbs[i].tip as usize];
+    let crotch = parts.leg_separation;
+    let torso_at = |fraction: f32| point_at(parts.torso, fraction * crotch);
+    let (Some(neck), Some(pelvis)) = (torso_at(NECK), torso_at(PELVIS)) else {
+        return Err(Error::NotHuman(
+            "no torso was found between the arms and the legs".into(),
+        ));
+    };
+    let torso_length = neck.distance(pelvis);
+    let up = (neck - pelvis)
+        .try_normalize()
+        .ok_or_else(|| Error::NotHuman("its torso has no length".into()))?;
+    let head = torso_at(HEAD).unwrap_or(neck);
+    let chest = torso_at(CHEST).unwrap_or(neck.lerp(pelvis, 0.4));
+    let spine = torso_at(SPINE).unwrap_or(neck.lerp(pelvis, 0.7));
+    let flat = |v: Vec3| v - up * v.dot(up);
+    // Shoulders: at a fixed height on the trunk, out towards where each arm leaves it.
+    let shoulder_base = pelvis + up * SHOULDER_HEIGHT * torso_length;
+    let shoulders = [0, 1].map(|i| {
+        let out = flat(limbs[i].root - shoulder_base).normalize_or_zero();
+        shoulder_base + out * SHOULDER_LATERAL * parts.body_length
+    });
+    // Hips: the thighs may point anywhere (sitting, kicking); the line between
+    // the two leg roots still runs across the pelvis.
+    let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
+    let across = flat(limbs[2].root - limbs[3].root).normalize_or_zero();
+    let hips = [
+        hip_base + across * HIP_LATERAL * parts.body_length,
+        hip_base - across * HIP_LATERAL * parts.body_length,
+    ];
+
+    let mut forward = Vec3::ZERO;
+    for i in [2, 3] {
+        let foot = tip(i) - limbs[i].distal.position;
+        forward += (foot - up * foot.dot(up)).normalize_or_zero();
+    }
+    let forward = forward.try_normalize().unwrap_or_else(|| {
+        warnings
+            .push("the feet give no forward direction; left and right may be swapped".to_string());
+        up.any_orthonormal_vector()
+    });
+    let left = up.cross(forward);
+    let arm_left = if (shoulders[0] - shoulders[1]).dot(left) >= 0.0 {
+        [0, 1]
+    } else {
+        [1, 0]
+    };
+    let leg_left = if (hips[0] - hips[1]).dot(left) >= 0.0 {
+        [2, 3]
+    } else {
+        [3, 2]
+    };
+
+    let mut joints = [Vec3::ZERO; 22];
+    let mut set = |name: &str, p: Vec3| {
+        if let Some(i) = joint_index(name) {
+            joints[i] = p;
+        }
+    };
+    set("pelvis", pelvis);
+    set("spine", spine);
+    set("chest", chest);
+    set("neck", neck);
+    set("head", head);
+    set("head_top", parts.head_top);
+    for (side, (arm, leg)) in ["l", "r"].iter().zip(arm_left.iter().zip(leg_left.iter())) {
+        let (a, l) = (&limbs[*arm], &limbs[*leg]);
+        set(&format!("shoulder_{side}"), shoulders[*arm]);
+        set(&format!("elbow_{side}"), a.proximal.position);
+        set(&format!("wrist_{side}"), a.distal.position);
+        set(&format!("hand_tip_{side}"), tip(*arm));
+        set(&format!("hip_{side}"), hips[*leg - 2]);
+        set(&format!("knee_{side}"), l.proximal.position);
+        set(&format!("ankle_{side}"), l.distal.position);
+        set(&format!("toe_tip_{side}"), tip(*leg));
+    }
+    for (i, limb) in limbs.iter().enumerate() {
+        for choice in [&limb.distal, &limb.proximal] {
+            if choice.rule == crate::joints::Rule::Proportion {
+                warnings.push(format!(
+                    "limb {i}: a joint was placed by proportion (its centreline is short)"
+                ));
+            }
+        }
+    }
+    let features = Features {
+        head: parts.head_top.to_array(),
+        hand_l: tip(arm_left[0]).to_array(),
+        hand_r: tip(arm_left[1]).to_array(),
+        foot_l: tip(leg_left[0]).to_array(),
+        foot_r: tip(leg_left[1]).to_array(),
+    };
+    Ok(Assembled {
+        joints,
+        features,
+        warnings,
+    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,470 @@
+//! Command-line parsing (hand-rolled: two subcommands, a dozen flags).
+//!
+//! Flags take their value as the next argument or after `=` (`--levels 150`,
+//! `--levels=150`); `--` ends the flags.
+
+use isorig_core::pipeline::{GeodesicSolver, Method, Options};
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+/// What the user asked for.
+#[derive(Debug)]
+pub enum Command {
+    /// Print this text on stdout and exit 0.
+    Help(String),
+    Version,
+    Extract(ExtractArgs),
+    Eval(EvalArgs),
+}
+
+/// Where `extract` writes the skeleton.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Output {
+    Stdout,
+    File(PathBuf),
+}
+
+#[derive(Debug)]
+pub struct ExtractArgs {
+    pub input: PathBuf,
+    /// `None`: IN's stem + `.skeleton.json`, beside IN.
+    pub output: Option<Output>,
+    pub dump: Option<PathBuf>,
+    pub options: Options,
+    pub quiet: bool,
+}
+
+#[derive(Debug)]
+pub struct EvalArgs {
+    /// `None`: `../shared/bench` if it exists.
+    pub dir: Option<PathBuf>,
+    /// Never empty; the first one gets the per-model table and the worst list.
+    pub methods: Vec<Method>,
+    pub model: Option<String>,
+    pub json: bool,
+    pub out_dir: Option<PathBuf>,
+    pub options: Options,
+    pub quiet: bool,
+}
+
+/// A usage error: exit code 2, the message on one line.
+#[derive(Debug, PartialEq)]
+pub struct UsageError(pub String);
+
+pub const ALL_METHODS: [Method; 4] = Method::ALL;
+
+pub fn method_name(m: Method) -> &'static str {
+    m.name()
+}
+
+pub fn solver_name(s: GeodesicSolver) -> &'static str {
+    s.name()
+}
+
+fn parse_method(s: &str) -> Result<Method, UsageError> {
+    ALL_METHODS
+        .into_iter()
+        .find(|m| method_name(*m) == s)
+        .ok_or_else(|| {
+            UsageError(format!(
+                "unknown method '{s}' (expected isorig, paper, circularity or perimeter)"
+            ))
+        })
+}
+
+fn parse_solver(s: &str) -> Result<GeodesicSolver, UsageError> {
+    [GeodesicSolver::Unfolding, GeodesicSolver::Dijkstra]
+        .into_iter()
+        .find(|g| solver_name(*g) == s)
+        .ok_or_else(|| {
+            UsageError(format!(
+                "unknown geodesic solver '{s}' (expected unfolding or dijkstra)"
+            ))
+        })
+}
+
+fn parse_methods(s: &str) -> Result<Vec<Method>, UsageError> {
+    let mut out = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let m = parse_method(part)?;
+        if !out.contains(&m) {
+            out.push(m);
+        }
+    }
+    if out.is_empty() {
+        return Err(UsageError("--methods needs at least one method".into()));
+    }
+    Ok(out)
+}
+
+fn parse_count(flag: &str, s: &str) -> Result<usize, UsageError> {
+    match s.parse::<usize>() {
+        Ok(n) if n > 0 => Ok(n),
+        _ => Err(UsageError(format!(
+            "{flag} needs a positive whole number, not '{s}'"
+        ))),
+    }
+}
+
+fn parse_degrees(flag: &str, s: &str) -> Result<f32, UsageError> {
+    match s.parse::<f32>() {
+        Ok(d) if d.is_finite() && d > 0.0 && d <= 180.0 => Ok(d),
+        _ => Err(UsageError(format!(
+            "{flag} needs an angle in degrees in (0, 180], not '{s}'"
+        ))),
+    }
+}
+
+pub fn main_usage() -> String {
+    "isorig: extract a named 22-joint human skeleton from a triangle mesh (OBJ).
+
+Usage:
+  isorig extract IN.obj [-o OUT.json] [options]   write the skeleton of one mesh
+  isorig eval [DIR] [options]                     score every method on a bench folder
+  isorig --help | --version
+
+Run 'isorig extract --help' or 'isorig eval --help' for the options.
+"
+    .to_string()
+}
+
+fn pipeline_options_help() -> String {
+    let d = Options::default();
+    format!(
+        "      --geodesic G           unfolding | dijkstra (default {})
+      --levels N             number of isolines from the head (default {})
+      --window T             angle window, in levels (default {})
+      --angle-threshold DEG  above this centreline angle a joint counts as unbent
+                             (default {})",
+        solver_name(d.solver),
+        d.levels,
+        d.window,
+        d.angle_threshold_deg
+    )
+}
+
+pub fn extract_usage() -> String {
+    let d = Options::default();
+    format!(
+        "Usage: isorig extract IN.obj [-o OUT.json] [options]
+
+Extract the 22-joint skeleton of a human mesh and write it as JSON (format
+isorig-skeleton, version 1; positions in the input's own frame and units).
+The output is written whole or not at all.
+
+Options:
+  -o, --output PATH          output file (default: IN's stem + .skeleton.json,
+                             beside IN); '-' writes to stdout
+      --method M             paper | circularity | perimeter (default {})
+{}
+      --dump DEBUG.json      also write the isolines and centrelines as JSON
+  -q, --quiet                no summary line on stderr
+  -h, --help                 this text
+
+Exit status: 0 on success, 1 if the mesh could not be rigged (one line on
+stderr says why), 2 for a usage error.
+",
+        method_name(d.method),
+        pipeline_options_help()
+    )
+}
+
+pub fn eval_usage() -> String {
+    format!(
+        "Usage: isorig eval [DIR] [options]
+
+Run every pose of a bench folder (DIR/MODEL/POSE.obj with POSE.json beside it;
+default DIR: ../shared/bench) through each method and score it: error =
+|predicted - true| / height x 100 (% of height) per canonical joint; a missing
+joint or a failed pose is a miss, counted apart.
+
+Options:
+      --methods LIST         comma-separated, first one gets the per-model table
+                             (default isorig,paper,circularity,perimeter)
+      --model NAME           only this model folder
+      --json                 print the whole report as one JSON object
+      --out-dir DIR          write each predicted skeleton as
+                             DIR/METHOD/MODEL__POSE.skeleton.json
+{}
+  -q, --quiet                no progress lines on stderr
+  -h, --help                 this text
+",
+        pipeline_options_help()
+    )
+}
+
+/// Splits `--flag=value` and hands out values.
+struct Cursor {
+    args: std::vec::IntoIter<OsString>,
+    /// The value after `=` of the flag just read, if any.
+    inline: Option<String>,
+}
+
+impl Cursor {
+    fn value(&mut self, flag: &str) -> Result<OsString, UsageError> {
+        if let Some(v) = self.inline.take() {
+            return Ok(v.into());
+        }
+        self.args
+            .next()
+            .ok_or_else(|| UsageError(format!("{flag} needs a value")))
+    }
+
+    fn str_value(&mut self, flag: &str) -> Result<String, UsageError> {
+        self.value(flag)?
+            .into_string()
+            .map_err(|_| UsageError(format!("the value of {flag} is not valid text")))
+    }
+}
+
+/// One argument: a flag (with `=value` split off) or a positional.
+enum Arg {
+    Flag(String),
+    Positional(OsString),
+}
+
+fn next_arg(c: &mut Cursor, flags_done: &mut bool) -> Result<Option<Arg>, UsageError> {
+    if let Some(v) = c.inline.take() {
+        return Err(UsageError(format!("unexpected value '{v}'")));
+    }
+    loop {
+        let Some(raw) = c.args.next() else {
+            return Ok(None);
+        };
+        if *flags_done {
+            return Ok(Some(Arg::Positional(raw)));
+        }
+        let Some(s) = raw.to_str() else {
+            return Ok(Some(Arg::Positional(raw)));
+        };
+        if s == "--" {
+            *flags_done = true;
+            continue;
+        }
+        if s.len() > 1 && s.starts_with('-') {
+            if let Some((name, value)) = s.split_once('=') {
+                c.inline = Some(value.to_string());
+                return Ok(Some(Arg::Flag(name.to_string())));
+            }
+            return Ok(Some(Arg::Flag(s.to_string())));
+        }
+        return Ok(Some(Arg::Positional(raw)));
+    }
+}
+
+/// Pipeline flags shared by both subcommands. Returns false if `flag` is not one.
+fn pipeline_flag(c: &mut Cursor, flag: &str, o: &mut Options) -> Result<bool, UsageError> {
+    match flag {
+        "--geodesic" => o.solver = parse_solver(&c.str_value(flag)?)?,
+        "--levels" => o.levels = parse_count(flag, &c.str_value(flag)?)?,
+        "--window" => o.window = parse_count(flag, &c.str_value(flag)?)?,
+        "--angle-threshold" => o.angle_threshold_deg = parse_degrees(flag, &c.str_value(flag)?)?,
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
+
+fn unknown(flag: &str, command: &str) -> UsageError {
+    UsageError(format!(
+        "unknown option '{flag}' for '{command}' (see 'isorig {command} --help')"
+    ))
+}
+
+/// Parse the arguments after the program name.
+pub fn parse(args: Vec<OsString>) -> Result<Command, UsageError> {
+    let mut c = Cursor {
+        args: args.into_iter(),
+        inline: None,
+    };
+    let mut flags_done = false;
+    let command = match next_arg(&mut c, &mut flags_done)? {
+        None => return Err(UsageError("no command given (try 'isorig --help')".into())),
+        Some(Arg::Flag(f)) => match f.as_str() {
+            "-h" | "--help" => return Ok(Command::Help(main_usage())),
+            "-V" | "--version" => return Ok(Command::Version),
+            _ => {
+                return Err(UsageError(format!(
+                    "unknown option '{f}' (try 'isorig --help')"
+                )))
+            }
+        },
+        Some(Arg::Positional(p)) => p.to_string_lossy().into_owned(),
+    };
+    match command.as_str() {
+        "extract" => parse_extract(c),
+        "eval" => parse_eval(c),
+        "help" => Ok(Command::Help(main_usage())),
+        other => Err(UsageError(format!(
+            "unknown command '{other}' (expected extract or eval)"
+        ))),
+    }
+}
+
+fn parse_extract(mut c: Cursor) -> Result<Command, UsageError> {
+    let mut flags_done = false;
+    let mut input: Option<PathBuf> = None;
+    let mut output = None;
+    let mut dump = None;
+    let mut options = Options::default();
+    let mut quiet = false;
+    while let Some(arg) = next_arg(&mut c, &mut flags_done)? {
+        match arg {
+            Arg::Positional(p) => {
+                if input.is_some() {
+                    return Err(UsageError(format!(
+                        "extract takes one input file; '{}' is one too many",
+                        p.to_string_lossy()
+                    )));
+                }
+                input = Some(PathBuf::from(p));
+            }
+            Arg::Flag(f) => match f.as_str() {
+                "-h" | "--help" => return Ok(Command::Help(extract_usage())),
+                "-o" | "--output" => {
+                    let v = c.value(&f)?;
+                    output = Some(if v == "-" {
+                        Output::Stdout
+                    } else {
+                        Output::File(PathBuf::from(v))
+                    });
+                }
+                "--method" => options.method = parse_method(&c.str_value(&f)?)?,
+                "--dump" => dump = Some(PathBuf::from(c.value(&f)?)),
+                "-q" | "--quiet" => quiet = true,
+                _ => {
+                    if !pipeline_flag(&mut c, &f, &mut options)? {
+                        return Err(unknown(&f, "extract"));
+                    }
+                }
+            },
+        }
+    }
+    let input = input
+        .ok_or_else(|| UsageError("extract needs an input file: isorig extract IN.obj".into()))?;
+    options.keep_debug = dump.is_some();
+    Ok(Command::Extract(ExtractArgs {
+        input,
+        output,
+        dump,
+        options,
+        quiet,
+    }))
+}
+
+fn parse_eval(mut c: Cursor) -> Result<Command, UsageError> {
+    let mut flags_done = false;
+    let mut dir: Option<PathBuf> = None;
+    let mut methods = ALL_METHODS.to_vec();
+    let mut model = None;
+    let mut json = false;
+    let mut out_dir = None;
+    let mut options = Options::default();
+    let mut quiet = false;
+    while let Some(arg) = next_arg(&mut c, &mut flags_done)? {
+        match arg {
+            Arg::Positional(p) => {
+                if dir.is_some() {
+                    return Err(UsageError(format!(
+                        "eval takes one folder; '{}' is one too many",
+                        p.to_string_lossy()
+                    )));
+                }
+                dir = Some(PathBuf::from(p));
+            }
+            Arg::Flag(f) => match f.as_str() {
+                "-h" | "--help" => return Ok(Command::Help(eval_usage())),
+                "--methods" | "--method" => methods = parse_methods(&c.str_value(&f)?)?,
+                "--model" => model = Some(c.str_value(&f)?),
+                "--json" => json = true,
+                "--out-dir" => out_dir = Some(PathBuf::from(c.value(&f)?)),
+                "-q" | "--quiet" => quiet = true,
+                _ => {
+                    if !pipeline_flag(&mut c, &f, &mut options)? {
+                        return Err(unknown(&f, "eval"));
+                    }
+                }
+            },
+        }
+    }
+    Ok(Command::Eval(EvalArgs {
+        dir,
+        methods,
+        model,
+        json,
+        out_dir,
+        options,
+        quiet,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_strs(args: &[&str]) -> Result<Command, UsageError> {
+        parse(args.iter().map(OsString::from).collect())
+    }
+
+    #[test]
+    fn extract_with_flags_in_both_spellings() {
+        let Ok(Command::Extract(a)) = parse_strs(&[
+            "extract",
+            "m.obj",
+            "-o",
+            "-",
+            "--levels=80",
+            "--window",
+            "3",
+            "--method",
+            "perimeter",
+            "--geodesic=dijkstra",
+            "--angle-threshold",
+            "150.5",
+            "--dump",
+            "d.json",
+        ]) else {
+            panic!("should parse");
+        };
+        assert_eq!(a.input, PathBuf::from("m.obj"));
+        assert_eq!(a.output, Some(Output::Stdout));
+        assert_eq!(a.options.levels, 80);
+        assert_eq!(a.options.window, 3);
+        assert_eq!(a.options.method, Method::Perimeter);
+        assert_eq!(a.options.solver, GeodesicSolver::Dijkstra);
+        assert_eq!(a.options.angle_threshold_deg, 150.5);
+        assert!(a.options.keep_debug);
+    }
+
+    #[test]
+    fn usage_errors() {
+        assert!(parse_strs(&[]).is_err());
+        assert!(parse_strs(&["frobnicate"]).is_err());
+        assert!(parse_strs(&["extract"]).is_err());
+        assert!(parse_strs(&["extract", "a.obj", "b.obj"]).is_err());
+        assert!(parse_strs(&["extract", "a.obj", "--bogus"]).is_err());
+        assert!(parse_strs(&["extract", "a.obj", "--levels", "0"]).is_err());
+        assert!(parse_strs(&["extract", "a.obj", "--levels"]).is_err());
+        assert!(parse_strs(&["extract", "a.obj", "--angle-threshold", "nan"]).is_err());
+        assert!(parse_strs(&["extract", "a.obj", "--quiet=yes"]).is_err());
+        assert!(parse_strs(&["eval", "--methods", "paper,nope"]).is_err());
+    }
+
+    #[test]
+    fn eval_methods_keep_order_and_drop_repeats() {
+        let Ok(Command::Eval(a)) =
+            parse_strs(&["eval", "bench", "--methods", "perimeter,paper,perimeter"])
+        else {
+            panic!("should parse");
+        };
+        assert_eq!(a.methods, vec![Method::Perimeter, Method::Paper]);
+        assert_eq!(a.dir, Some(PathBuf::from("bench")));
+    }
+
+    #[test]
+    fn double_dash_makes_a_dash_name_a_file() {
+        let Ok(Command::Extract(a)) = parse_strs(&["extract", "--", "-odd.obj"]) else {
+            panic!("should parse");
+        };
+        assert_eq!(a.input, PathBuf::from("-odd.obj"));
+    }
+}

@@ -1,0 +1,140 @@
+//! `isorig extract`: one mesh in, one skeleton file out.
+
+use crate::args::{ExtractArgs, Output};
+use crate::files;
+use crate::Failure;
+use isorig_core::pipeline::{extract_obj, DebugData};
+use isorig_core::Error;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// IN's stem + `.skeleton.json`, in IN's folder.
+pub fn default_output(input: &Path) -> PathBuf {
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "mesh".into());
+    input.with_file_name(format!("{stem}.skeleton.json"))
+}
+
+/// Exit code for a pipeline error: a bad option is the user's usage error.
+pub fn exit_code(e: &Error) -> u8 {
+    match e {
+        Error::BadOption(_) => 2,
+        _ => 1,
+    }
+}
+
+pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
+    let name = a.input.display().to_string();
+    let fail = |code: u8, why: String| Failure {
+        code,
+        message: format!("{name}: {why}"),
+    };
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| Output::File(default_output(&a.input)));
+    if let Output::File(out) = &output {
+        if out == &a.input || a.dump.as_deref() == Some(out.as_path()) {
+            return Err(fail(
+                2,
+                format!("refusing to write the skeleton over {}", out.display()),
+            ));
+        }
+    }
+    if a.dump.as_deref() == Some(a.input.as_path()) {
+        return Err(fail(
+            2,
+            "refusing to write the debug dump over the input".into(),
+        ));
+    }
+
+    let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
+    let start = Instant::now();
+    let extraction = files::catch_panic(|| extract_obj(&bytes, &a.options))
+        .map_err(|why| fail(101, why))?
+        .map_err(|e| fail(exit_code(&e), e.to_string()))?;
+    let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
+    drop(bytes);
+
+    let skeleton = &extraction.skeleton;
+    let mut skeleton_json = skeleton.to_json();
+    skeleton_json.push('\n');
+    let dump_json = match &a.dump {
+        None => None,
+        Some(path) => {
+            let fallback = DebugData::default();
+            let debug = extraction.debug.as_ref().unwrap_or(&fallback);
+            let json = serde_json::to_string(debug)
+                .map_err(|e| fail(1, format!("cannot encode the debug data: {e}")))?;
+            Some((path.as_path(), json))
+        }
+    };
+
+    let out_label = match &output {
+        Output::Stdout => {
+            if let Some((path, json)) = &dump_json {
+                files::write_atomic(path, json.as_bytes()).map_err(|why| fail(1, why))?;
+            }
+            let mut stdout = std::io::stdout().lock();
+            stdout
+                .write_all(skeleton_json.as_bytes())
+                .and_then(|_| stdout.flush())
+                .map_err(|e| fail(1, format!("cannot write to stdout: {e}")))?;
+            "stdout".to_string()
+        }
+        Output::File(out) => {
+            let mut outputs: Vec<(&Path, &[u8])> = vec![(out.as_path(), skeleton_json.as_bytes())];
+            if let Some((path, json)) = &dump_json {
+                outputs.push((path, json.as_bytes()));
+            }
+            files::write_all_atomic(&outputs).map_err(|why| fail(1, why))?;
+            out.display().to_string()
+        }
+    };
+
+    if !a.quiet {
+        for w in &skeleton.warnings {
+            eprintln!("isorig: {name}: warning: {w}");
+        }
+        if a.dump.is_some() && extraction.debug.is_none() {
+            eprintln!(
+                "isorig: {name}: warning: the pipeline kept no debug data; the dump is empty"
+            );
+        }
+        let pipeline = skeleton
+            .timings_ms
+            .get("total")
+            .map(|t| format!(" (pipeline {t:.0} ms)"))
+            .unwrap_or_default();
+        let dump = a
+            .dump
+            .as_ref()
+            .map(|d| format!(", debug -> {}", d.display()))
+            .unwrap_or_default();
+        eprintln!(
+            "isorig: {name}: {} joints in {wall_ms:.0} ms{pipeline} -> {out_label}{dump}",
+            skeleton.joints.len()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_output_sits_beside_the_input() {
+        assert_eq!(
+            default_output(Path::new("dir/sub/man.obj")),
+            PathBuf::from("dir/sub/man.skeleton.json")
+        );
+        assert_eq!(
+            default_output(Path::new("man")),
+            PathBuf::from("man.skeleton.json")
+        );
+    }
+}

@@ -1,0 +1,529 @@
+//! The `isorig` binary on inputs it must refuse, each written here into a fresh
+//! temporary folder: a non-zero exit, exactly one line on stderr naming the
+//! problem, no output file, no panic. Plus usage errors and a tiny `eval` run.
+//!
+//! Some cases (one triangle, a cube, a sphere) need the whole pipeline: they fail
+//! until the core can tell a human from a box.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// A fresh folder under the system temp dir, removed on drop.
+struct Scratch {
+    dir: PathBuf,
+}
+
+impl Scratch {
+    fn new(name: &str) -> Scratch {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("isorig-cli-test-{}-{n}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        Scratch { dir }
+    }
+
+    fn file(&self, name: &str, contents: &[u8]) -> PathBuf {
+        let p = self.dir.join(name);
+        if let Some(parent) = p.parent() {
+            fs::create_dir_all(parent).unwrap();
+        }
+        fs::write(&p, contents).unwrap();
+        p
+    }
+
+    /// Names of the files in the folder (top level), sorted.
+    fn listing(&self) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(&self.dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn isorig(args: &[&std::ffi::OsStr], cwd: Option<&Path>) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_isorig"));
+    cmd.args(args);
+    if let Some(d) = cwd {
+        cmd.current_dir(d);
+    }
+    cmd.output().unwrap()
+}
+
+fn stderr_of(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Non-zero exit `code`, exactly one stderr line that starts with `isorig: `,
+/// names `mentions` and contains one of `any_of` (case-insensitive), no panic.
+fn assert_one_line_failure(out: &Output, code: i32, mentions: &str, any_of: &[&str]) {
+    let err = stderr_of(out);
+    assert!(!err.contains("panicked"), "panic: {err}");
+    assert_eq!(out.status.code(), Some(code), "exit status; stderr: {err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "exactly one stderr line, got: {err:?}");
+    let line = lines[0];
+    assert!(line.starts_with("isorig: "), "{line}");
+    assert!(line.contains(mentions), "'{line}' should name '{mentions}'");
+    let lower = line.to_lowercase();
+    assert!(
+        any_of.iter().any(|w| lower.contains(&w.to_lowercase())),
+        "'{line}' should say one of {any_of:?}"
+    );
+}
+
+/// Run `isorig extract IN` on `contents` (default output beside it, and again
+/// with `-o` to stdout); check the failure and that no file appeared.
+fn refuses(name: &str, contents: &[u8], any_of: &[&str]) {
+    let s = Scratch::new(name);
+    let input = s.file("in.obj", contents);
+    let before = s.listing();
+
+    let out = isorig(&["extract".as_ref(), input.as_os_str()], None);
+    assert_one_line_failure(&out, 1, "in.obj", any_of);
+    assert_eq!(s.listing(), before, "no output file may be written");
+
+    let explicit = s.dir.join("out.json");
+    let out = isorig(
+        &[
+            "extract".as_ref(),
+            input.as_os_str(),
+            "-o".as_ref(),
+            explicit.as_os_str(),
+            "-q".as_ref(),
+        ],
+        None,
+    );
+    assert_one_line_failure(&out, 1, "in.obj", any_of);
+    assert!(!explicit.exists());
+    assert_eq!(s.listing(), before);
+
+    let out = isorig(
+        &[
+            "extract".as_ref(),
+            input.as_os_str(),
+            "-o".as_ref(),
+            "-".as_ref(),
+        ],
+        None,
+    );
+    assert_one_line_failure(&out, 1, "in.obj", any_of);
+    assert!(out.stdout.is_empty(), "nothing on stdout on failure");
+}
+
+// ---------------------------------------------------------------- meshes
+
+fn cube_obj() -> String {
+    let mut s =
+        String::from("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n");
+    for f in [
+        [1, 3, 2],
+        [1, 4, 3],
+        [5, 6, 7],
+        [5, 7, 8],
+        [1, 2, 6],
+        [1, 6, 5],
+        [2, 3, 7],
+        [2, 7, 6],
+        [3, 4, 8],
+        [3, 8, 7],
+        [4, 1, 5],
+        [4, 5, 8],
+    ] {
+        s.push_str(&format!("f {} {} {}\n", f[0], f[1], f[2]));
+    }
+    s
+}
+
+fn uv_sphere_obj(rings: usize, segments: usize) -> String {
+    let mut s = String::new();
+    s.push_str("v 0 1 0\n");
+    for r in 1..rings {
+        let theta = std::f64::consts::PI * r as f64 / rings as f64;
+        for k in 0..segments {
+            let phi = 2.0 * std::f64::consts::PI * k as f64 / segments as f64;
+            s.push_str(&format!(
+                "v {:.6} {:.6} {:.6}\n",
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin()
+            ));
+        }
+    }
+    s.push_str("v 0 -1 0\n");
+    let ring = |r: usize, k: usize| 2 + (r - 1) * segments + (k % segments);
+    let bottom = 2 + (rings - 1) * segments;
+    for k in 0..segments {
+        s.push_str(&format!("f 1 {} {}\n", ring(1, k + 1), ring(1, k)));
+        s.push_str(&format!(
+            "f {bottom} {} {}\n",
+            ring(rings - 1, k),
+            ring(rings - 1, k + 1)
+        ));
+    }
+    for r in 1..rings - 1 {
+        for k in 0..segments {
+            let (a, b, c, d) = (
+                ring(r, k),
+                ring(r, k + 1),
+                ring(r + 1, k),
+                ring(r + 1, k + 1),
+            );
+            s.push_str(&format!("f {a} {b} {d}\nf {a} {d} {c}\n"));
+        }
+    }
+    s
+}
+
+// ---------------------------------------------------------------- refusals
+
+#[test]
+fn empty_file() {
+    refuses("empty", b"", &["empty"]);
+}
+
+#[test]
+fn random_bytes() {
+    // A fixed LCG: the same "random" bytes each run, zeros included.
+    let mut x: u32 = 12345;
+    let bytes: Vec<u8> = (0..4096)
+        .map(|_| {
+            x = x.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            (x >> 16) as u8
+        })
+        .collect();
+    refuses("random", &bytes, &["obj"]);
+}
+
+#[test]
+fn plain_text_file() {
+    refuses(
+        "text",
+        b"Dear reader,\nthis is a letter, not a mesh.\nfoo bar\n",
+        &["obj"],
+    );
+}
+
+#[test]
+fn vertices_without_faces() {
+    refuses(
+        "nofaces",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n",
+        &["no faces"],
+    );
+}
+
+#[test]
+fn nan_coordinate() {
+    refuses("nan", b"v 0 0 0\nv NaN 0 0\nv 0 1 0\nf 1 2 3\n", &["nan"]);
+}
+
+#[test]
+fn infinite_coordinate() {
+    refuses(
+        "inf",
+        b"v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n",
+        &["infinite"],
+    );
+}
+
+#[test]
+fn face_index_out_of_range() {
+    refuses(
+        "badindex",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
+        &["missing vertex", "out of range"],
+    );
+}
+
+#[test]
+fn one_triangle() {
+    refuses(
+        "triangle",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        &["no volume", "flat", "human"],
+    );
+}
+
+#[test]
+fn cube() {
+    refuses(
+        "cube",
+        cube_obj().as_bytes(),
+        &["does not look like a human"],
+    );
+}
+
+#[test]
+fn uv_sphere() {
+    refuses(
+        "sphere",
+        uv_sphere_obj(16, 32).as_bytes(),
+        &["does not look like a human"],
+    );
+}
+
+#[test]
+fn missing_file() {
+    let s = Scratch::new("missing");
+    let input = s.dir.join("nowhere.obj");
+    let out = isorig(&["extract".as_ref(), input.as_os_str()], None);
+    assert_one_line_failure(&out, 1, "nowhere.obj", &["no such file"]);
+    assert!(s.listing().is_empty());
+}
+
+#[test]
+fn directory_instead_of_file() {
+    let s = Scratch::new("dir");
+    let input = s.dir.join("folder.obj");
+    fs::create_dir_all(&input).unwrap();
+    let out = isorig(&["extract".as_ref(), input.as_os_str()], None);
+    assert_one_line_failure(&out, 1, "folder.obj", &["directory"]);
+    assert_eq!(s.listing(), vec!["folder.obj".to_string()]);
+}
+
+#[test]
+fn more_vertices_than_the_limit() {
+    // The core's LoadLimits default is 5,000,000 vertices: one more, ~40 MB.
+    let s = Scratch::new("toomany");
+    let input = s.dir.join("in.obj");
+    {
+        let mut w = std::io::BufWriter::new(fs::File::create(&input).unwrap());
+        for _ in 0..5_000_001 {
+            w.write_all(b"v 0 0 0\n").unwrap();
+        }
+        w.write_all(b"f 1 2 3\n").unwrap();
+        w.flush().unwrap();
+    }
+    let out = isorig(&["extract".as_ref(), input.as_os_str()], None);
+    assert_one_line_failure(&out, 1, "in.obj", &["limit"]);
+    assert_eq!(s.listing(), vec!["in.obj".to_string()]);
+}
+
+#[test]
+fn file_over_two_gigabytes() {
+    // A sparse file: no disk used, refused from its size before any reading.
+    let s = Scratch::new("huge");
+    let input = s.dir.join("huge.obj");
+    let f = fs::File::create(&input).unwrap();
+    if f.set_len(2 * 1024 * 1024 * 1024 + 1).is_err() {
+        eprintln!("skipped: this filesystem cannot hold a 2 GB sparse file");
+        return;
+    }
+    drop(f);
+    let out = isorig(&["extract".as_ref(), input.as_os_str()], None);
+    assert_one_line_failure(&out, 1, "huge.obj", &["limit"]);
+    assert_eq!(s.listing(), vec!["huge.obj".to_string()]);
+}
+
+// ---------------------------------------------------------------- usage
+
+#[test]
+fn unknown_flag_is_a_usage_error() {
+    let out = isorig(
+        &[
+            "extract".as_ref(),
+            "x.obj".as_ref(),
+            "--frobnicate".as_ref(),
+        ],
+        None,
+    );
+    assert_one_line_failure(&out, 2, "--frobnicate", &["unknown option"]);
+    let out = isorig(&["--frobnicate".as_ref()], None);
+    assert_one_line_failure(&out, 2, "--frobnicate", &["unknown option"]);
+}
+
+#[test]
+fn other_usage_errors() {
+    for args in [
+        vec![],
+        vec!["frobnicate"],
+        vec!["extract"],
+        vec!["extract", "a.obj", "--levels", "zero"],
+        vec!["extract", "a.obj", "--method", "guess"],
+        vec!["extract", "a.obj", "--geodesic"],
+        vec!["eval", "--methods", "paper,guess"],
+    ] {
+        let args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_ref()).collect();
+        let out = isorig(&args, None);
+        assert_one_line_failure(&out, 2, "isorig: ", &[""]);
+    }
+}
+
+#[test]
+fn help_texts() {
+    let out = isorig(&["--help".as_ref()], None);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("isorig extract") && text.contains("isorig eval"),
+        "{text}"
+    );
+
+    let out = isorig(&["extract".as_ref(), "--help".as_ref()], None);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for flag in [
+        "-o",
+        "--method",
+        "--geodesic",
+        "--levels",
+        "--window",
+        "--angle-threshold",
+        "--dump",
+    ] {
+        assert!(text.contains(flag), "extract --help should list {flag}");
+    }
+
+    let out = isorig(&["eval".as_ref(), "--help".as_ref()], None);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for flag in ["--methods", "--model", "--json", "--out-dir"] {
+        assert!(text.contains(flag), "eval --help should list {flag}");
+    }
+}
+
+// ---------------------------------------------------------------- eval
+
+/// A bench of two fake models: `cubeman` (a cube with four ground-truth joints:
+/// extraction fails, so every joint is a miss) and `blob` (a sphere, no truth).
+fn fake_bench(s: &Scratch) -> PathBuf {
+    let bench = s.dir.join("bench");
+    s.file("bench/cubeman/rest.obj", cube_obj().as_bytes());
+    s.file(
+        "bench/cubeman/rest.json",
+        br#"{
+  "model": "cubeman", "pose": "rest", "units": "metres", "up_axis": "+Y",
+  "height": 1.0, "vertices": 8, "has_ground_truth": true,
+  "canonical": {
+    "elbow_l": {"pos": [0.8, 0.6, 0.5]},
+    "wrist_l": {"pos": [0.9, 0.5, 0.5]},
+    "knee_r":  {"pos": [0.4, 0.3, 0.5]},
+    "head":    {"pos": [0.5, 0.9, 0.5]}
+  }
+}"#,
+    );
+    s.file("bench/blob/pose.obj", uv_sphere_obj(8, 12).as_bytes());
+    s.file(
+        "bench/blob/pose.json",
+        br#"{"model": "blob", "pose": "pose", "height": 2.0, "has_ground_truth": false}"#,
+    );
+    // Not a pose: no JSON beside it.
+    s.file("bench/blob/stray.obj", b"v 0 0 0\n");
+    bench
+}
+
+#[test]
+fn eval_counts_a_failed_pose_as_misses() {
+    let s = Scratch::new("eval");
+    let bench = fake_bench(&s);
+
+    let out = isorig(
+        &[
+            "eval".as_ref(),
+            bench.as_os_str(),
+            "--methods".as_ref(),
+            "paper,perimeter".as_ref(),
+            "-q".as_ref(),
+        ],
+        None,
+    );
+    let err = stderr_of(&out);
+    assert!(out.status.success(), "stderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("cubeman"), "{text}");
+    assert!(text.contains("blob/pose"), "{text}");
+    assert!(text.contains("FAILED"), "{text}");
+    assert!(!text.contains("stray"), "{text}");
+    // The per-model row of cubeman: 8 vertices, 1 pose, 1 failed, 4 misses.
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("cubeman"))
+        .unwrap_or_else(|| panic!("no cubeman row in {text}"));
+    let cells: Vec<&str> = row.split_whitespace().collect();
+    assert_eq!(cells[1..4], ["8", "1", "1"], "{row}");
+    assert_eq!(cells[7], "4", "misses in {row}");
+
+    let out = isorig(
+        &[
+            "eval".as_ref(),
+            bench.as_os_str(),
+            "--methods=paper,perimeter".as_ref(),
+            "--json".as_ref(),
+            "-q".as_ref(),
+        ],
+        None,
+    );
+    assert!(out.status.success(), "stderr: {}", stderr_of(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["models"], 2);
+    assert_eq!(report["poses"], 2);
+    assert_eq!(report["poses_with_ground_truth"], 1);
+    let models = report["per_model"].as_array().unwrap();
+    assert_eq!(models.len(), 2, "one cubeman row per method");
+    for m in models {
+        assert_eq!(m["model"], "cubeman");
+        assert_eq!(m["failed"], 1);
+        assert_eq!(m["all"]["misses"], 4);
+        assert_eq!(m["all"]["n"], 0);
+        assert_eq!(m["limb"]["misses"], 3);
+    }
+    for summary in report["summary"].as_array().unwrap() {
+        let all = summary["groups"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|g| g["group"] == "all joints")
+            .unwrap();
+        assert_eq!(all["misses"], 4);
+        assert!(all["mean"].is_null());
+    }
+    // Both poses failed under both methods.
+    assert_eq!(report["failures"].as_array().unwrap().len(), 4);
+    let detail = report["poses_detail"].as_array().unwrap();
+    let cube = detail.iter().find(|p| p["model"] == "cubeman").unwrap();
+    assert!(cube["errors"]["elbow_l"].is_null());
+}
+
+#[test]
+fn eval_without_a_folder_says_to_give_one() {
+    // The default ../shared/bench does not exist beside a fresh temp folder.
+    let s = Scratch::new("evaldefault");
+    let cwd = s.dir.join("work");
+    fs::create_dir_all(&cwd).unwrap();
+    let out = isorig(&["eval".as_ref()], Some(&cwd));
+    assert_one_line_failure(&out, 2, "shared/bench", &["give one"]);
+}
+
+#[test]
+fn eval_on_an_empty_folder_or_unknown_model() {
+    let s = Scratch::new("evalempty");
+    let out = isorig(&["eval".as_ref(), s.dir.as_os_str()], None);
+    assert_one_line_failure(&out, 1, "isorig: ", &["no poses"]);
+    let bench = fake_bench(&s);
+    let out = isorig(
+        &[
+            "eval".as_ref(),
+            bench.as_os_str(),
+            "--model".as_ref(),
+            "nobody".as_ref(),
+        ],
+        None,
+    );
+    assert_one_line_failure(&out, 1, "nobody", &["no poses"]);
+}
