@@ -46,8 +46,8 @@ impl Centreline {
 }
 
 /// Cut the region `triangles` by `field = k * step`, k = 1, 2, … up to `max_level`.
-/// Levels whose loops are not closed (they run into the region's border) end the
-/// limb; levels with no loop at all are skipped.
+/// Levels whose loops are mostly open (they run into the region's border, or
+/// through a defect of the surface) are skipped, as are levels with no loop.
 pub fn trace(
     mesh: &TriMesh,
     field: &[f32],
@@ -82,12 +82,17 @@ pub fn trace(
     }
     for (k, tris) in by_level.iter().enumerate().skip(1) {
         let level = k as f32 * step;
-        let loops = isolines::extract(mesh, field, level, tris.iter().copied());
-        if loops.is_empty() {
+        let mut loops = isolines::extract(mesh, field, level, tris.iter().copied());
+        // Open pieces are where the level runs into the region's border (near the
+        // limb's root) or through a defect of the surface (a non-manifold edge).
+        let total: f32 = loops.iter().map(|l| l.length()).sum();
+        let open: f32 = loops.iter().filter(|l| !l.closed).map(|l| l.length()).sum();
+        if open > 0.25 * total {
             continue;
         }
-        if loops.iter().any(|l| !l.closed) {
-            break;
+        loops.retain(|l| l.closed);
+        if loops.is_empty() {
+            continue;
         }
         sections.push(section(level, loops));
     }
@@ -134,6 +139,8 @@ pub fn trace_torso(
     for k in 1..=levels {
         let level = k as f32 * step;
         let mut loops = isolines::extract(mesh, from_head, level, triangles.iter().copied());
+        // Where the arms branch off, the cut runs into their regions: keep closed loops.
+        loops.retain(|l| l.closed);
         if loops.is_empty() {
             continue;
         }

@@ -380,6 +380,50 @@ pub fn weld(input: &TriMesh, tolerance: f32) -> (TriMesh, Vec<u32>) {
     (welded, map)
 }
 
+/// Simplify by vertex clustering: all vertices in one cubic cell of size `cell`
+/// (axes of `frame`) merge into their mean; triangles that collapse are dropped.
+/// Fast and good enough for a working surface made of marching-tetrahedra
+/// triangles, which are several per cell.
+pub fn cluster_vertices(mesh: &TriMesh, cell: f32, frame: Mat3) -> TriMesh {
+    let to_local = frame.transpose();
+    let mut cluster_of: HashMap<(i32, i32, i32), u32> =
+        HashMap::with_capacity(mesh.positions.len() / 2);
+    let mut sums: Vec<(Vec3, u32)> = Vec::new();
+    let map: Vec<u32> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let q = (to_local * *p / cell).floor();
+            let key = (q.x as i32, q.y as i32, q.z as i32);
+            let id = *cluster_of.entry(key).or_insert_with(|| {
+                sums.push((Vec3::ZERO, 0));
+                (sums.len() - 1) as u32
+            });
+            sums[id as usize].0 += *p;
+            sums[id as usize].1 += 1;
+            id
+        })
+        .collect();
+    let positions = sums.iter().map(|(s, n)| *s / *n as f32).collect();
+    let mut out = TriMesh {
+        positions,
+        triangles: Vec::new(),
+    };
+    let mut seen = std::collections::HashSet::new();
+    for t in &mesh.triangles {
+        let c = t.map(|v| map[v as usize]);
+        if c[0] == c[1] || c[1] == c[2] || c[0] == c[2] {
+            continue;
+        }
+        let mut key = c;
+        key.sort_unstable();
+        if seen.insert(key) {
+            out.triangles.push(c);
+        }
+    }
+    out
+}
+
 /// Parse, weld and analyse a mesh.
 pub fn load_obj(bytes: &[u8], limits: LoadLimits) -> Result<LoadedMesh, Error> {
     let input = parse_obj(bytes, limits)?;

@@ -300,7 +300,10 @@ pub fn working_surface(loaded: &LoadedMesh, options: &Options) -> Result<(TriMes
     }
     let cell = (hi - lo).length() * options.proxy_cell;
     let frame = mesh.principal_frame();
-    let proxy = volume::solid_proxy(mesh, frame, cell, 1)?;
+    let fine = volume::solid_proxy(mesh, frame, cell, 1)?;
+    // Marching tetrahedra leave several small triangles per voxel; one vertex per
+    // voxel is plenty for geodesics and isolines, and several times faster.
+    let proxy = mesh::cluster_vertices(&fine, cell * 1.0, frame);
     let note = format!(
         "solid proxy ({} vertices; input had {} pieces, largest {:.0} % of the area)",
         proxy.positions.len(),

@@ -234,10 +234,11 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         hip_base - across * HIP_LATERAL * parts.body_length,
     ];
 
+    // A foot lifted or kicked back points mostly up or down: weigh each foot by
+    // how far it reaches forward across the up direction, not by a unit vector.
     let mut forward = Vec3::ZERO;
     for i in [2, 3] {
-        let foot = tip(i) - limbs[i].distal.position;
-        forward += (foot - up * foot.dot(up)).normalize_or_zero();
+        forward += flat(tip(i) - limbs[i].distal.position);
     }
     let forward = forward.try_normalize().unwrap_or_else(|| {
         warnings

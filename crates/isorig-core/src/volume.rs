@@ -498,7 +498,7 @@ fn flood_outside(state: &mut [u8], dims: [usize; 3]) {
             x1 += 1;
         }
         state[row + x0..=row + x1].iter_mut().for_each(|s| *s = 2);
-        let mut visit = |yy: usize, zz: usize, stack: &mut Vec<(usize, usize, usize)>| {
+        let visit = |yy: usize, zz: usize, stack: &mut Vec<(usize, usize, usize)>| {
             let nrow = nx * (yy + ny * zz);
             let mut prev_open = false;
             for xx in x0..=x1 {
@@ -524,16 +524,17 @@ fn flood_outside(state: &mut [u8], dims: [usize; 3]) {
     }
 }
 
-/// Separable [1 2 1] / 4 blur of a float grid (edges clamped).
-fn blur(field: &mut Vec<f32>, dims: [usize; 3]) {
+/// Separable [1 2 1] blur of an integer grid, not normalised (each pass
+/// multiplies the scale by 4; edges clamped). Values must stay below 256.
+fn blur_u8(field: &mut Vec<u8>, dims: [usize; 3]) {
     let [nx, ny, nz] = dims;
     let slab = nx * ny;
-    let mut out = vec![0.0f32; field.len()];
+    let mut out = vec![0u8; field.len()];
     for (src, dst) in field.chunks_exact(nx).zip(out.chunks_exact_mut(nx)) {
         for x in 0..nx {
             let a = src[x.saturating_sub(1)];
             let b = src[(x + 1).min(nx - 1)];
-            dst[x] = 0.25 * (a + b) + 0.5 * src[x];
+            dst[x] = a.wrapping_add(b).wrapping_add(src[x].wrapping_mul(2));
         }
     }
     std::mem::swap(field, &mut out);
@@ -544,8 +545,18 @@ fn blur(field: &mut Vec<f32>, dims: [usize; 3]) {
                 let l = block + i.saturating_sub(1) * width;
                 let c = block + i * width;
                 let r = block + (i + 1).min(n - 1) * width;
-                for k in 0..width {
-                    out[c + k] = 0.25 * (field[l + k] + field[r + k]) + 0.5 * field[c + k];
+                let (left, centre, right) = (
+                    &field[l..l + width],
+                    &field[c..c + width],
+                    &field[r..r + width],
+                );
+                for (((d, &a), &m), &b) in out[c..c + width]
+                    .iter_mut()
+                    .zip(left)
+                    .zip(centre)
+                    .zip(right)
+                {
+                    *d = a.wrapping_add(b).wrapping_add(m.wrapping_mul(2));
                 }
             }
         }
@@ -555,13 +566,16 @@ fn blur(field: &mut Vec<f32>, dims: [usize; 3]) {
 
 /// Call `mark` with points (in voxel units) whose voxels form a thin,
 /// 6-separating digital version of the triangle: one point per voxel column
-/// along the dominant axis of its normal, plus its edges sampled every half voxel.
-fn rasterise_triangle(tri: [Vec3; 3], mark: &mut impl FnMut(Vec3)) {
+/// along the dominant axis of its normal, plus (if `edges`) the inside of its
+/// edges sampled every half voxel; the corners are marked by the caller.
+fn rasterise_triangle(tri: [Vec3; 3], edges: bool, mark: &mut impl FnMut(Vec3)) {
     let [a, b, c] = tri;
-    for (p, q) in [(a, b), (b, c), (c, a)] {
-        let n = ((p.distance(q) * 2.0).ceil() as usize).clamp(1, 1 << 16);
-        for i in 0..n {
-            mark(p.lerp(q, i as f32 / n as f32));
+    if edges {
+        for (p, q) in [(a, b), (b, c), (c, a)] {
+            let n = ((p.distance(q) * 2.0).ceil() as usize).clamp(1, 1 << 16);
+            for i in 1..n {
+                mark(p.lerp(q, i as f32 / n as f32));
+            }
         }
     }
     let normal = (b - a).cross(c - a);
@@ -690,9 +704,22 @@ pub fn solid_proxy(
         let v = g.floor().clamp(Vec3::ZERO, max_index);
         grid[v.x as usize + nx * (v.y as usize + ny * v.z as usize)] = 1;
     };
+    let voxel: Vec<Vec3> = local.iter().map(|&p| (p - origin) * inv_cell).collect();
+    drop(local);
+    let mut used = vec![false; voxel.len()];
     for t in &mesh.triangles {
-        let tri = t.map(|v| (local[v as usize] - origin) * inv_cell);
-        rasterise_triangle(tri, &mut mark);
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    for (g, _) in voxel.iter().zip(&used).filter(|(_, &u)| u) {
+        mark(*g);
+    }
+    // Edge samples plug the seams where neighbouring triangles' dominant axes
+    // differ; any closing (close_voxels >= 1) plugs those anyway.
+    let edges = close_voxels == 0;
+    for t in &mesh.triangles {
+        rasterise_triangle(t.map(|v| voxel[v as usize]), edges, &mut mark);
     }
 
     // 2. Close: dilate, fill the outside, erode (= dilate the outside).
@@ -708,7 +735,7 @@ pub fn solid_proxy(
     // through them (on average through their centres): solid voxels on the
     // boundary count as half full, which puts the 0.5 level at their centres
     // instead of half a voxel outside the input.
-    let mut field = vec![0.0f32; total];
+    let mut occupancy = vec![0u8; total];
     let slab = nx * ny;
     for z in 1..nz - 1 {
         for y in 1..ny - 1 {
@@ -725,15 +752,19 @@ pub fn solid_proxy(
                     | grid[i + nx]
                     | grid[i - slab]
                     | grid[i + slab];
-                field[i] = if boundary != 0 { 0.5 } else { 1.0 };
+                occupancy[i] = if boundary != 0 { 1 } else { 2 };
             }
         }
     }
     drop(grid);
-    blur(&mut field, dims);
-    for f in field.iter_mut() {
-        *f = 0.5 - *f;
-    }
+    // Occupancy in halves (0..=2), blurred by [1 2 1] along each axis in
+    // integers: 2 * 4 * 4 * 4 = 128 at most, so the 0.5 level is 64.
+    blur_u8(&mut occupancy, dims);
+    let field: Vec<f32> = occupancy
+        .iter()
+        .map(|&o| (64.0 - o as f32) * (1.0 / 128.0))
+        .collect();
+    drop(occupancy);
     let surface = march(&field, dims, origin + Vec3::splat(0.5 * cell), cell);
     drop(field);
     if surface.triangles.is_empty() {
