@@ -76,8 +76,8 @@ pub fn trace(
         let hi = values.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let first = (lo / step).floor().max(0.0) as usize + 1;
         let last = ((hi / step).floor() as usize).min(levels);
-        for k in first..=last {
-            by_level[k].push(t);
+        for bucket in &mut by_level[first.min(last + 1)..=last] {
+            bucket.push(t);
         }
     }
     for (k, tris) in by_level.iter().enumerate().skip(1) {

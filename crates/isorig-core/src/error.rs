@@ -16,8 +16,12 @@ pub enum Error {
     NonFiniteVertex(usize),
     /// A face refers to a vertex that does not exist.
     BadIndex(String),
-    /// The mesh is larger than the configured limit.
-    TooLarge { vertices: usize, limit: usize },
+    /// The mesh has more vertices or faces (`what`) than the configured limit.
+    TooLarge {
+        what: &'static str,
+        count: usize,
+        limit: usize,
+    },
     /// All vertices coincide, or the mesh is flat: it has no volume to rig.
     Degenerate(String),
     /// The shape does not look like a human (fewer than five extremities, etc.).
@@ -31,12 +35,15 @@ impl fmt::Display for Error {
         match self {
             Error::EmptyInput => write!(f, "the file is empty"),
             Error::NotObj(why) => write!(f, "not a readable OBJ file: {why}"),
-            Error::NoFaces => write!(f, "the mesh has no faces (only points or lines, or every face is degenerate)"),
+            Error::NoFaces => write!(
+                f,
+                "the mesh has no faces (only points or lines, or every face is degenerate)"
+            ),
             Error::NonFiniteVertex(i) => write!(f, "vertex {i} has a NaN or infinite coordinate"),
             Error::BadIndex(why) => write!(f, "a face refers to a missing vertex: {why}"),
-            Error::TooLarge { vertices, limit } => write!(
+            Error::TooLarge { what, count, limit } => write!(
                 f,
-                "the mesh has {vertices} vertices, more than the limit of {limit}; decimate it first"
+                "the mesh has {count} {what}, more than the limit of {limit}; decimate it first"
             ),
             Error::Degenerate(why) => write!(f, "the mesh has no volume to rig: {why}"),
             Error::NotHuman(why) => write!(f, "this does not look like a human figure: {why}"),

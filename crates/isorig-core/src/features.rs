@@ -206,9 +206,6 @@ pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields
         leg_separation: separation[2].min(separation[3]),
         body_length,
     };
-    if std::env::var("ISORIG_TRACE").is_ok() {
-        eprintln!("TRACE pers {persistence:?} points {:?} pair {:?} ext {:?} sep arms {:?} legs {} len {} reach {:?}", points.map(|p| geodesic_pos(geodesic,p)), pair, extremities, fields.arm_separation, fields.leg_separation, body_length, marks.map(|m| fields.from_head[m as usize]));
-    }
     check_human(&fields, &marks, &persistence)?;
     Ok(fields)
 }
@@ -244,8 +241,9 @@ fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Resu
     ];
     for ((&m, separation), name) in marks.iter().zip(separations).zip(names) {
         let reach = f.from_head[m as usize];
-        // An arm or a leg sticks out by at least a fifth of the body's length.
-        if !separation.is_finite() || reach - separation < 0.2 * length {
+        // An arm or a leg sticks out by at least an eighth of the body's length
+        // (big shoulder armour makes arms look short).
+        if !separation.is_finite() || reach - separation < 0.12 * length {
             return Err(Error::NotHuman(format!(
                 "it has no clear {name}: fewer than five limb-like extremities (a head, two arms, two legs)"
             )));
@@ -294,8 +292,4 @@ mod tests {
         assert_eq!(e.hands, [11, 14]);
         assert_eq!(e.feet, [10, 13], "hands and feet paired by side");
     }
-}
-
-fn geodesic_pos(_g: &Geodesic, p: u32) -> u32 {
-    p
 }

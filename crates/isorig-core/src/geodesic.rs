@@ -53,8 +53,23 @@ impl PartialOrd for Entry {
 
 impl Geodesic {
     pub fn new(mesh: &TriMesh) -> Geodesic {
+        Geodesic::with_bridges(mesh, &[])
+    }
+
+    /// Connectivity with extra edges (`bridges`, pairs of vertices) that join
+    /// separate pieces of the mesh where they touch; paths may cross them as
+    /// straight segments.
+    pub fn with_bridges(mesh: &TriMesh, bridges: &[(u32, u32)]) -> Geodesic {
         let n = mesh.positions.len();
-        let edges = mesh.edges();
+        let mut edges = mesh.edges();
+        edges.extend(
+            bridges
+                .iter()
+                .filter(|(a, b)| a != b)
+                .map(|&(a, b)| (a.min(b), a.max(b))),
+        );
+        edges.sort_unstable();
+        edges.dedup();
         let mut degree = vec![0u32; n + 1];
         for &(a, b) in &edges {
             degree[a as usize] += 1;
@@ -384,6 +399,27 @@ pub(crate) mod tests {
             error < error_dijkstra / 3.0,
             "unfolding {error} vs dijkstra {error_dijkstra}"
         );
+    }
+
+    #[test]
+    fn bridges_join_separate_pieces() {
+        let mut mesh = jittered_grid(4);
+        let base = mesh.positions.len() as u32;
+        mesh.positions.extend([
+            Vec3::new(1.5, 0.0, 0.0),
+            Vec3::new(2.5, 0.0, 0.0),
+            Vec3::new(1.5, 1.0, 0.0),
+        ]);
+        mesh.triangles.push([base, base + 1, base + 2]);
+        let corner = 4u32; // (1, 0, 0) on the grid
+        let geodesic = Geodesic::with_bridges(&mesh, &[(corner, base)]);
+        let d = geodesic.distances(&[0], GeodesicSolver::Unfolding);
+        assert!(
+            (d[base as usize] - 1.5).abs() < 1e-4,
+            "across the bridge: {}",
+            d[base as usize]
+        );
+        assert!((d[base as usize + 1] - 2.5).abs() < 1e-4);
     }
 
     #[test]

@@ -126,13 +126,13 @@ impl TriMesh {
         let mut label = vec![u32::MAX; n];
         let mut count = 0u32;
         let mut out = vec![0u32; n];
-        for v in 0..n {
+        for (v, slot) in out.iter_mut().enumerate() {
             let r = find(&mut parent, v as u32) as usize;
             if label[r] == u32::MAX {
                 label[r] = count;
                 count += 1;
             }
-            out[v] = label[r];
+            *slot = label[r];
         }
         (out, count as usize)
     }
@@ -177,13 +177,14 @@ impl TriMesh {
             return Mat3::IDENTITY;
         }
         mean /= total;
+        // Exact second moment of each triangle: A/12 (Σ dᵢdᵢᵀ + (Σ dᵢ)(Σ dᵢ)ᵀ).
+        let outer = |d: DVec3| DMat3::from_cols(d * d.x, d * d.y, d * d.z);
         let mut cov = DMat3::ZERO;
         for t in &self.triangles {
             let a = self.triangle_area(*t) as f64;
-            for &v in t {
-                let d = self.positions[v as usize].as_dvec3() - mean;
-                cov += DMat3::from_cols(d * d.x, d * d.y, d * d.z) * (a / 3.0);
-            }
+            let d = t.map(|v| self.positions[v as usize].as_dvec3() - mean);
+            let sum = d[0] + d[1] + d[2];
+            cov += (outer(d[0]) + outer(d[1]) + outer(d[2]) + outer(sum)) * (a / 12.0);
         }
         let axes = symmetric_eigenvectors(cov / total);
         let x = axes.x_axis.normalize_or(DVec3::X);
@@ -206,47 +207,35 @@ impl TriMesh {
     }
 }
 
-/// Eigenvectors of a symmetric 3×3 matrix by Jacobi rotations, as columns sorted
-/// by decreasing eigenvalue.
+/// Eigenvectors of a symmetric positive semi-definite 3×3 matrix, as columns
+/// sorted by decreasing eigenvalue: power iteration, then again on the matrix
+/// with the first direction removed; the third is their cross product.
 fn symmetric_eigenvectors(m: DMat3) -> DMat3 {
-    let mut a = m.to_cols_array_2d();
-    let mut v = DMat3::IDENTITY.to_cols_array_2d();
-    for _sweep in 0..50 {
-        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
-        if off < 1e-30 {
-            break;
+    let dominant = |m: DMat3, avoid: Option<DVec3>| {
+        // Start from the column of largest norm so the start is never orthogonal
+        // to the answer unless the matrix is zero there.
+        let mut v = [m.x_axis, m.y_axis, m.z_axis]
+            .into_iter()
+            .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+            .unwrap_or(DVec3::X);
+        for _ in 0..500 {
+            if let Some(a) = avoid {
+                v -= a * v.dot(a);
+            }
+            let next = m * v;
+            if next.length_squared() < 1e-300 {
+                break;
+            }
+            v = next.normalize();
         }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q].abs() < 1e-300 {
-                continue;
-            }
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let t = if theta == 0.0 { 1.0 } else { t };
-            let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
-            }
-            for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
-            }
-            for row in v.iter_mut() {
-                let (vp, vq) = (row[p], row[q]);
-                row[p] = c * vp - s * vq;
-                row[q] = s * vp + c * vq;
-            }
-        }
-    }
-    // v is stored as columns-of-arrays: v[col][row]; the rotations above act on
-    // its second index, so eigenvector j is (v[0][j], v[1][j], v[2][j]).
-    let vector = |j: usize| DVec3::new(v[0][j], v[1][j], v[2][j]);
-    let mut order = [0usize, 1, 2];
-    order.sort_by(|&i, &j| a[j][j].total_cmp(&a[i][i]));
-    DMat3::from_cols(vector(order[0]), vector(order[1]), vector(order[2]))
+        v.normalize_or(DVec3::X)
+    };
+    let first = dominant(m, None);
+    let lambda = first.dot(m * first);
+    let rest = m - DMat3::from_cols(first * first.x, first * first.y, first * first.z) * lambda;
+    let mut second = dominant(rest, Some(first));
+    second = (second - first * second.dot(first)).normalize_or(first.any_orthonormal_vector());
+    DMat3::from_cols(first, second, first.cross(second))
 }
 
 /// Parse OBJ bytes. Polygons are triangulated; points and lines are ignored.
@@ -273,7 +262,8 @@ pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
     }
     if v_lines > limits.max_vertices {
         return Err(Error::TooLarge {
-            vertices: v_lines,
+            what: "vertices",
+            count: v_lines,
             limit: limits.max_vertices,
         });
     }
@@ -282,8 +272,9 @@ pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
     }
     if f_lines > limits.max_faces {
         return Err(Error::TooLarge {
-            vertices: v_lines,
-            limit: limits.max_vertices,
+            what: "faces",
+            count: f_lines,
+            limit: limits.max_faces,
         });
     }
     let options = tobj::LoadOptions {
@@ -291,7 +282,6 @@ pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let mut reader = std::io::BufReader::new(bytes);
     let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
@@ -422,6 +412,55 @@ pub fn cluster_vertices(mesh: &TriMesh, cell: f32, frame: Mat3) -> TriMesh {
         }
     }
     out
+}
+
+/// Edges that join separate pieces where they come within `radius` of each
+/// other: from each vertex, one edge to the nearest vertex of every other
+/// piece in reach. `component` labels each vertex's piece.
+pub fn proximity_bridges(mesh: &TriMesh, component: &[u32], radius: f32) -> Vec<(u32, u32)> {
+    if !(radius > 0.0) {
+        return Vec::new();
+    }
+    let key = |p: Vec3| {
+        let q = (p / radius).floor();
+        (q.x as i32, q.y as i32, q.z as i32)
+    };
+    let mut grid: HashMap<(i32, i32, i32), Vec<u32>> = HashMap::new();
+    for (i, p) in mesh.positions.iter().enumerate() {
+        grid.entry(key(*p)).or_default().push(i as u32);
+    }
+    let mut bridges = Vec::new();
+    let mut nearest: Vec<(u32, u32, f32)> = Vec::new(); // (component, vertex, distance)
+    for (v, p) in mesh.positions.iter().enumerate() {
+        let (kx, ky, kz) = key(*p);
+        nearest.clear();
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) else {
+                        continue;
+                    };
+                    for &w in list {
+                        let c = component[w as usize];
+                        if c == component[v] || (w as usize) < v {
+                            continue;
+                        }
+                        let d = p.distance(mesh.positions[w as usize]);
+                        if d > radius {
+                            continue;
+                        }
+                        match nearest.iter_mut().find(|e| e.0 == c) {
+                            Some(e) if d < e.2 => *e = (c, w, d),
+                            Some(_) => {}
+                            None => nearest.push((c, w, d)),
+                        }
+                    }
+                }
+            }
+        }
+        bridges.extend(nearest.iter().map(|&(_, w, _)| (v as u32, w)));
+    }
+    bridges
 }
 
 /// Parse, weld and analyse a mesh.

@@ -103,6 +103,13 @@ pub struct Options {
     pub surface: SurfaceMode,
     /// Proxy voxel size as a fraction of the bounding-box diagonal.
     pub proxy_cell: f32,
+    /// Pieces closer than this (fraction of the bounding-box diagonal) are joined
+    /// by bridges on the bridged surface.
+    pub bridge_radius: f32,
+    /// Gaps up to twice this many voxels between pieces are closed in the proxy.
+    pub proxy_close_voxels: usize,
+    /// The proxy is simplified to one vertex per cell of this many voxels.
+    pub proxy_cluster: f32,
     /// Inputs with more vertices than this go through the proxy, for speed.
     pub max_direct_vertices: usize,
     pub limits: LoadLimits,
@@ -120,6 +127,9 @@ impl Default for Options {
             angle_threshold_deg: 160.0,
             surface: SurfaceMode::Auto,
             proxy_cell: 1.0 / 220.0,
+            proxy_close_voxels: 1,
+            bridge_radius: 0.004,
+            proxy_cluster: 1.0,
             max_direct_vertices: 60_000,
             limits: LoadLimits::default(),
             keep_debug: false,
@@ -237,7 +247,8 @@ pub fn extract_arrays(
     }
     if positions.len() / 3 > options.limits.max_vertices {
         return Err(Error::TooLarge {
-            vertices: positions.len() / 3,
+            what: "vertices",
+            count: positions.len() / 3,
             limit: options.limits.max_vertices,
         });
     }
@@ -277,40 +288,112 @@ fn native_clock() -> impl Fn() -> f64 {
     || 0.0
 }
 
-/// The working surface: the input's main piece when it is clean and closed, else the proxy.
-pub fn working_surface(loaded: &LoadedMesh, options: &Options) -> Result<(TriMesh, String), Error> {
-    let mesh = &loaded.mesh;
+/// Which surface the later stages run on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SurfaceKind {
+    /// The input's main piece (small inner parts such as eyes dropped).
+    Input,
+    /// All pieces of the input, joined by short bridges where they touch.
+    Bridged,
+    /// The solid proxy, closing gaps up to twice this many voxels.
+    Proxy { close_voxels: usize },
+}
+
+/// Surfaces to try, in order. A mesh that is one clean closed piece is used as
+/// it is. Anything else goes through the proxy: first one that keeps gaps of a
+/// voxel open (a hand resting near a thigh stays apart), then, if that does not
+/// show a human (a scan with holes leaks), one that closes small gaps.
+pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let total_area: f32 = loaded.component_area.iter().sum();
     let main_share =
         loaded.component_area.first().copied().unwrap_or(0.0) / total_area.max(f32::MIN_POSITIVE);
-    let main = mesh.filter_vertices(|v| loaded.component[v as usize] == 0);
+    let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
     let direct = options.surface == SurfaceMode::Auto
         && main_share > 0.97
-        && main.positions.len() <= options.max_direct_vertices
-        && is_closed(&main);
+        && main_vertices <= options.max_direct_vertices
+        && is_closed(&main_piece(loaded));
     if direct {
-        let note = format!("input surface ({} vertices)", main.positions.len());
-        return Ok((main, note));
+        return vec![SurfaceKind::Input];
     }
+    let mut attempts = vec![SurfaceKind::Bridged, SurfaceKind::Proxy { close_voxels: 0 }];
+    if options.proxy_close_voxels > 0 {
+        attempts.push(SurfaceKind::Proxy {
+            close_voxels: options.proxy_close_voxels,
+        });
+    }
+    attempts
+}
+
+fn main_piece(loaded: &LoadedMesh) -> TriMesh {
+    loaded
+        .mesh
+        .filter_vertices(|v| loaded.component[v as usize] == 0)
+}
+
+/// A surface for the later stages, the extra edges that join its pieces, and a note on what it is.
+pub struct WorkingSurface {
+    pub mesh: TriMesh,
+    pub bridges: Vec<(u32, u32)>,
+    pub note: String,
+}
+
+/// Build one working surface.
+pub fn working_surface(
+    loaded: &LoadedMesh,
+    kind: SurfaceKind,
+    options: &Options,
+) -> Result<WorkingSurface, Error> {
+    let mesh = &loaded.mesh;
+    let close_voxels = match kind {
+        SurfaceKind::Input => {
+            let main = main_piece(loaded);
+            let note = format!("input surface ({} vertices)", main.positions.len());
+            return Ok(WorkingSurface {
+                mesh: main,
+                bridges: Vec::new(),
+                note,
+            });
+        }
+        SurfaceKind::Bridged => {
+            let (lo, hi) = mesh.bounds();
+            let radius = (hi - lo).length() * options.bridge_radius;
+            let bridges = mesh::proximity_bridges(mesh, &loaded.component, radius);
+            let note = format!(
+                "input surface, {} pieces joined by {} bridges ({} vertices)",
+                loaded.component_area.len(),
+                bridges.len(),
+                mesh.positions.len()
+            );
+            return Ok(WorkingSurface {
+                mesh: mesh.clone(),
+                bridges,
+                note,
+            });
+        }
+        SurfaceKind::Proxy { close_voxels } => close_voxels,
+    };
     let (lo, hi) = mesh.bounds();
     let extent = hi - lo;
-    let smallest = extent.min_element();
-    if smallest <= extent.max_element() * 1e-4 {
+    if extent.min_element() <= extent.max_element() * 1e-4 {
         return Err(Error::Degenerate("it is flat".into()));
     }
-    let cell = (hi - lo).length() * options.proxy_cell;
+    let cell = extent.length() * options.proxy_cell;
     let frame = mesh.principal_frame();
-    let fine = volume::solid_proxy(mesh, frame, cell, 1)?;
-    // Marching tetrahedra leave several small triangles per voxel; one vertex per
-    // voxel is plenty for geodesics and isolines, and several times faster.
-    let proxy = mesh::cluster_vertices(&fine, cell * 1.0, frame);
+    let fine = volume::solid_proxy(mesh, frame, cell, close_voxels)?;
+    // Marching tetrahedra leave several small triangles per voxel; about one
+    // vertex per voxel is plenty for geodesics and isolines, and much faster.
+    let proxy = mesh::cluster_vertices(&fine, cell * options.proxy_cluster, frame);
     let note = format!(
-        "solid proxy ({} vertices; input had {} pieces, largest {:.0} % of the area)",
+        "solid proxy ({} vertices, voxel {cell:.4}, gaps closed up to {} voxels; the input has {} pieces)",
         proxy.positions.len(),
+        2 * close_voxels,
         loaded.component_area.len(),
-        main_share * 100.0
     );
-    Ok((proxy, note))
+    Ok(WorkingSurface {
+        mesh: proxy,
+        bridges: Vec::new(),
+        note,
+    })
 }
 
 /// Every edge is shared by exactly two triangles.
@@ -351,18 +434,38 @@ fn extract_loaded(
     timings.insert("surface_start".to_string(), mark);
     let mut lap = |name: &str, timings: &mut std::collections::BTreeMap<String, f64>| {
         let now = clock();
-        timings.insert(name.to_string(), now - mark);
+        // Stages that run again on a second surface add up.
+        *timings.entry(name.to_string()).or_insert(0.0) += now - mark;
         mark = now;
     };
 
-    progress("surface");
-    let (surface, surface_note) = working_surface(loaded, options)?;
-    lap("surface", &mut timings);
-
-    progress("geodesic");
-    let geodesic = Geodesic::new(&surface);
-    let fields = features::find(&geodesic, options.solver)?;
-    lap("geodesic", &mut timings);
+    // Find the extremities on the first surface that shows a human.
+    let attempts = surface_attempts(loaded, options);
+    let mut found = None;
+    for (i, &kind) in attempts.iter().enumerate() {
+        progress("surface");
+        let WorkingSurface {
+            mesh: surface,
+            bridges,
+            note,
+        } = working_surface(loaded, kind, options)?;
+        lap("surface", &mut timings);
+        progress("geodesic");
+        let geodesic = Geodesic::with_bridges(&surface, &bridges);
+        let result = features::find(&geodesic, options.solver);
+        lap("geodesic", &mut timings);
+        match result {
+            Ok(fields) => {
+                found = Some((surface, note, geodesic, fields));
+                break;
+            }
+            Err(Error::NotHuman(_)) if i + 1 < attempts.len() => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    let Some((surface, surface_note, geodesic, fields)) = found else {
+        return Err(Error::NotHuman("no extremities were found".into()));
+    };
 
     progress("isolines");
     let step = fields.body_length / options.levels as f32;

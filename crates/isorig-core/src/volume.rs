@@ -108,6 +108,10 @@ fn tet_cases() -> [TetCase; 16] {
     cases
 }
 
+fn positive(x: f32) -> bool {
+    x.is_finite() && x > 0.0
+}
+
 /// Number of samples along an axis to cover `extent` with cells of `cell`.
 fn samples_for(extent: f32, cell: f32) -> usize {
     let n = (extent / cell).ceil();
@@ -131,7 +135,7 @@ fn grid_size(dims: [usize; 3]) -> Option<usize> {
 /// capped there, so the result is closed in every case. Returns an empty mesh
 /// for a non-positive cell, a non-finite box, or a grid above [`MAX_VOXELS`].
 pub fn mesh_implicit(field: &dyn Fn(Vec3) -> f32, lo: Vec3, hi: Vec3, cell: f32) -> TriMesh {
-    if !(cell > 0.0) || !cell.is_finite() || !lo.is_finite() || !hi.is_finite() {
+    if !positive(cell) || !lo.is_finite() || !hi.is_finite() {
         return TriMesh::default();
     }
     let ext = (hi - lo).max(Vec3::ZERO);
@@ -170,7 +174,7 @@ pub fn mesh_distance_field(
     cell: f32,
     lipschitz: f32,
 ) -> TriMesh {
-    if !(cell > 0.0) || !cell.is_finite() || !lo.is_finite() || !hi.is_finite() {
+    if !positive(cell) || !lo.is_finite() || !hi.is_finite() {
         return TriMesh::default();
     }
     let ext = (hi - lo).max(Vec3::ZERO);
@@ -589,7 +593,7 @@ fn rasterise_triangle(tri: [Vec3; 3], edges: bool, mark: &mut impl FnMut(Vec3)) 
     };
     let (u, v) = ((w + 1) % 3, (w + 2) % 3);
     let nw = normal[w];
-    if !(nw.abs() > 1e-12) {
+    if nw.is_nan() || nw.abs() <= 1e-12 {
         return;
     }
     // 2D edge functions in the (u, v) projection, oriented so inside is >= 0.
@@ -649,7 +653,7 @@ pub fn solid_proxy(
     cell: f32,
     close_voxels: usize,
 ) -> Result<TriMesh, Error> {
-    if !(cell > 0.0) || !cell.is_finite() {
+    if !positive(cell) {
         return Err(Error::BadOption(format!(
             "the voxel size must be a positive number, not {cell}"
         )));
@@ -679,7 +683,7 @@ pub fn solid_proxy(
     // rounding would put a flat wall on either side at random).
     let dims_f = [ext.x, ext.y, ext.z].map(|e| (e as f64 + 0.5).floor() + 1.0 + 2.0 * pad as f64);
     let voxels = dims_f[0] * dims_f[1] * dims_f[2];
-    if !(voxels <= MAX_VOXELS as f64) {
+    if voxels.is_nan() || voxels > MAX_VOXELS as f64 {
         return Err(Error::BadOption(format!(
             "a voxel size of {cell} gives a grid of {:.0} M voxels, more than the limit of {} M; use a larger voxel",
             voxels / 1e6,
