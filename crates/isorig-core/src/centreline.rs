@@ -3,7 +3,7 @@
 //! A limb is cut by the isolines of a distance field that is zero at its end and
 //! grows towards the body (the paper uses the geodesic distance from the limb's
 //! extremity, which cuts the limb nearly at right angles). Each level gives one
-//! [`Section`]: the length-weighted centre of its loops, their perimeter, and the
+//! [`Section`]: the length-weighted centre of its loops, and the perimeter and
 //! circularity of the largest loop. Joined in order, the centres are the centreline.
 
 use crate::isolines::{self, Isoline};
@@ -16,7 +16,7 @@ pub struct Section {
     /// Value of the field (distance from the tip) at this cut.
     pub level: f32,
     pub centre: Vec3,
-    /// Total length of the loops at this level.
+    /// Length of the longest loop at this level.
     pub perimeter: f32,
     /// 4πS/C² of the largest loop.
     pub circularity: f32,
@@ -101,14 +101,14 @@ pub fn trace(
 
 fn section(level: f32, loops: Vec<Isoline>) -> Section {
     let lengths: Vec<f32> = loops.iter().map(|l| l.length()).collect();
-    let perimeter: f32 = lengths.iter().sum();
-    let centre = if perimeter > 0.0 {
+    let total: f32 = lengths.iter().sum();
+    let centre = if total > 0.0 {
         loops
             .iter()
             .zip(&lengths)
             .map(|(l, w)| l.centre() * *w)
             .sum::<Vec3>()
-            / perimeter
+            / total
     } else {
         loops[0].centre()
     };
@@ -116,6 +116,9 @@ fn section(level: f32, loops: Vec<Isoline>) -> Section {
         .max_by(|&a, &b| lengths[a].total_cmp(&lengths[b]))
         .unwrap_or(0);
     let circularity = loops[largest].circularity();
+    // The longest loop's length: on a body of nested shells (armour, joint
+    // rings) the inner loops would add their own perimeters.
+    let perimeter = lengths[largest];
     Section {
         level,
         centre,

@@ -139,7 +139,7 @@ impl Skeleton {
 /// artist rigs (Mixamo and MakeHuman characters, many poses) and kept as named
 /// constants so they can be re-measured. Trunk levels are fractions of the
 /// head-to-crotch geodesic distance along the torso centreline; the shoulder and
-/// hip heights are fractions of the pelvis-to-neck distance, measured from the
+/// hip height is a fraction of the pelvis-to-neck distance, measured from the
 /// pelvis; lateral offsets are in body lengths (head-to-foot geodesic).
 mod proportion {
     pub const HEAD: f32 = 0.26;
@@ -147,7 +147,8 @@ mod proportion {
     pub const CHEST: f32 = 0.51;
     pub const SPINE: f32 = 0.64;
     pub const PELVIS: f32 = 0.82;
-    pub const SHOULDER_HEIGHT: f32 = 0.90;
+    /// Shoulders on the torso centreline, like the trunk joints (then out to the side).
+    pub const SHOULDER_LEVEL: f32 = 0.37;
     pub const SHOULDER_LATERAL: f32 = 0.095;
     pub const HIP_HEIGHT: f32 = -0.07;
     pub const HIP_LATERAL: f32 = 0.05;
@@ -192,8 +193,8 @@ fn point_at(line: &Centreline, level: f32) -> Option<Vec3> {
 /// Place all 22 joints and decide the character's left and right.
 ///
 /// Left and right come from the body itself: "up" runs from the pelvis to the
-/// neck, "forward" is where the feet point (ankle to toe tip, averaged over both
-/// feet, made perpendicular to up), and the character's left is up × forward
+/// neck, "forward" is where the feet point and the knees bend (made
+/// perpendicular to up), and the character's left is up × forward
 /// (facing +Z with +Y up, its left hand is at +X). Each limb takes the side its
 /// root lies on, so crossed hands or feet do not swap names.
 pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
@@ -219,26 +220,18 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let chest = torso_at(CHEST).unwrap_or(neck.lerp(pelvis, 0.4));
     let spine = torso_at(SPINE).unwrap_or(neck.lerp(pelvis, 0.7));
     let flat = |v: Vec3| v - up * v.dot(up);
-    // Shoulders: at a fixed height on the trunk, out towards where each arm leaves it.
-    let shoulder_base = pelvis + up * SHOULDER_HEIGHT * torso_length;
-    let shoulders = [0, 1].map(|i| {
-        let out = flat(limbs[i].root - shoulder_base).normalize_or_zero();
-        shoulder_base + out * SHOULDER_LATERAL * parts.body_length
-    });
-    // Hips: the thighs may point anywhere (sitting, kicking); the line between
-    // the two leg roots still runs across the pelvis.
-    let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
-    let across = flat(limbs[2].root - limbs[3].root).normalize_or_zero();
-    let hips = [
-        hip_base + across * HIP_LATERAL * parts.body_length,
-        hip_base - across * HIP_LATERAL * parts.body_length,
-    ];
 
-    // A foot lifted or kicked back points mostly up or down: weigh each foot by
-    // how far it reaches forward across the up direction, not by a unit vector.
+    // Two cues for "forward", both from the legs: the feet point forward (a
+    // foot lifted, kicked back or on tiptoe points mostly up or down, so each
+    // foot is weighed by how level it is), and a bent knee sticks out forward
+    // of the line from the leg's root to its ankle.
     let mut forward = Vec3::ZERO;
     for i in [2, 3] {
-        forward += flat(tip(i) - limbs[i].distal.position);
+        let (knee, ankle) = (limbs[i].proximal.position, limbs[i].distal.position);
+        let foot = tip(i) - ankle;
+        let level = flat(foot);
+        forward += level * (level.length() / foot.length().max(f32::MIN_POSITIVE));
+        forward += flat(knee - (limbs[i].root + ankle) * 0.5);
     }
     let forward = forward.try_normalize().unwrap_or_else(|| {
         warnings
@@ -246,16 +239,29 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         up.any_orthonormal_vector()
     });
     let left = up.cross(forward);
-    let arm_left = if (shoulders[0] - shoulders[1]).dot(left) >= 0.0 {
-        [0, 1]
-    } else {
-        [1, 0]
+    // Each limb takes the side its root (where it leaves the trunk) lies on.
+    let side_of = |a: usize, b: usize| {
+        if (limbs[a].root - limbs[b].root).dot(left) >= 0.0 {
+            [a, b]
+        } else {
+            [b, a]
+        }
     };
-    let leg_left = if (hips[0] - hips[1]).dot(left) >= 0.0 {
-        [2, 3]
-    } else {
-        [3, 2]
-    };
+    let arm_left = side_of(0, 1);
+    let leg_left = side_of(2, 3);
+
+    // Shoulders and hips sit at fixed places on the trunk, out to either side:
+    // they are pivots, so they do not follow where the arm or thigh points.
+    let shoulder_base = torso_at(SHOULDER_LEVEL).unwrap_or(neck);
+    let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
+    let lateral =
+        |base: Vec3, sign: f32, distance: f32| base + left * sign * distance * parts.body_length;
+    let mut shoulders = [Vec3::ZERO; 2];
+    shoulders[arm_left[0]] = lateral(shoulder_base, 1.0, SHOULDER_LATERAL);
+    shoulders[arm_left[1]] = lateral(shoulder_base, -1.0, SHOULDER_LATERAL);
+    let mut hips = [Vec3::ZERO; 2];
+    hips[leg_left[0] - 2] = lateral(hip_base, 1.0, HIP_LATERAL);
+    hips[leg_left[1] - 2] = lateral(hip_base, -1.0, HIP_LATERAL);
 
     let mut joints = [Vec3::ZERO; 22];
     let mut set = |name: &str, p: Vec3| {

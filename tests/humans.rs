@@ -1,0 +1,223 @@
+//! The pipeline on the project's own test humans: the procedural mannequin in
+//! many poses, rotated, scaled, at several resolutions and cut into pieces,
+//! scored against its exact joints (errors in % of its height).
+
+use glam::{Mat3, Quat, Vec3};
+use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
+use isorig_core::pipeline::{self, Extraction, Options};
+use isorig_core::skeleton::JOINT_NAMES;
+use isorig_core::{Error, TriMesh};
+
+fn extract(mesh: &TriMesh, options: &Options) -> Result<Extraction, Error> {
+    let positions: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
+    let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+    pipeline::extract_arrays(&positions, &indices, options, &|| 0.0, &mut |_| {})
+}
+
+/// Error of each joint in % of height, in JOINT_NAMES order.
+fn errors(
+    m: &Mannequin,
+    result: &Extraction,
+    transform: &dyn Fn(Vec3) -> Vec3,
+    scale: f32,
+) -> Vec<(&'static str, f32)> {
+    JOINT_NAMES
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let predicted = result.skeleton.joint(name).expect("every joint is present");
+            let truth = transform(m.joints[i]);
+            (
+                *name,
+                predicted.distance(truth) / (m.height * scale) * 100.0,
+            )
+        })
+        .collect()
+}
+
+fn worst(errors: &[(&'static str, f32)], names: &[&str]) -> (&'static str, f32) {
+    errors
+        .iter()
+        .filter(|(n, _)| names.iter().any(|prefix| n.starts_with(prefix)))
+        .copied()
+        .fold(("", 0.0), |a, b| if b.1 > a.1 { b } else { a })
+}
+
+const LIMB: [&str; 4] = ["elbow", "wrist", "knee", "ankle"];
+const ROOTS: [&str; 2] = ["shoulder", "hip"];
+
+fn check_pose(pose: PoseName, limb_max: f32, root_max: f32) {
+    let m = mannequin::build(&Pose::named(pose), 0.02);
+    let result =
+        extract(&m.mesh, &Options::default()).unwrap_or_else(|e| panic!("{}: {e}", pose.name()));
+    assert_eq!(result.skeleton.joints.len(), 22);
+    let e = errors(&m, &result, &|p| p, 1.0);
+    let (name, limb) = worst(&e, &LIMB);
+    assert!(
+        limb < limb_max,
+        "{}: {name} is {limb:.2} % of height off (limit {limb_max})",
+        pose.name()
+    );
+    let (name, root) = worst(&e, &ROOTS);
+    assert!(
+        root < root_max,
+        "{}: {name} is {root:.2} % of height off (limit {root_max})",
+        pose.name()
+    );
+}
+
+#[test]
+fn t_pose() {
+    check_pose(PoseName::T, 3.0, 4.0);
+}
+
+#[test]
+fn a_pose() {
+    check_pose(PoseName::A, 3.0, 4.0);
+}
+
+#[test]
+fn arms_raised() {
+    check_pose(PoseName::ArmsRaised, 3.0, 5.0);
+}
+
+#[test]
+fn elbows_and_knees_bent() {
+    check_pose(PoseName::Bent, 3.0, 5.0);
+}
+
+#[test]
+fn sitting() {
+    check_pose(PoseName::Sitting, 3.0, 5.0);
+}
+
+#[test]
+fn crouching() {
+    check_pose(PoseName::Crouching, 3.5, 6.0);
+}
+
+#[test]
+fn walking_stride() {
+    check_pose(PoseName::Stride, 3.0, 5.0);
+}
+
+#[test]
+fn left_and_right_are_the_characters_own() {
+    for pose in PoseName::ALL {
+        let m = mannequin::build(&Pose::named(pose), 0.02);
+        let result = extract(&m.mesh, &Options::default()).unwrap();
+        for side in ["l", "r"] {
+            for joint in ["elbow", "wrist", "knee", "ankle", "hand_tip", "toe_tip"] {
+                let name = format!("{joint}_{side}");
+                let other = format!("{joint}_{}", if side == "l" { "r" } else { "l" });
+                let i = JOINT_NAMES.iter().position(|n| *n == name).unwrap();
+                let predicted = result.skeleton.joint(&name).unwrap();
+                let swapped = result.skeleton.joint(&other).unwrap();
+                assert!(
+                    predicted.distance(m.joints[i]) < swapped.distance(m.joints[i]),
+                    "{}: {name} is nearer the character's other side",
+                    pose.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn rotating_moving_and_scaling_the_input_moves_the_skeleton_with_it() {
+    let m = mannequin::build(&Pose::named(PoseName::Stride), 0.02);
+    let reference = extract(&m.mesh, &Options::default()).unwrap();
+    // +Z up, in centimetres, somewhere else: the bench has such models.
+    let rotation = Mat3::from_quat(
+        Quat::from_rotation_x(std::f32::consts::FRAC_PI_2) * Quat::from_rotation_z(0.7),
+    );
+    let (scale, offset) = (100.0, Vec3::new(30.0, -500.0, 12.0));
+    let transform = |p: Vec3| rotation * p * scale + offset;
+    let moved = TriMesh {
+        positions: m.mesh.positions.iter().map(|p| transform(*p)).collect(),
+        triangles: m.mesh.triangles.clone(),
+    };
+    let result = extract(&moved, &Options::default()).unwrap();
+    for name in JOINT_NAMES {
+        let expected = transform(reference.skeleton.joint(name).unwrap());
+        let got = result.skeleton.joint(name).unwrap();
+        let drift = expected.distance(got) / (m.height * scale) * 100.0;
+        assert!(
+            drift < 1.0,
+            "{name} moved by {drift:.2} % of height under a rigid motion and scaling"
+        );
+    }
+}
+
+#[test]
+fn coarse_and_fine_meshes_agree() {
+    for cell in [0.03, 0.012] {
+        let m = mannequin::build(&Pose::named(PoseName::A), cell);
+        let result = extract(&m.mesh, &Options::default()).unwrap();
+        let e = errors(&m, &result, &|p| p, 1.0);
+        let (name, limb) = worst(&e, &LIMB);
+        assert!(
+            limb < 3.5,
+            "cell {cell}: {name} is {limb:.2} % of height off"
+        );
+    }
+}
+
+#[test]
+fn a_figure_made_of_separate_pieces_still_gets_a_skeleton() {
+    for pose in [PoseName::T, PoseName::Stride, PoseName::Sitting] {
+        let m = mannequin::build_in_pieces(&Pose::named(pose), 0.02);
+        let result = extract(&m.mesh, &Options::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", pose.name()));
+        let e = errors(&m, &result, &|p| p, 1.0);
+        let (name, limb) = worst(&e, &LIMB);
+        assert!(
+            limb < 4.0,
+            "{} in pieces: {name} is {limb:.2} % of height off",
+            pose.name()
+        );
+    }
+}
+
+#[test]
+fn shapes_that_are_not_human_are_refused() {
+    let ball = isorig_core::volume::mesh_implicit(
+        &|p: Vec3| p.length() - 1.0,
+        Vec3::splat(-1.2),
+        Vec3::splat(1.2),
+        0.05,
+    );
+    let cube = isorig_core::volume::mesh_implicit(
+        &|p: Vec3| (p.abs() - Vec3::splat(1.0)).max_element(),
+        Vec3::splat(-1.2),
+        Vec3::splat(1.2),
+        0.05,
+    );
+    for (name, mesh) in [("sphere", ball), ("cube", cube)] {
+        match extract(&mesh, &Options::default()) {
+            Err(Error::NotHuman(_)) => {}
+            other => panic!(
+                "a {name} should be refused as not human, got {:?}",
+                other.map(|r| r.skeleton.joints.len())
+            ),
+        }
+    }
+}
+
+/// `cargo test --release --test humans report -- --ignored --nocapture` prints
+/// every joint's error for every pose: the numbers behind the limits above.
+#[test]
+#[ignore]
+fn report() {
+    for pose in PoseName::ALL {
+        let m = mannequin::build(&Pose::named(pose), 0.02);
+        match extract(&m.mesh, &Options::default()) {
+            Ok(result) => {
+                let e = errors(&m, &result, &|p| p, 1.0);
+                let line: Vec<String> = e.iter().map(|(n, x)| format!("{n} {x:.1}")).collect();
+                println!("{:10} {}", pose.name(), line.join("  "));
+            }
+            Err(e) => println!("{:10} ERROR {e}", pose.name()),
+        }
+    }
+}
