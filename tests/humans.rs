@@ -2,6 +2,8 @@
 //! many poses, rotated, scaled, at several resolutions and cut into pieces,
 //! scored against its exact joints (errors in % of its height).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may stop at the first surprise
+
 use glam::{Mat3, Quat, Vec3};
 use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
 use isorig_core::pipeline::{self, Extraction, Options};

@@ -293,7 +293,9 @@ fn main() -> Result<(), BoxError> {
             pipeline::extract_arrays(&positions, &indices, &options, &clock, &mut |_| {})
         })?;
         rows.push((v, m.triangles.len(), surface_kind(&note), summarise(&runs)));
-        if v > direct_limit {
+        // Only when the pipeline kept the full input above the limit: measure
+        // what the proxy path would have cost, for comparison.
+        if v > direct_limit && surface_kind(&note) != "proxy" {
             eprintln!("scaling, proxy path by hand: {v} vertices, {n} runs");
             proxy_rows.push(proxy_path(m, n, &options, &clock)?);
         }
@@ -312,17 +314,18 @@ fn main() -> Result<(), BoxError> {
          stage columns are medians of `timings_ms` (ms). Peak heap is the most the \
          extraction added above the heap in use before the call (input arrays not \
          counted), from a counting global allocator. Inputs above \
-         `Options::default().max_direct_vertices` ({direct_limit}) are meant to go \
-         through the voxel proxy, so that the later stages see a surface of fixed \
-         resolution and time flattens."
+         `Options::default().max_direct_vertices` ({direct_limit}) should go through \
+         the voxel proxy (`surface` column: the surface actually used, from \
+         `DebugData::surface`), so the later stages see a surface of fixed \
+         resolution (voxel = `proxy_cell` × diagonal) and time should flatten: only \
+         load (weld, components) and the proxy build still grow with the input."
     );
     if full_res_above_limit {
         println!(
-            "**Measured: it does not flatten.** Above the limit the first surface \
-             attempt is `Bridged` (the whole input plus proximity bridges), which \
-             succeeds on a one-piece mesh, so geodesic and isolines run on the full \
-             input; the proxy is only tried if that fails. The `surface` column shows \
-             the surface actually used (from `DebugData::surface`)."
+            "**Measured: it does not flatten.** Above the limit the pipeline kept the \
+             full input (`bridged`: the whole input plus proximity bridges, tried \
+             before the proxy), so geodesic and isolines run at full resolution; see \
+             the table below for what the proxy path would cost."
         );
     }
     println!();
@@ -346,14 +349,13 @@ fn main() -> Result<(), BoxError> {
             );
         }
         println!(
-            "\n`SurfaceMode::Proxy` does not force the proxy either (it only skips the \
-             direct path; `Bridged` is still tried first), so this is measured from the \
-             public pieces: load = `mesh::clean` on the input, proxy build = \
+            "\nThe pipeline did not use the proxy above the limit, so this is the proxy \
+             path measured from its public pieces: load = `mesh::clean` on the input, \
+             proxy build = \
              `pipeline::working_surface(.., SurfaceKind::Proxy {{ close_voxels: 0 }}, ..)` \
              (voxelise, marching tetrahedra, clustering), rest = median of \
              `extract_arrays` on the proxy mesh minus its load stage (7 runs). Medians \
-             in ms. This is what the pipeline would cost if large one-piece inputs \
-             went to the proxy.\n"
+             in ms: what the pipeline would cost if these inputs went to the proxy.\n"
         );
     }
 

@@ -128,28 +128,70 @@ fn section(level: f32, loops: Vec<Isoline>) -> Section {
     }
 }
 
-/// The torso's centreline from the head's distance field: at each level the
-/// longest loop among `triangles` (the body without the limbs).
+/// The torso's centreline from the head's distance field (`triangles`: the body
+/// without the limbs). At each level it takes the centre of the longest closed
+/// loop, as the paper does, unless that centre strays from the area-weighted
+/// centroid of the surface in the band around the level by more than
+/// `max_stray`: then the band centroid. On a clean closed surface the two agree;
+/// on nested shells (armour over a body), open plates and non-manifold spots the
+/// longest loop may circle a single plate, and the band centroid still sits
+/// inside the trunk.
 pub fn trace_torso(
     mesh: &TriMesh,
     from_head: &[f32],
     triangles: &[usize],
     step: f32,
     max_level: f32,
+    max_stray: f32,
 ) -> Centreline {
-    let mut sections = Vec::new();
     let levels = (max_level / step).floor() as usize;
-    for k in 1..=levels {
+    // Band k holds the surface with level in [(k - 0.5) step, (k + 0.5) step).
+    let mut bands = vec![(Vec3::ZERO, 0.0f32); levels + 2];
+    for &t in triangles {
+        let tri = mesh.triangles[t];
+        let f = tri.iter().map(|&v| from_head[v as usize]).sum::<f32>() / 3.0;
+        if !f.is_finite() || f < 0.0 {
+            continue;
+        }
+        let band = (f / step + 0.5) as usize;
+        if band > levels + 1 {
+            continue;
+        }
+        let area = mesh.triangle_area(tri);
+        let centroid = tri
+            .iter()
+            .map(|&v| mesh.positions[v as usize])
+            .sum::<Vec3>()
+            / 3.0;
+        bands[band].0 += centroid * area;
+        bands[band].1 += area;
+    }
+    let mut sections = Vec::new();
+    for (k, &(sum, area)) in bands.iter().enumerate().take(levels + 1).skip(1) {
         let level = k as f32 * step;
+        let band_centre = (area > 0.0).then(|| sum / area);
         let mut loops = isolines::extract(mesh, from_head, level, triangles.iter().copied());
         // Where the arms branch off, the cut runs into their regions: keep closed loops.
         loops.retain(|l| l.closed);
-        if loops.is_empty() {
-            continue;
-        }
         loops.sort_by(|a, b| b.length().total_cmp(&a.length()));
         loops.truncate(1);
-        sections.push(section(level, loops));
+        let mut section = match (loops.is_empty(), band_centre) {
+            (true, None) => continue,
+            (true, Some(c)) => Section {
+                level,
+                centre: c,
+                perimeter: 0.0,
+                circularity: 0.0,
+                loops,
+            },
+            (false, _) => section(level, loops),
+        };
+        if let Some(c) = band_centre {
+            if section.centre.distance(c) > max_stray {
+                section.centre = c;
+            }
+        }
+        sections.push(section);
     }
     Centreline { sections }
 }

@@ -10,9 +10,9 @@
 //!   another. Small bumps (a nose, a knuckle) make extra loops but never
 //!   separate two extremities, so they cannot confuse it.
 
+use crate::mesh::FastMap;
 use crate::TriMesh;
 use glam::Vec3;
-use std::collections::HashMap;
 
 /// One connected piece of a level set.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,7 +116,7 @@ fn chain(
     level: f32,
     segments: &[[(u32, u32); 2]],
 ) -> Vec<Isoline> {
-    let mut by_edge: HashMap<(u32, u32), Vec<u32>> = HashMap::with_capacity(segments.len() * 2);
+    let mut by_edge: FastMap<(u32, u32), Vec<u32>> = FastMap::default();
     for (i, s) in segments.iter().enumerate() {
         for e in s {
             by_edge.entry(*e).or_default().push(i as u32);

@@ -7,7 +7,42 @@
 
 use crate::Error;
 use glam::{DMat3, DVec3, Mat3, Vec3};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A small, fast hash for integer keys (grid cells, edges, triangles); the
+/// standard SipHash guards against hostile keys, which are not a concern here.
+#[derive(Default, Clone, Copy)]
+pub struct FastHasher(u64);
+
+impl Hasher for FastHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x as u64);
+    }
+    fn write_i32(&mut self, x: i32) {
+        self.write_u64(x as u32 as u64);
+    }
+    fn write_i64(&mut self, x: i64) {
+        self.write_u64(x as u64);
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+}
+
+pub type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FastHasher>>;
+pub type FastSet<K> = HashSet<K, BuildHasherDefault<FastHasher>>;
 
 /// Plain triangle mesh: positions and counter-clockwise triangles.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -319,26 +354,28 @@ pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
 /// Weld vertices closer than `tolerance`, drop degenerate and duplicate triangles.
 /// Returns the welded mesh and, for each input vertex, its welded vertex.
 pub fn weld(input: &TriMesh, tolerance: f32) -> (TriMesh, Vec<u32>) {
-    let cell = tolerance.max(f32::MIN_POSITIVE);
-    let key = |p: Vec3| {
-        let q = (p / cell).floor();
-        (q.x as i64, q.y as i64, q.z as i64)
-    };
-    let mut grid: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
+    // Cells twice the tolerance: a point within the tolerance of p lies in p's
+    // cell or in the neighbour towards p's nearer face on each axis (8 cells).
+    let cell = (2.0 * tolerance).max(f32::MIN_POSITIVE);
+    let mut grid: FastMap<(i64, i64, i64), u32> = FastMap::default();
+    grid.reserve(input.positions.len());
     let mut welded = TriMesh::default();
     let mut map = Vec::with_capacity(input.positions.len());
     for p in &input.positions {
-        let (kx, ky, kz) = key(*p);
+        let q = *p / cell;
+        let base = q.floor();
+        let toward = (q - base)
+            .to_array()
+            .map(|f| if f < 0.5 { -1i64 } else { 1 });
+        let (kx, ky, kz) = (base.x as i64, base.y as i64, base.z as i64);
         let mut found = None;
-        'search: for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
-                        for &w in list {
-                            if welded.positions[w as usize].distance(*p) <= tolerance {
-                                found = Some(w);
-                                break 'search;
-                            }
+        'search: for dx in [0, toward[0]] {
+            for dy in [0, toward[1]] {
+                for dz in [0, toward[2]] {
+                    if let Some(&w) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                        if welded.positions[w as usize].distance(*p) <= tolerance {
+                            found = Some(w);
+                            break 'search;
                         }
                     }
                 }
@@ -347,12 +384,14 @@ pub fn weld(input: &TriMesh, tolerance: f32) -> (TriMesh, Vec<u32>) {
         let w = found.unwrap_or_else(|| {
             let w = welded.positions.len() as u32;
             welded.positions.push(*p);
-            grid.entry((kx, ky, kz)).or_default().push(w);
+            // A second distinct vertex in an occupied cell keeps the first as the
+            // cell's representative; it can still be found by its own position.
+            grid.entry((kx, ky, kz)).or_insert(w);
             w
         });
         map.push(w);
     }
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = FastSet::default();
     for t in &input.triangles {
         let wt = t.map(|v| map[v as usize]);
         if wt[0] == wt[1] || wt[1] == wt[2] || wt[0] == wt[2] {
@@ -376,8 +415,7 @@ pub fn weld(input: &TriMesh, tolerance: f32) -> (TriMesh, Vec<u32>) {
 /// triangles, which are several per cell.
 pub fn cluster_vertices(mesh: &TriMesh, cell: f32, frame: Mat3) -> TriMesh {
     let to_local = frame.transpose();
-    let mut cluster_of: HashMap<(i32, i32, i32), u32> =
-        HashMap::with_capacity(mesh.positions.len() / 2);
+    let mut cluster_of: FastMap<(i32, i32, i32), u32> = FastMap::default();
     let mut sums: Vec<(Vec3, u32)> = Vec::new();
     let map: Vec<u32> = mesh
         .positions
@@ -399,7 +437,7 @@ pub fn cluster_vertices(mesh: &TriMesh, cell: f32, frame: Mat3) -> TriMesh {
         positions,
         triangles: Vec::new(),
     };
-    let mut seen = std::collections::HashSet::new();
+    let mut seen = FastSet::default();
     for t in &mesh.triangles {
         let c = t.map(|v| map[v as usize]);
         if c[0] == c[1] || c[1] == c[2] || c[0] == c[2] {
@@ -414,24 +452,105 @@ pub fn cluster_vertices(mesh: &TriMesh, cell: f32, frame: Mat3) -> TriMesh {
     out
 }
 
-/// Edges that join separate pieces where they come within `radius` of each
-/// other: from each vertex, one edge to the nearest vertex of every other
-/// piece in reach. `component` labels each vertex's piece.
-pub fn proximity_bridges(mesh: &TriMesh, component: &[u32], radius: f32) -> Vec<(u32, u32)> {
+/// Edges that join separate pieces of a mesh (`component` labels each vertex's piece).
+///
+/// Where pieces touch or overlap (within `radius`), each vertex gets an edge to
+/// the nearest vertex of every other piece in reach, so paths cross freely
+/// there. Pieces still apart after that (an armour plate a little off the body)
+/// are then linked, nearest pair first, to the nearest other group within
+/// `far_radius`, like a minimum spanning tree over the groups; pieces farther
+/// than that stay apart.
+pub fn proximity_bridges(
+    mesh: &TriMesh,
+    component: &[u32],
+    radius: f32,
+    far_radius: f32,
+) -> Vec<(u32, u32)> {
     if !(radius > 0.0) {
         return Vec::new();
     }
+    let mut bridges = pairs_within(mesh, component, radius, true, &|_| true);
+    // Groups of pieces joined so far.
+    let pieces = component
+        .iter()
+        .copied()
+        .max()
+        .map_or(0, |m| m as usize + 1);
+    let mut parent: Vec<u32> = (0..pieces as u32).collect();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let up = parent[parent[x as usize] as usize];
+            parent[x as usize] = up;
+            x = up;
+        }
+        x
+    }
+    for &(a, b) in &bridges {
+        let (ra, rb) = (
+            find(&mut parent, component[a as usize]),
+            find(&mut parent, component[b as usize]),
+        );
+        parent[ra as usize] = rb;
+    }
+    // Pieces not yet in the largest group look farther for a partner.
+    let mut group_size = vec![0usize; pieces];
+    for &c in component {
+        group_size[find(&mut parent, c) as usize] += 1;
+    }
+    let largest = (0..pieces).max_by_key(|&g| group_size[g]).unwrap_or(0) as u32;
+    let group: Vec<u32> = (0..pieces as u32).map(|c| find(&mut parent, c)).collect();
+    let apart = |v: u32| group[component[v as usize] as usize] != largest;
+    if far_radius > radius && (0..mesh.positions.len() as u32).any(apart) {
+        let mut candidates: Vec<(f32, u32, u32)> =
+            pairs_within(mesh, component, far_radius, false, &apart)
+                .into_iter()
+                .map(|(a, b)| {
+                    (
+                        mesh.positions[a as usize].distance(mesh.positions[b as usize]),
+                        a,
+                        b,
+                    )
+                })
+                .collect();
+        candidates.sort_by(|x, y| x.0.total_cmp(&y.0));
+        for (_, a, b) in candidates {
+            let (ra, rb) = (
+                find(&mut parent, component[a as usize]),
+                find(&mut parent, component[b as usize]),
+            );
+            if ra != rb {
+                parent[ra as usize] = rb;
+                bridges.push((a, b));
+            }
+        }
+    }
+    bridges
+}
+
+/// Vertex pairs of different pieces within `radius`: from each vertex, the
+/// nearest vertex of each other piece (`all`), or only of the nearest other
+/// piece. With `from` false for a vertex, it starts no pair of its own.
+fn pairs_within(
+    mesh: &TriMesh,
+    component: &[u32],
+    radius: f32,
+    all: bool,
+    from: &dyn Fn(u32) -> bool,
+) -> Vec<(u32, u32)> {
     let key = |p: Vec3| {
         let q = (p / radius).floor();
         (q.x as i32, q.y as i32, q.z as i32)
     };
-    let mut grid: HashMap<(i32, i32, i32), Vec<u32>> = HashMap::new();
+    let mut grid: FastMap<(i32, i32, i32), Vec<u32>> = FastMap::default();
     for (i, p) in mesh.positions.iter().enumerate() {
         grid.entry(key(*p)).or_default().push(i as u32);
     }
-    let mut bridges = Vec::new();
-    let mut nearest: Vec<(u32, u32, f32)> = Vec::new(); // (component, vertex, distance)
+    let mut pairs = Vec::new();
+    let mut nearest: Vec<(u32, u32, f32)> = Vec::new(); // (piece, vertex, distance)
     for (v, p) in mesh.positions.iter().enumerate() {
+        if !from(v as u32) {
+            continue;
+        }
         let (kx, ky, kz) = key(*p);
         nearest.clear();
         for dx in -1..=1 {
@@ -442,7 +561,8 @@ pub fn proximity_bridges(mesh: &TriMesh, component: &[u32], radius: f32) -> Vec<
                     };
                     for &w in list {
                         let c = component[w as usize];
-                        if c == component[v] || (w as usize) < v {
+                        // Each pair once, unless only some vertices start pairs.
+                        if c == component[v] || (all && (w as usize) < v) {
                             continue;
                         }
                         let d = p.distance(mesh.positions[w as usize]);
@@ -458,9 +578,15 @@ pub fn proximity_bridges(mesh: &TriMesh, component: &[u32], radius: f32) -> Vec<
                 }
             }
         }
-        bridges.extend(nearest.iter().map(|&(_, w, _)| (v as u32, w)));
+        if !all {
+            if let Some(&best) = nearest.iter().min_by(|a, b| a.2.total_cmp(&b.2)) {
+                nearest.clear();
+                nearest.push(best);
+            }
+        }
+        pairs.extend(nearest.iter().map(|&(_, w, _)| (v as u32, w)));
     }
-    bridges
+    pairs
 }
 
 /// Parse, weld and analyse a mesh.

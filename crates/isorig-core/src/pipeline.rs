@@ -315,7 +315,18 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
     if direct {
         return vec![SurfaceKind::Input];
     }
-    let mut attempts = vec![SurfaceKind::Bridged, SurfaceKind::Proxy { close_voxels: 0 }];
+    // Bridges help only a mesh of several pieces, and only at a size the
+    // later stages handle quickly; anything else goes straight to the proxy.
+    let pieces = loaded.component_area.len();
+    let bridged = options.surface == SurfaceMode::Auto
+        && pieces > 1
+        && loaded.mesh.positions.len() <= options.max_direct_vertices;
+    let mut attempts = if bridged {
+        vec![SurfaceKind::Bridged]
+    } else {
+        Vec::new()
+    };
+    attempts.push(SurfaceKind::Proxy { close_voxels: 0 });
     if options.proxy_close_voxels > 0 {
         attempts.push(SurfaceKind::Proxy {
             close_voxels: options.proxy_close_voxels,
@@ -357,7 +368,7 @@ pub fn working_surface(
         SurfaceKind::Bridged => {
             let (lo, hi) = mesh.bounds();
             let radius = (hi - lo).length() * options.bridge_radius;
-            let bridges = mesh::proximity_bridges(mesh, &loaded.component, radius);
+            let bridges = mesh::proximity_bridges(mesh, &loaded.component, radius, 8.0 * radius);
             let note = format!(
                 "input surface, {} pieces joined by {} bridges ({} vertices)",
                 loaded.component_area.len(),
@@ -506,6 +517,7 @@ fn extract_loaded(
         &torso_triangles,
         step,
         fields.leg_separation,
+        0.03 * fields.body_length,
     );
     lap("isolines", &mut timings);
 

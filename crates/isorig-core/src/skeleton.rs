@@ -140,7 +140,9 @@ impl Skeleton {
 /// constants so they can be re-measured. Trunk levels are fractions of the
 /// head-to-crotch geodesic distance along the torso centreline; the shoulder and
 /// hip height is a fraction of the pelvis-to-neck distance, measured from the
-/// pelvis; lateral offsets are in body lengths (head-to-foot geodesic).
+/// pelvis; lateral offsets of shoulders and hips are fractions of the
+/// pelvis-to-neck distance too (straight-line, so they do not grow with the
+/// longer paths of a surface made of many pieces).
 mod proportion {
     pub const HEAD: f32 = 0.26;
     pub const NECK: f32 = 0.32;
@@ -149,9 +151,9 @@ mod proportion {
     pub const PELVIS: f32 = 0.82;
     /// Shoulders on the torso centreline, like the trunk joints (then out to the side).
     pub const SHOULDER_LEVEL: f32 = 0.37;
-    pub const SHOULDER_LATERAL: f32 = 0.095;
+    pub const SHOULDER_LATERAL: f32 = 0.36;
     pub const HIP_HEIGHT: f32 = -0.07;
-    pub const HIP_LATERAL: f32 = 0.05;
+    pub const HIP_LATERAL: f32 = 0.19;
 }
 
 /// What the earlier stages found, for placing the named joints.
@@ -255,7 +257,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let shoulder_base = torso_at(SHOULDER_LEVEL).unwrap_or(neck);
     let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
     let lateral =
-        |base: Vec3, sign: f32, distance: f32| base + left * sign * distance * parts.body_length;
+        |base: Vec3, sign: f32, fraction: f32| base + left * sign * fraction * torso_length;
     let mut shoulders = [Vec3::ZERO; 2];
     shoulders[arm_left[0]] = lateral(shoulder_base, 1.0, SHOULDER_LATERAL);
     shoulders[arm_left[1]] = lateral(shoulder_base, -1.0, SHOULDER_LATERAL);
