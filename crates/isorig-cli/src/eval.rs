@@ -242,8 +242,8 @@ struct Table1Row {
     joint: &'static str,
     /// Our mean over l and r, % of height.
     ours: Option<f64>,
-    /// The published mean, layers (≈ % of height).
-    reference: f64,
+    /// The published mean, layers (≈ % of height), where the paper has one.
+    reference: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -368,22 +368,20 @@ fn summarise(method: Method, runs: &[&Run], order: &[(String, &'static str)]) ->
         stats: score::stats(score::pooled(&scores, &all)),
     });
     let reference = score::table1_reference(method_name(method));
-    let table1 = match reference {
-        None => Vec::new(),
-        Some((_, figures)) => TABLE1_JOINTS
-            .iter()
-            .zip(figures)
-            .map(|(j, reference)| {
-                let names = [format!("{j}_l"), format!("{j}_r")];
-                let names: Vec<&str> = names.iter().map(String::as_str).collect();
-                Table1Row {
-                    joint: j,
-                    ours: score::stats(score::pooled(&scores, &names)).mean,
-                    reference,
-                }
-            })
-            .collect(),
-    };
+    // Our figures for every method; the published ones where the paper has them.
+    let table1 = TABLE1_JOINTS
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let names = [format!("{j}_l"), format!("{j}_r")];
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            Table1Row {
+                joint: j,
+                ours: score::stats(score::pooled(&scores, &names)).mean,
+                reference: reference.map(|(_, figures)| figures[i]),
+            }
+        })
+        .collect();
     MethodSummary {
         method: method_name(method),
         joints,
@@ -551,7 +549,7 @@ fn render_text(r: &Report, cases: &[Case]) -> String {
             let mut cells = vec![j.to_string()];
             for s in &r.summary {
                 match s.table1.get(i) {
-                    Some(row) => cells.extend([num(row.ours, 2), num(Some(row.reference), 2)]),
+                    Some(row) => cells.extend([num(row.ours, 2), num(row.reference, 2)]),
                     None => cells.extend(["-".to_string(), "-".to_string()]),
                 }
             }

@@ -62,14 +62,43 @@ pub fn farthest_points(geodesic: &Geodesic, start: u32, count: usize) -> Vec<(u3
 /// centre: the tips of the five longest protrusions. Also returns the persistence
 /// of the first six, for the "is this a human" check.
 fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), Error> {
-    // The centre: the vertex whose largest distance to three far-apart points is smallest.
-    let far = farthest_points(geodesic, 0, 3);
+    let far: Vec<u32> = farthest_points(geodesic, 0, 3)
+        .iter()
+        .map(|p| p.0)
+        .collect();
     if far.len() < 3 {
         return Err(Error::NotHuman("it has fewer than five extremities".into()));
     }
-    let fields: Vec<Vec<f32>> = far
+    let mut peaks = peaks_from_centre(geodesic, &far);
+    // A body bent over, or a hand resting on the head or a hip, can put the
+    // centre where one protrusion hides; place the centre again among the four
+    // strongest ends and keep the better look.
+    let fifth = |p: &[(u32, f32)]| p.get(4).map_or(0.0, |x| x.1);
+    let fourth = |p: &[(u32, f32)]| p.get(3).map_or(0.0, |x| x.1);
+    if fifth(&peaks) < 0.25 * fourth(&peaks) {
+        let strongest: Vec<u32> = peaks.iter().take(4).map(|p| p.0).collect();
+        let again = peaks_from_centre(geodesic, &strongest);
+        if fifth(&again) > fifth(&peaks) {
+            peaks = again;
+        }
+    }
+    if peaks.len() < 5 {
+        return Err(Error::NotHuman(format!(
+            "it has {} extremities, not five",
+            peaks.len()
+        )));
+    }
+    let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
+    let persistence: Vec<f32> = peaks.iter().take(6).map(|p| p.1).collect();
+    Ok((points, persistence))
+}
+
+/// Persistent maxima of the distance from the vertex whose largest distance
+/// to `anchors` is smallest (a point in the middle of the body).
+fn peaks_from_centre(geodesic: &Geodesic, anchors: &[u32]) -> Vec<(u32, f32)> {
+    let fields: Vec<Vec<f32>> = anchors
         .iter()
-        .map(|&(p, _)| geodesic.distances(&[p], GeodesicSolver::Dijkstra))
+        .map(|&p| geodesic.distances(&[p], GeodesicSolver::Dijkstra))
         .collect();
     let centre = (0..geodesic.vertex_count())
         .min_by(|&a, &b| {
@@ -79,17 +108,7 @@ fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), E
         })
         .unwrap_or(0) as u32;
     let from_centre = geodesic.distances(&[centre], GeodesicSolver::Dijkstra);
-    let peaks =
-        isolines::persistent_maxima(|v| geodesic.neighbours(v).iter().map(|e| e.0), &from_centre);
-    if peaks.len() < 5 {
-        return Err(Error::NotHuman(format!(
-            "it has {} extremities, not five",
-            peaks.len()
-        )));
-    }
-    let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
-    let persistence = peaks.iter().take(6).map(|p| p.1).collect();
-    Ok((points, persistence))
+    isolines::persistent_maxima(|v| geodesic.neighbours(v).iter().map(|e| e.0), &from_centre)
 }
 
 /// Name five extremities from their pairwise geodesic distances `pair[i][j]`.

@@ -469,13 +469,40 @@ pub fn proximity_bridges(
     if !(radius > 0.0) {
         return Vec::new();
     }
-    let mut bridges = pairs_within(mesh, component, radius, true, &|_| true);
-    // Groups of pieces joined so far.
+    let near = pairs_within(mesh, component, radius, true, &|_| true);
     let pieces = component
         .iter()
         .copied()
         .max()
         .map_or(0, |m| m as usize + 1);
+    // Two pieces are joined where they overlap along a seam (a joint ring in a
+    // limb, armour on a body), not where they merely touch at a few points (a
+    // hand resting on a thigh or on the head): keep a pair of pieces only when
+    // enough of the smaller one lies within reach of the other.
+    let mut piece_size = vec![0usize; pieces];
+    for &c in component {
+        piece_size[c as usize] += 1;
+    }
+    let mut contact: FastMap<(u32, u32), FastSet<u32>> = FastMap::default();
+    for &(a, b) in &near {
+        let (ca, cb) = (component[a as usize], component[b as usize]);
+        let key = (ca.min(cb), ca.max(cb));
+        let entry = contact.entry(key).or_default();
+        entry.insert(a);
+        entry.insert(b);
+    }
+    let joined = |ca: u32, cb: u32| {
+        let key = (ca.min(cb), ca.max(cb));
+        let smaller = piece_size[ca as usize].min(piece_size[cb as usize]);
+        contact
+            .get(&key)
+            .is_some_and(|v| v.len() >= 4.max(smaller / 20))
+    };
+    let mut bridges: Vec<(u32, u32)> = near
+        .iter()
+        .copied()
+        .filter(|&(a, b)| joined(component[a as usize], component[b as usize]))
+        .collect();
     let mut parent: Vec<u32> = (0..pieces as u32).collect();
     fn find(parent: &mut [u32], mut x: u32) -> u32 {
         while parent[x as usize] != x {
