@@ -401,6 +401,49 @@ pub(crate) mod tests {
         );
     }
 
+    /// `cargo test -p isorig-core --release report_accuracy -- --ignored --nocapture`
+    /// prints the mean relative error of both solvers against exact distances.
+    #[test]
+    #[ignore]
+    fn report_accuracy() {
+        for subdivisions in [3, 4, 5] {
+            let mesh = icosphere(subdivisions);
+            let exact: Vec<f32> = mesh
+                .positions
+                .iter()
+                .map(|p| p.dot(mesh.positions[0]).clamp(-1.0, 1.0).acos())
+                .collect();
+            let g = Geodesic::new(&mesh);
+            for solver in [GeodesicSolver::Dijkstra, GeodesicSolver::Unfolding] {
+                let e = mean_relative_error(&g.distances(&[0], solver), &exact, 0.2);
+                println!(
+                    "sphere, {} vertices, {}: {:.2} %",
+                    mesh.positions.len(),
+                    solver.name(),
+                    e * 100.0
+                );
+            }
+        }
+        for n in [20, 40, 80] {
+            let mesh = jittered_grid(n);
+            let exact: Vec<f32> = mesh
+                .positions
+                .iter()
+                .map(|p| p.distance(mesh.positions[0]))
+                .collect();
+            let g = Geodesic::new(&mesh);
+            for solver in [GeodesicSolver::Dijkstra, GeodesicSolver::Unfolding] {
+                let e = mean_relative_error(&g.distances(&[0], solver), &exact, 0.1);
+                println!(
+                    "plane, {} vertices, {}: {:.2} %",
+                    mesh.positions.len(),
+                    solver.name(),
+                    e * 100.0
+                );
+            }
+        }
+    }
+
     #[test]
     fn bridges_join_separate_pieces() {
         let mut mesh = jittered_grid(4);

@@ -742,3 +742,96 @@ fn debug_data(
         surface: surface_note,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mannequin::{self, Pose, PoseName};
+
+    fn arrays(mesh: &TriMesh) -> (Vec<f32>, Vec<u32>) {
+        (
+            mesh.positions.iter().flat_map(|p| p.to_array()).collect(),
+            mesh.triangles.iter().flatten().copied().collect(),
+        )
+    }
+
+    #[test]
+    fn stages_are_reported_in_order_and_timed() {
+        let m = mannequin::build(&Pose::named(PoseName::A), 0.03);
+        let (positions, indices) = arrays(&m.mesh);
+        let mut seen = Vec::new();
+        let tick = std::cell::Cell::new(0.0);
+        let clock = || {
+            tick.set(tick.get() + 1.0);
+            tick.get()
+        };
+        let result = extract_arrays(
+            &positions,
+            &indices,
+            &Options::default(),
+            &clock,
+            &mut |s| seen.push(s.to_string()),
+        )
+        .unwrap();
+        assert_eq!(seen, STAGES.to_vec());
+        for stage in STAGES.iter().chain(["total"].iter()) {
+            assert!(
+                result
+                    .skeleton
+                    .timings_ms
+                    .get(*stage)
+                    .is_some_and(|t| *t > 0.0),
+                "no time for {stage}"
+            );
+        }
+    }
+
+    #[test]
+    fn options_out_of_range_are_refused() {
+        let bad = [
+            Options {
+                levels: 5,
+                ..Options::default()
+            },
+            Options {
+                window: 0,
+                ..Options::default()
+            },
+            Options {
+                angle_threshold_deg: 200.0,
+                ..Options::default()
+            },
+            Options {
+                proxy_cell: f32::NAN,
+                ..Options::default()
+            },
+        ];
+        for options in bad {
+            assert!(matches!(
+                extract_obj(b"v 0 0 0\n", &options),
+                Err(Error::BadOption(_))
+            ));
+        }
+    }
+
+    #[test]
+    fn debug_data_holds_what_the_viewer_draws() {
+        let m = mannequin::build(&Pose::named(PoseName::T), 0.03);
+        let (positions, indices) = arrays(&m.mesh);
+        let options = Options {
+            keep_debug: true,
+            ..Options::default()
+        };
+        let debug = extract_arrays(&positions, &indices, &options, &|| 0.0, &mut |_| {})
+            .unwrap()
+            .debug
+            .unwrap();
+        assert!(debug.head_isolines.len() > 50);
+        assert_eq!(debug.centrelines.len(), 5, "four limbs and the torso");
+        assert!(debug
+            .centrelines
+            .iter()
+            .all(|(_, points)| points.len() > 10));
+        assert_eq!(debug.profiles.len(), 5);
+    }
+}
