@@ -23,3 +23,16 @@ cargo build -p isorig-core --target wasm32-unknown-unknown --release
 
 step "Rust tests"
 cargo test --workspace
+
+# ---- web side (crates/isorig-wasm, web/): added for the browser app ----------
+# Installs the wasm-bindgen CLI, Chromium and the npm packages when missing,
+# builds the wasm module and the static site, then runs vitest and Playwright.
+step "web: setup"
+./scripts/setup-web.sh
+
+step "web: build (wasm + vite)"
+npm run build
+
+step "web: tests (vitest, Playwright)"
+npm test
+# ---- end of the web side -------------------------------------------------------

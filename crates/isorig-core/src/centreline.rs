@@ -193,6 +193,18 @@ pub fn trace_torso(
         }
         sections.push(section);
     }
+    // Where an arm branches off, one level's centre can jump sideways; a running
+    // median over a few levels (per coordinate) takes such spikes out.
+    let raw: Vec<Vec3> = sections.iter().map(|s| s.centre).collect();
+    for (i, section) in sections.iter_mut().enumerate() {
+        let window = &raw[i.saturating_sub(4)..(i + 5).min(raw.len())];
+        let median = |axis: usize| {
+            let mut v: Vec<f32> = window.iter().map(|p| p[axis]).collect();
+            v.sort_by(f32::total_cmp);
+            v[v.len() / 2]
+        };
+        section.centre = Vec3::new(median(0), median(1), median(2));
+    }
     Centreline { sections }
 }
 

@@ -1,9 +1,11 @@
 //! The five feature points (head top, two hand tips, two foot tips) and which is which.
 //!
-//! * **Finding them** (after Yu 2008): the ends of the head and limbs are the points
-//!   farthest, along the surface, from everything else. Farthest-point sampling in
-//!   geodesic distance picks them one by one: each new point is the vertex farthest
-//!   from all points picked so far.
+//! * **Finding them** (after Yu 2008): the ends of the head and limbs are the tips
+//!   of the body's protrusions in geodesic distance. From a point in the middle of
+//!   the body (the vertex whose largest distance to three far-apart points is
+//!   smallest), they are the five most persistent maxima of the distance: a peak's
+//!   persistence is its height above the level where its region joins a higher
+//!   peak's, so small bumps never compete with limbs.
 //! * **Naming them** (the paper): geodesic distance does not change with pose, and
 //!   the head-to-hand distances are the shortest of all pairs; the head is the point
 //!   they share, the hands the other ends, the feet the rest. When the two shortest
@@ -28,56 +30,54 @@ pub struct Extremities {
     pub feet: [u32; 2],
 }
 
-/// Pick `count` points by geodesic farthest-point sampling. Returns the points and,
-/// for each, its distance to the points picked before it.
-pub fn farthest_points(geodesic: &Geodesic, start: u32, count: usize) -> Vec<(u32, f32)> {
-    let mut picked: Vec<(u32, f32)> = Vec::new();
-    let mut sources = vec![start];
-    for i in 0..=count {
-        let d = geodesic.distances(&sources, GeodesicSolver::Dijkstra);
-        let Some((far, distance)) = d
-            .iter()
+/// The five most persistent maxima of the geodesic distance from the body's
+/// middle: the tips of the five longest protrusions. Also returns the
+/// persistence of the first six, for the "is this a human" check.
+fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), Error> {
+    // Three far-apart points, each with its own distance field: the farthest
+    // point from an arbitrary start, the farthest from that, and the farthest
+    // from both.
+    let argmax = |d: &[f32]| {
+        d.iter()
             .enumerate()
             .filter(|(_, x)| x.is_finite())
             .max_by(|a, b| a.1.total_cmp(b.1))
-        else {
-            break;
-        };
-        if i == 0 {
-            // The start vertex is arbitrary: restart from the farthest point from it.
-            sources = vec![far as u32];
-            picked.push((far as u32, f32::INFINITY));
-            continue;
-        }
-        if picked.len() == count {
+            .map(|(i, _)| i as u32)
+    };
+    let start = geodesic.distances(&[0], GeodesicSolver::Dijkstra);
+    let mut far_fields: Vec<Vec<f32>> = Vec::new();
+    let mut next = argmax(&start);
+    while let Some(p) = next {
+        far_fields.push(geodesic.distances(&[p], GeodesicSolver::Dijkstra));
+        if far_fields.len() == 3 {
             break;
         }
-        picked.push((far as u32, *distance));
-        sources.push(far as u32);
+        let nearest: Vec<f32> = (0..geodesic.vertex_count())
+            .map(|v| {
+                far_fields
+                    .iter()
+                    .map(|f| f[v])
+                    .fold(f32::INFINITY, f32::min)
+            })
+            .collect();
+        next = argmax(&nearest);
     }
-    picked
-}
-
-/// The five most persistent maxima of the geodesic distance from the body's
-/// centre: the tips of the five longest protrusions. Also returns the persistence
-/// of the first six, for the "is this a human" check.
-fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), Error> {
-    let far: Vec<u32> = farthest_points(geodesic, 0, 3)
-        .iter()
-        .map(|p| p.0)
-        .collect();
-    if far.len() < 3 {
+    if far_fields.len() < 3 {
         return Err(Error::NotHuman("it has fewer than five extremities".into()));
     }
-    let mut peaks = peaks_from_centre(geodesic, &far);
+    let mut peaks = peaks_from_fields(geodesic, &far_fields);
     // A body bent over, or a hand resting on the head or a hip, can put the
     // centre where one protrusion hides; place the centre again among the four
     // strongest ends and keep the better look.
     let fifth = |p: &[(u32, f32)]| p.get(4).map_or(0.0, |x| x.1);
     let fourth = |p: &[(u32, f32)]| p.get(3).map_or(0.0, |x| x.1);
     if fifth(&peaks) < 0.25 * fourth(&peaks) {
-        let strongest: Vec<u32> = peaks.iter().take(4).map(|p| p.0).collect();
-        let again = peaks_from_centre(geodesic, &strongest);
+        let strongest: Vec<Vec<f32>> = peaks
+            .iter()
+            .take(4)
+            .map(|p| geodesic.distances(&[p.0], GeodesicSolver::Dijkstra))
+            .collect();
+        let again = peaks_from_fields(geodesic, &strongest);
         if fifth(&again) > fifth(&peaks) {
             peaks = again;
         }
@@ -94,12 +94,9 @@ fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), E
 }
 
 /// Persistent maxima of the distance from the vertex whose largest distance
-/// to `anchors` is smallest (a point in the middle of the body).
-fn peaks_from_centre(geodesic: &Geodesic, anchors: &[u32]) -> Vec<(u32, f32)> {
-    let fields: Vec<Vec<f32>> = anchors
-        .iter()
-        .map(|&p| geodesic.distances(&[p], GeodesicSolver::Dijkstra))
-        .collect();
+/// to a few far-apart points (given by their distance `fields`) is smallest: a
+/// point in the middle of the body.
+fn peaks_from_fields(geodesic: &Geodesic, fields: &[Vec<f32>]) -> Vec<(u32, f32)> {
     let centre = (0..geodesic.vertex_count())
         .min_by(|&a, &b| {
             let ma = fields.iter().map(|f| f[a]).fold(0.0, f32::max);

@@ -172,7 +172,7 @@ impl Options {
 pub struct DebugData {
     /// Isolines from the head: (level index, closed polyline points).
     pub head_isolines: Vec<(usize, Vec<[f32; 3]>)>,
-    /// Limb isolines, per limb name (`arm_l`, `arm_r`, `leg_l`, `leg_r`).
+    /// Limb isolines, per limb (`arm_l`, `arm_r`, `leg_l`, `leg_r`: the character's sides).
     pub limb_isolines: Vec<(String, Vec<Vec<[f32; 3]>>)>,
     /// Centreline points per limb and for the torso.
     pub centrelines: Vec<(String, Vec<[f32; 3]>)>,
@@ -181,6 +181,9 @@ pub struct DebugData {
     pub profiles: Vec<(String, Vec<[f32; 4]>)>,
     /// Per limb: its tip and its root (centre of the head isoline where it leaves the torso).
     pub limb_ends: Vec<(String, [f32; 3], [f32; 3])>,
+    /// Per limb: the section index (row of `profiles`) of its distal and
+    /// proximal joint, when a section was chosen: e.g. `("arm_l", [("wrist_l", 14), ("elbow_l", 32)])`.
+    pub joint_rows: Vec<(String, Vec<(String, usize)>)>,
     pub body_length: f32,
     pub leg_separation: f32,
     /// Whether the working surface was the input or the solid proxy, and its size.
@@ -536,9 +539,17 @@ fn extract_loaded(
     lap("joints", &mut timings);
     skeleton.timings_ms = timings;
 
-    let debug = options
-        .keep_debug
-        .then(|| debug_data(&surface, &fields, &limbs, &torso, step, surface_note));
+    let debug = options.keep_debug.then(|| {
+        debug_data(
+            &surface,
+            &fields,
+            &limbs,
+            skeleton_positions.limb_names,
+            &torso,
+            step,
+            surface_note,
+        )
+    });
     Ok(Extraction { skeleton, debug })
 }
 
@@ -656,6 +667,7 @@ fn debug_data(
     surface: &TriMesh,
     fields: &FeatureFields,
     limbs: &[Limb],
+    names: [&'static str; 4],
     torso: &Centreline,
     step: f32,
     surface_note: String,
@@ -674,7 +686,6 @@ fn debug_data(
             head_isolines.push((k, line.points.iter().map(|p| p.to_array()).collect()));
         }
     }
-    let names = ["limb_0", "limb_1", "limb_2", "limb_3"];
     let limb_isolines = limbs
         .iter()
         .zip(names)
@@ -731,7 +742,25 @@ fn debug_data(
             )
         })
         .collect();
+    let joint_rows = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            let side = &n[n.len() - 1..];
+            let (distal, proximal) = if n.starts_with("arm") {
+                ("wrist", "elbow")
+            } else {
+                ("ankle", "knee")
+            };
+            let rows = [(distal, l.distal.section), (proximal, l.proximal.section)]
+                .into_iter()
+                .filter_map(|(j, row)| row.map(|r| (format!("{j}_{side}"), r)))
+                .collect();
+            (n.to_string(), rows)
+        })
+        .collect();
     DebugData {
+        joint_rows,
         head_isolines,
         limb_isolines,
         centrelines,

@@ -173,6 +173,8 @@ pub struct BodyParts<'a> {
 pub struct Assembled {
     pub joints: [Vec3; 22],
     pub features: Features,
+    /// The name of each of `BodyParts::limbs`: `arm_l`, `arm_r`, `leg_l` or `leg_r`.
+    pub limb_names: [&'static str; 4],
     pub warnings: Vec<String>,
 }
 
@@ -304,9 +306,15 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         foot_l: tip(leg_left[0]).to_array(),
         foot_r: tip(leg_left[1]).to_array(),
     };
+    let mut limb_names = [""; 4];
+    limb_names[arm_left[0]] = "arm_l";
+    limb_names[arm_left[1]] = "arm_r";
+    limb_names[leg_left[0]] = "leg_l";
+    limb_names[leg_left[1]] = "leg_r";
     Ok(Assembled {
         joints,
         features,
+        limb_names,
         warnings,
     })
 }

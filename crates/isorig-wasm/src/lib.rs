@@ -1,0 +1,402 @@
+//! isorig-wasm: the browser's door to isorig-core.
+//!
+//! A thin layer: it converts settings, errors and results and does nothing else.
+//! Errors reach JavaScript as `Error`s carrying the core's message; a panic (a bug)
+//! is logged with `console.error` before the module traps.
+//!
+//! Results are copied out of wasm memory once, as typed arrays whose layout is
+//! spelled out on each getter. Every getter copies, so call each one once.
+//!
+//! ```js
+//! import init, { mannequin, extract_arrays } from './pkg/isorig_wasm.js';
+//! await init();
+//! const m = mannequin('a', 0.02);
+//! const r = extract_arrays(m.positions, m.indices, { levels: 150 }, stage => console.log(stage));
+//! const xyz = r.joints; // Float32Array(66), JOINT_NAMES order
+//! ```
+
+pub mod convert;
+
+use convert::{Flat, Settings, SETTING_KEYS};
+use isorig_core::mannequin::{self, Pose, PoseName};
+use isorig_core::pipeline;
+use isorig_core::skeleton::JOINT_NAMES;
+use wasm_bindgen::prelude::*;
+
+#[wasm_bindgen]
+extern "C" {
+    #[wasm_bindgen(js_namespace = console, js_name = error)]
+    fn console_error(message: &str);
+
+    /// Milliseconds, in windows, workers and Node alike.
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
+}
+
+/// Runs when the module is instantiated.
+#[wasm_bindgen(start)]
+pub fn start() {
+    set_panic_hook();
+}
+
+/// Send panic messages to `console.error` (otherwise a trap says only "unreachable").
+/// Called at start; calling it again is harmless.
+#[wasm_bindgen]
+pub fn set_panic_hook() {
+    #[cfg(target_arch = "wasm32")]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            std::panic::set_hook(Box::new(|info| {
+                console_error(&format!(
+                    "isorig-wasm panicked (a bug, please report it): {info}"
+                ));
+            }));
+        });
+    }
+}
+
+/// The 22 joint names, in the order of every joint array.
+#[wasm_bindgen]
+pub fn joint_names() -> Vec<String> {
+    JOINT_NAMES.iter().map(|n| n.to_string()).collect()
+}
+
+/// The names of the procedural mannequin's poses.
+#[wasm_bindgen]
+pub fn pose_names() -> Vec<String> {
+    PoseName::ALL.iter().map(|p| p.name().to_string()).collect()
+}
+
+/// A triangle mesh copied out of wasm.
+#[wasm_bindgen]
+pub struct MeshArrays {
+    positions: Vec<f32>,
+    indices: Vec<u32>,
+    joints: Vec<f32>,
+}
+
+#[wasm_bindgen]
+impl MeshArrays {
+    /// xyz per vertex (Float32Array, 3 × vertex count).
+    #[wasm_bindgen(getter)]
+    pub fn positions(&self) -> Vec<f32> {
+        self.positions.clone()
+    }
+
+    /// Three vertex indices per counter-clockwise triangle (Uint32Array).
+    #[wasm_bindgen(getter)]
+    pub fn indices(&self) -> Vec<u32> {
+        self.indices.clone()
+    }
+
+    /// For a mannequin, its exact joints: xyz per joint in `joint_names()` order
+    /// (Float32Array(66)); empty otherwise.
+    #[wasm_bindgen(getter)]
+    pub fn joints(&self) -> Vec<f32> {
+        self.joints.clone()
+    }
+}
+
+/// The procedural human in a named pose (`t`, `a`, `arms_raised`, `bent`,
+/// `sitting`, `crouching`, `stride`), meshed with cells of `cell` metres
+/// (0.02 gives a few thousand vertices). Y is up, metres.
+#[wasm_bindgen]
+pub fn mannequin(pose: &str, cell: f32) -> Result<MeshArrays, JsError> {
+    build_mannequin(pose, cell).map_err(|e| JsError::new(&e))
+}
+
+fn build_mannequin(pose: &str, cell: f32) -> Result<MeshArrays, String> {
+    let name = PoseName::from_name(pose).ok_or_else(|| {
+        let known: Vec<_> = PoseName::ALL.iter().map(|p| p.name()).collect();
+        format!("unknown pose '{pose}' (one of {})", known.join(", "))
+    })?;
+    let built = mannequin::build(&Pose::named(name), cell);
+    let (positions, indices) = convert::mesh_arrays(&built.mesh);
+    Ok(MeshArrays {
+        positions,
+        indices,
+        joints: built.joints.iter().flat_map(|p| p.to_array()).collect(),
+    })
+}
+
+/// One extraction's results, copied out of wasm.
+#[wasm_bindgen]
+pub struct Extraction {
+    flat: Flat,
+}
+
+#[wasm_bindgen]
+impl Extraction {
+    /// xyz per joint in `joint_names()` order (Float32Array(66)), in the input's frame.
+    #[wasm_bindgen(getter)]
+    pub fn joints(&self) -> Vec<f32> {
+        self.flat.joints.clone()
+    }
+
+    /// Parent index of each joint, -1 for the root (Int32Array(22)).
+    #[wasm_bindgen(getter)]
+    pub fn parents(&self) -> Vec<i32> {
+        self.flat.parents.clone()
+    }
+
+    /// The five feature points: xyz of head, hand_l, hand_r, foot_l, foot_r (Float32Array(15)).
+    #[wasm_bindgen(getter)]
+    pub fn features(&self) -> Vec<f32> {
+        self.flat.features.clone()
+    }
+
+    /// The skeleton file (`format: isorig-skeleton`): joints, features, stage
+    /// timings in ms, warnings.
+    #[wasm_bindgen(getter)]
+    pub fn skeleton_json(&self) -> String {
+        self.flat.skeleton_json.clone()
+    }
+
+    /// Debug data as JSON (profiles, centrelines, limb isolines, limb ends, the rows
+    /// of the chosen joints, the surface used), or undefined when not kept. Limbs
+    /// are named `arm_l`, `arm_r`, `leg_l`, `leg_r`; profile rows are
+    /// `[level, angle_deg, circularity, perimeter]`.
+    #[wasm_bindgen(getter)]
+    pub fn debug_json(&self) -> Option<String> {
+        self.flat.debug_json.clone()
+    }
+
+    /// Head isolines: xyz of every point, polyline after polyline (Float32Array).
+    #[wasm_bindgen(getter)]
+    pub fn isoline_points(&self) -> Vec<f32> {
+        self.flat.isoline_points.clone()
+    }
+
+    /// Polyline `i` holds points `starts[i]..starts[i+1]` of `isoline_points`
+    /// (Uint32Array, polyline count + 1; empty without debug data).
+    #[wasm_bindgen(getter)]
+    pub fn isoline_starts(&self) -> Vec<u32> {
+        self.flat.isoline_starts.clone()
+    }
+
+    /// Level of each head isoline, 1 nearest the head (Uint32Array).
+    #[wasm_bindgen(getter)]
+    pub fn isoline_levels(&self) -> Vec<u32> {
+        self.flat.isoline_levels.clone()
+    }
+}
+
+/// Extract the skeleton of an OBJ file.
+///
+/// `options`: an object with any of `method` (`isorig`, `paper`, `circularity`,
+/// `perimeter`), `solver` (`unfolding`, `dijkstra`), `levels`, `window`,
+/// `angleThresholdDeg`, `keepDebug` (default true), or undefined for the defaults.
+/// `progress` is called with each stage's name (`load`, `surface`, `geodesic`,
+/// `isolines`, `joints`) as it starts.
+#[wasm_bindgen]
+pub fn extract_obj(
+    bytes: &[u8],
+    options: JsValue,
+    progress: Option<js_sys::Function>,
+) -> Result<Extraction, JsError> {
+    let options = settings_from_js(&options)?
+        .to_options()
+        .map_err(|e| JsError::new(&e))?;
+    let mut report = reporter(progress);
+    let extraction = pipeline::extract_obj_with(bytes, &options, &performance_now, &mut report)
+        .map_err(|e| JsError::new(&e.to_string()))?;
+    Ok(Extraction {
+        flat: convert::flatten(&extraction),
+    })
+}
+
+/// Extract the skeleton of a mesh given as arrays: `positions` xyz per vertex,
+/// `indices` three per triangle. Options and progress as for [`extract_obj`].
+#[wasm_bindgen]
+pub fn extract_arrays(
+    positions: &[f32],
+    indices: &[u32],
+    options: JsValue,
+    progress: Option<js_sys::Function>,
+) -> Result<Extraction, JsError> {
+    let options = settings_from_js(&options)?
+        .to_options()
+        .map_err(|e| JsError::new(&e))?;
+    let mut report = reporter(progress);
+    let extraction =
+        pipeline::extract_arrays(positions, indices, &options, &performance_now, &mut report)
+            .map_err(|e| JsError::new(&e.to_string()))?;
+    Ok(Extraction {
+        flat: convert::flatten(&extraction),
+    })
+}
+
+fn reporter(progress: Option<js_sys::Function>) -> impl FnMut(&str) {
+    move |stage: &str| {
+        if let Some(f) = &progress {
+            // A throwing callback must not stop the extraction.
+            let _ = f.call1(&JsValue::NULL, &JsValue::from_str(stage));
+        }
+    }
+}
+
+fn settings_from_js(value: &JsValue) -> Result<Settings, JsError> {
+    if value.is_undefined() || value.is_null() {
+        return Ok(Settings::default());
+    }
+    if !value.is_object() {
+        return Err(JsError::new("bad option: options must be an object"));
+    }
+    for key in js_sys::Object::keys(value.unchecked_ref::<js_sys::Object>()).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !SETTING_KEYS.contains(&key.as_str()) {
+            return Err(JsError::new(&format!(
+                "bad option: unknown option '{key}' (known: {})",
+                SETTING_KEYS.join(", ")
+            )));
+        }
+    }
+    let get = |key: &str| -> Option<JsValue> {
+        js_sys::Reflect::get(value, &JsValue::from_str(key))
+            .ok()
+            .filter(|v| !v.is_undefined() && !v.is_null())
+    };
+    let string = |key: &str| -> Result<Option<String>, JsError> {
+        get(key)
+            .map(|v| {
+                v.as_string()
+                    .ok_or_else(|| JsError::new(&format!("bad option: {key} must be a string")))
+            })
+            .transpose()
+    };
+    let number = |key: &str| -> Result<Option<f64>, JsError> {
+        get(key)
+            .map(|v| {
+                v.as_f64()
+                    .ok_or_else(|| JsError::new(&format!("bad option: {key} must be a number")))
+            })
+            .transpose()
+    };
+    Ok(Settings {
+        method: string("method")?,
+        solver: string("solver")?,
+        levels: number("levels")?,
+        window: number("window")?,
+        angle_threshold_deg: number("angleThresholdDeg")?,
+        keep_debug: get("keepDebug").map(|v| v.is_truthy()),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use isorig_core::pipeline::{extract_obj as core_extract_obj, Method};
+
+    fn a_pose_obj() -> Vec<u8> {
+        let m = build_mannequin("a", 0.03).unwrap();
+        let mut obj = String::new();
+        for p in m.positions.chunks_exact(3) {
+            obj.push_str(&format!("v {} {} {}\n", p[0], p[1], p[2]));
+        }
+        for t in m.indices.chunks_exact(3) {
+            obj.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+        }
+        obj.into_bytes()
+    }
+
+    #[test]
+    fn mannequin_arrays_are_consistent() {
+        let m = build_mannequin("t", 0.03).unwrap();
+        assert_eq!(m.positions.len() % 3, 0);
+        assert_eq!(m.indices.len() % 3, 0);
+        assert!(!m.indices.is_empty());
+        let n = (m.positions.len() / 3) as u32;
+        assert!(m.indices.iter().all(|&i| i < n));
+        assert_eq!(m.joints.len(), 66);
+    }
+
+    #[test]
+    fn unknown_pose_names_the_known_ones() {
+        let e = build_mannequin("dab", 0.03).err().unwrap();
+        assert!(
+            e.contains("unknown pose 'dab'") && e.contains("arms_raised"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn settings_default_to_the_core_defaults_with_debug() {
+        let o = Settings::default().to_options().unwrap();
+        assert_eq!(o.levels, pipeline::Options::default().levels);
+        assert!(o.keep_debug);
+    }
+
+    #[test]
+    fn settings_by_name() {
+        let s = Settings {
+            method: Some("paper".into()),
+            solver: Some("dijkstra".into()),
+            levels: Some(80.0),
+            window: Some(3.0),
+            angle_threshold_deg: Some(150.0),
+            keep_debug: Some(false),
+        };
+        let o = s.to_options().unwrap();
+        assert_eq!(o.method, Method::Paper);
+        assert_eq!(o.levels, 80);
+        assert_eq!(o.window, 3);
+        assert_eq!(o.angle_threshold_deg, 150.0);
+        assert!(!o.keep_debug);
+    }
+
+    #[test]
+    fn bad_settings_say_what_is_wrong() {
+        let method = Settings {
+            method: Some("magic".into()),
+            ..Settings::default()
+        };
+        assert!(method
+            .to_options()
+            .unwrap_err()
+            .contains("unknown method 'magic'"));
+        let levels = Settings {
+            levels: Some(10.5),
+            ..Settings::default()
+        };
+        assert!(levels
+            .to_options()
+            .unwrap_err()
+            .contains("levels must be a whole number"));
+    }
+
+    #[test]
+    fn flattened_extraction_has_the_documented_layout() {
+        let options = Settings::default().to_options().unwrap();
+        let extraction = core_extract_obj(&a_pose_obj(), &options).unwrap();
+        let flat = convert::flatten(&extraction);
+        assert_eq!(flat.joints.len(), 66);
+        assert!(flat.joints.iter().all(|x| x.is_finite()));
+        assert_eq!(flat.parents.len(), 22);
+        assert_eq!(flat.parents[0], -1);
+        assert!(flat.parents[1..].iter().all(|p| (0..22).contains(p)));
+        assert_eq!(flat.features.len(), 15);
+        // Isoline offsets: one more than polylines, increasing, ending at the point count.
+        assert_eq!(flat.isoline_starts.len(), flat.isoline_levels.len() + 1);
+        assert!(flat.isoline_starts.windows(2).all(|w| w[0] <= w[1]));
+        assert_eq!(
+            *flat.isoline_starts.last().unwrap() as usize,
+            flat.isoline_points.len() / 3
+        );
+        assert!(!flat.isoline_levels.is_empty());
+        let debug: serde_json::Value =
+            serde_json::from_str(flat.debug_json.as_ref().unwrap()).unwrap();
+        let mut limbs: Vec<&str> = debug["profiles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p[0].as_str().unwrap())
+            .collect();
+        limbs.sort_unstable();
+        assert_eq!(limbs, ["arm_l", "arm_r", "leg_l", "leg_r", "torso"]);
+        let rows = debug["joint_rows"].as_array().unwrap();
+        assert_eq!(rows.len(), 4);
+        let skeleton: serde_json::Value = serde_json::from_str(&flat.skeleton_json).unwrap();
+        assert_eq!(skeleton["joints"].as_array().unwrap().len(), 22);
+    }
+}

@@ -1,0 +1,101 @@
+// The wasm module (web/pkg, built by `npm run build:wasm`) called from Node.
+import { readFileSync } from 'node:fs';
+import { beforeAll, describe, expect, it } from 'vitest';
+import {
+  initSync,
+  extract_arrays,
+  extract_obj,
+  joint_names,
+  mannequin,
+  pose_names,
+} from '../pkg/isorig_wasm.js';
+import { meshToObj } from '../obj.js';
+
+const NAMES = [
+  'pelvis', 'spine', 'chest', 'neck', 'head', 'head_top',
+  'shoulder_l', 'elbow_l', 'wrist_l', 'hand_tip_l',
+  'shoulder_r', 'elbow_r', 'wrist_r', 'hand_tip_r',
+  'hip_l', 'knee_l', 'ankle_l', 'toe_tip_l',
+  'hip_r', 'knee_r', 'ankle_r', 'toe_tip_r',
+];
+
+beforeAll(() => {
+  const bytes = readFileSync(new URL('../pkg/isorig_wasm_bg.wasm', import.meta.url));
+  initSync({ module: bytes });
+});
+
+describe('isorig-wasm from Node', () => {
+  it('names the 22 joints and the poses', () => {
+    expect(joint_names()).toEqual(NAMES);
+    expect(pose_names()).toContain('a');
+  });
+
+  it('rigs the procedural mannequin: 22 named joints at finite positions', () => {
+    const m = mannequin('a', 0.02);
+    const positions = m.positions;
+    const indices = m.indices;
+    expect(positions).toBeInstanceOf(Float32Array);
+    expect(indices).toBeInstanceOf(Uint32Array);
+    expect(indices.length % 3).toBe(0);
+    const stages = [];
+    const r = extract_arrays(positions, indices, undefined, (s) => stages.push(s));
+    expect(stages).toEqual(['load', 'surface', 'geodesic', 'isolines', 'joints']);
+    const joints = r.joints;
+    expect(joints).toHaveLength(66);
+    expect(joints.every(Number.isFinite)).toBe(true);
+    expect(Array.from(r.parents)).toHaveLength(22);
+    const skeleton = JSON.parse(r.skeleton_json);
+    expect(skeleton.format).toBe('isorig-skeleton');
+    expect(skeleton.joints.map((j) => j.name)).toEqual(NAMES);
+    expect(skeleton.timings_ms.total).toBeGreaterThan(0);
+    // Close to the mannequin's own joints: within 15 cm on a 1.8 m figure.
+    const truth = m.joints;
+    for (let j = 0; j < 22; j++) {
+      const d = Math.hypot(
+        joints[3 * j] - truth[3 * j],
+        joints[3 * j + 1] - truth[3 * j + 1],
+        joints[3 * j + 2] - truth[3 * j + 2],
+      );
+      expect(d, NAMES[j]).toBeLessThan(0.15);
+    }
+    const debug = JSON.parse(r.debug_json);
+    expect(debug.profiles.map((p) => p[0]).sort()).toEqual(['arm_l', 'arm_r', 'leg_l', 'leg_r', 'torso']);
+    const starts = r.isoline_starts;
+    expect(starts.length).toBe(r.isoline_levels.length + 1);
+    expect(starts[starts.length - 1] * 3).toBe(r.isoline_points.length);
+  });
+
+  it('reads OBJ bytes', () => {
+    const m = mannequin('t', 0.03);
+    const obj = new TextEncoder().encode(meshToObj(m.positions, m.indices));
+    const r = extract_obj(obj, { levels: 120, method: 'paper' }, null);
+    expect(r.joints).toHaveLength(66);
+  });
+
+  it('throws an Error with the core message on bad input, and keeps working', () => {
+    const notObj = new TextEncoder().encode('hello world\n');
+    expect(() => extract_obj(notObj, undefined, null)).toThrow(/not a readable OBJ file/);
+    expect(() => extract_obj(new Uint8Array(0), undefined, null)).toThrow(/the file is empty/);
+    let error;
+    try {
+      extract_arrays(new Float32Array([0, 0, 0, 1, 0, 0]), new Uint32Array([0, 1, 5]), undefined, null);
+    } catch (e) {
+      error = e;
+    }
+    expect(error).toBeInstanceOf(Error);
+    expect(error.message).toMatch(/missing vertex|refers/);
+    expect(() => extract_obj(notObj, { levels: 5 }, null)).toThrow(/levels must be between 20 and 1000/);
+    expect(() => extract_obj(notObj, { level: 5 }, null)).toThrow(/unknown option 'level'/);
+    expect(() => extract_obj(notObj, { method: 'magic' }, null)).toThrow(/unknown method 'magic'/);
+    expect(() => mannequin('dab', 0.02)).toThrow(/unknown pose 'dab'/);
+    // A shape that is not human: a cube.
+    const cube = meshToObj(
+      new Float32Array([0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1]),
+      new Uint32Array([0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 2, 3, 7, 2, 7, 6, 1, 2, 6, 1, 6, 5, 0, 4, 7, 0, 7, 3]),
+    );
+    expect(() => extract_obj(new TextEncoder().encode(cube), undefined, null)).toThrow(/human/);
+    // The module still works after errors.
+    const m = mannequin('a', 0.03);
+    expect(extract_arrays(m.positions, m.indices, { keepDebug: false }, null).debug_json).toBeUndefined();
+  });
+});

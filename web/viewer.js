@@ -1,0 +1,386 @@
+// The 3D view: the model (what gets exported) and, in their own group, the
+// overlays drawn from an extraction (joints, bones, feature points, centrelines,
+// isolines). Renders only when something changed.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { CSS2DObject, CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
+
+const FEATURES = [
+  ['head', 'head', 0xffd400],
+  ['hand_l', 'hand L', 0xff5a5a],
+  ['hand_r', 'hand R', 0x4aa8ff],
+  ['foot_l', 'foot L', 0xff5a5a],
+  ['foot_r', 'foot R', 0x4aa8ff],
+];
+const SIDE_COLOUR = { l: 0xff6b6b, r: 0x57a9ff, c: 0xf2f2f2 };
+
+function side(name) {
+  if (name.endsWith('_l')) return 'l';
+  if (name.endsWith('_r')) return 'r';
+  return 'c';
+}
+
+/** A colour ramp for level t in [0, 1] (dark blue → teal → yellow). */
+export function ramp(t, target = new THREE.Color()) {
+  const h = 0.66 - 0.5 * t;
+  return target.setHSL(h, 0.85, 0.35 + 0.25 * t);
+}
+
+export class Viewer {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.setClearColor(0x1d2127);
+    this.canvas = this.renderer.domElement;
+    this.canvas.id = 'view';
+    container.appendChild(this.canvas);
+    this.labels = new CSS2DRenderer();
+    this.labels.domElement.className = 'labels';
+    container.appendChild(this.labels.domElement);
+
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 100);
+    this.camera.position.set(0, 1, 4);
+    this.scene.add(new THREE.HemisphereLight(0xf0f4ff, 0x404048, 1.6));
+    this.light = new THREE.DirectionalLight(0xffffff, 1.8);
+    this.camera.add(this.light);
+    this.light.position.set(1, 2, 1);
+    this.scene.add(this.camera);
+
+    /** What export writes: the mesh only. */
+    this.model = new THREE.Group();
+    this.model.name = 'model';
+    /** Everything drawn from the extraction; never exported. */
+    this.overlays = new THREE.Group();
+    this.overlays.name = 'overlays';
+    this.scene.add(this.model, this.overlays);
+    this.layers = {};
+    this.pickable = [];
+    this.xray = true;
+    this.material = new THREE.MeshStandardMaterial({
+      color: 0xc9b8a6,
+      roughness: 0.75,
+      metalness: 0,
+      side: THREE.DoubleSide,
+    });
+    this.setXray(true);
+
+    this.makeControls(new THREE.Vector3(0, 1, 0));
+    this.tooltip = document.createElement('div');
+    this.tooltip.className = 'tooltip';
+    this.tooltip.hidden = true;
+    container.appendChild(this.tooltip);
+    this.raycaster = new THREE.Raycaster();
+    this.canvas.addEventListener('pointermove', (e) => this.hover(e));
+    this.canvas.addEventListener('pointerleave', () => { this.tooltip.hidden = true; });
+    this.canvas.addEventListener('webglcontextlost', (e) => e.preventDefault());
+    this.canvas.addEventListener('webglcontextrestored', () => this.requestRender());
+
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    this.resize();
+  }
+
+  makeControls(up) {
+    this.controls?.dispose();
+    this.camera.up.copy(up);
+    this.controls = new OrbitControls(this.camera, this.canvas);
+    this.controls.enableDamping = false;
+    this.controls.addEventListener('change', () => this.requestRender());
+  }
+
+  resize() {
+    const { clientWidth: w, clientHeight: h } = this.container;
+    if (w === 0 || h === 0) return;
+    this.renderer.setSize(w, h, false);
+    this.labels.setSize(w, h);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  requestRender() {
+    if (this.pending) return;
+    this.pending = requestAnimationFrame(() => {
+      this.pending = 0;
+      this.renderNow();
+    });
+  }
+
+  renderNow() {
+    this.renderer.render(this.scene, this.camera);
+    this.labels.render(this.scene, this.camera);
+  }
+
+  /** Replace the model with an indexed triangle mesh. */
+  setMesh(positions, indices) {
+    for (const child of [...this.model.children]) {
+      child.geometry?.dispose();
+      this.model.remove(child);
+    }
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+    geometry.setIndex(new THREE.BufferAttribute(indices, 1));
+    geometry.computeVertexNormals();
+    geometry.computeBoundingSphere();
+    const mesh = new THREE.Mesh(geometry, this.material);
+    mesh.name = 'mesh';
+    this.model.add(mesh);
+    this.mesh = mesh;
+    this.requestRender();
+  }
+
+  setXray(on) {
+    this.xray = on;
+    this.material.transparent = on;
+    this.material.opacity = on ? 0.28 : 1;
+    this.material.depthWrite = !on;
+    this.material.needsUpdate = true;
+    // In x-ray mode the skeleton shows through the surface.
+    for (const m of this.boneMaterials ?? []) {
+      m.depthTest = !on;
+      m.needsUpdate = true;
+    }
+    this.requestRender();
+  }
+
+  /** Show or hide one overlay layer: skeleton, features, centrelines, headIsolines, limbIsolines. */
+  setLayer(name, visible) {
+    this.visibility = { ...this.visibility, [name]: visible };
+    if (this.layers[name]) this.layers[name].visible = visible;
+    if (name === 'features') {
+      for (const label of this.featureLabels ?? []) label.element.hidden = !visible;
+    }
+    this.requestRender();
+  }
+
+  clearOverlays() {
+    this.overlays.traverse((o) => {
+      o.geometry?.dispose();
+      if (o.material && o.material !== this.material) o.material.dispose();
+      if (o.isCSS2DObject) o.element.remove();
+    });
+    this.overlays.clear();
+    this.layers = {};
+    this.pickable = [];
+    this.featureLabels = [];
+  }
+
+  /** Draw an extraction (see worker.js `pack`). */
+  setResult(result, { frame = true } = {}) {
+    this.clearOverlays();
+    const radius = this.mesh?.geometry.boundingSphere.radius ?? 1;
+    const at = (array, i) => new THREE.Vector3(array[3 * i], array[3 * i + 1], array[3 * i + 2]);
+
+    // Skeleton: joints as spheres, bones as cylinders from parent to child.
+    const skeleton = this.layer('skeleton');
+    const jointGeometry = new THREE.SphereGeometry(radius * 0.016, 16, 12);
+    const boneGeometry = new THREE.CylinderGeometry(1, 1, 1, 10, 1);
+    boneGeometry.translate(0, 0.5, 0);
+    const materials = {};
+    const material = (key, colour) => {
+      materials[key] ??= new THREE.MeshStandardMaterial({
+        color: colour,
+        roughness: 0.4,
+        emissive: colour,
+        emissiveIntensity: 0.35,
+        depthTest: !this.xray,
+      });
+      return materials[key];
+    };
+    const up = new THREE.Vector3(0, 1, 0);
+    result.names.forEach((name, j) => {
+      const p = at(result.joints, j);
+      const joint = new THREE.Mesh(jointGeometry, material(`j${side(name)}`, 0xffffff));
+      joint.position.copy(p);
+      joint.name = name;
+      joint.userData.label = `joint ${name}`;
+      joint.renderOrder = 3;
+      skeleton.add(joint);
+      this.pickable.push(joint);
+      const parent = result.parents[j];
+      if (parent < 0) return;
+      const q = at(result.joints, parent);
+      const length = p.distanceTo(q);
+      if (!(length > 0)) return;
+      const bone = new THREE.Mesh(boneGeometry, material(`b${side(name)}`, SIDE_COLOUR[side(name)]));
+      bone.position.copy(q);
+      bone.quaternion.setFromUnitVectors(up, p.clone().sub(q).normalize());
+      bone.scale.set(radius * 0.007, length, radius * 0.007);
+      bone.userData.label = `bone ${result.names[parent]} → ${name}`;
+      bone.renderOrder = 2;
+      skeleton.add(bone);
+      this.pickable.push(bone);
+    });
+    this.boneMaterials = Object.values(materials);
+
+    // The five feature points, labelled.
+    const features = this.layer('features');
+    const featureGeometry = new THREE.OctahedronGeometry(radius * 0.026);
+    FEATURES.forEach(([key, text, colour], i) => {
+      const marker = new THREE.Mesh(featureGeometry, new THREE.MeshBasicMaterial({ color: colour, depthTest: false }));
+      marker.position.copy(at(result.features, i));
+      marker.renderOrder = 4;
+      marker.userData.label = `feature point: ${text}`;
+      const element = document.createElement('div');
+      element.className = 'feature-label';
+      element.textContent = text;
+      element.hidden = this.visibility?.features === false;
+      const label = new CSS2DObject(element);
+      label.position.set(0, radius * 0.05, 0);
+      marker.add(label);
+      this.featureLabels.push(label);
+      features.add(marker);
+      this.pickable.push(marker);
+      void key;
+    });
+
+    const debug = result.debug;
+    // Centrelines.
+    const centrelines = this.layer('centrelines');
+    for (const [name, points] of debug?.centrelines ?? []) {
+      if (points.length < 2) continue;
+      const geometry = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(...p)));
+      const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: 0x7dff9a, depthTest: false }));
+      line.renderOrder = 1;
+      line.name = `centreline ${name}`;
+      centrelines.add(line);
+    }
+
+    // Head isolines, coloured by level.
+    const head = this.layer('headIsolines');
+    const { points, starts, levels } = result.isolines;
+    if (levels.length > 0) {
+      const maxLevel = levels.reduce((a, b) => Math.max(a, b), 1);
+      let segments = 0;
+      for (let i = 0; i < levels.length; i++) segments += Math.max(0, starts[i + 1] - starts[i] - 1);
+      const position = new Float32Array(segments * 6);
+      const colour = new Float32Array(segments * 6);
+      const c = new THREE.Color();
+      let s = 0;
+      for (let i = 0; i < levels.length; i++) {
+        ramp(levels[i] / maxLevel, c);
+        for (let k = starts[i]; k + 1 < starts[i + 1]; k++) {
+          position.set(points.subarray(3 * k, 3 * k + 6), 6 * s);
+          colour.set([c.r, c.g, c.b, c.r, c.g, c.b], 6 * s);
+          s++;
+        }
+      }
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.BufferAttribute(position, 3));
+      geometry.setAttribute('color', new THREE.BufferAttribute(colour, 3));
+      head.add(new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({ vertexColors: true })));
+    }
+
+    // Limb isolines (the sections the joints were chosen from).
+    const limb = this.layer('limbIsolines');
+    for (const [, loops] of debug?.limb_isolines ?? []) {
+      const segs = [];
+      for (const loop of loops) {
+        for (let k = 0; k + 1 < loop.length; k++) segs.push(...loop[k], ...loop[k + 1]);
+      }
+      if (segs.length === 0) continue;
+      const geometry = new THREE.BufferGeometry();
+      geometry.setAttribute('position', new THREE.Float32BufferAttribute(segs, 3));
+      limb.add(new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({ color: 0xffa64d, transparent: true, opacity: 0.7 })));
+    }
+
+    if (frame) this.orient(result);
+    this.requestRender();
+  }
+
+  layer(name) {
+    const group = new THREE.Group();
+    group.name = name;
+    group.visible = this.visibility?.[name] ?? true;
+    this.layers[name] = group;
+    this.overlays.add(group);
+    return group;
+  }
+
+  /** Frame the model (bounding sphere) with the body upright: up from pelvis to
+   * head snapped to an axis, a three-quarter front view. */
+  orient(result) {
+    const sphere = this.mesh?.geometry.boundingSphere ?? new THREE.Sphere(new THREE.Vector3(), 1);
+    const idx = (n) => result.names.indexOf(n);
+    const at = (i) => new THREE.Vector3(result.joints[3 * i], result.joints[3 * i + 1], result.joints[3 * i + 2]);
+    const body = at(idx('head_top')).sub(at(idx('pelvis')));
+    const up = snapToAxis(body);
+    let across = at(idx('shoulder_l')).sub(at(idx('shoulder_r')));
+    across.addScaledVector(up, -across.dot(up));
+    if (across.lengthSq() < 1e-12) across = new THREE.Vector3(1, 0, 0).cross(up).lengthSq() > 0.1 ? new THREE.Vector3(1, 0, 0) : new THREE.Vector3(0, 0, 1);
+    across.normalize();
+    const front = new THREE.Vector3().crossVectors(across, up).normalize();
+    const view = front.clone().multiplyScalar(Math.cos(0.45))
+      .addScaledVector(across, Math.sin(0.45))
+      .addScaledVector(up, 0.18)
+      .normalize();
+    this.frame(sphere, up, view);
+  }
+
+  frame(sphere, up = new THREE.Vector3(0, 1, 0), view = new THREE.Vector3(0, 0.15, 1).normalize()) {
+    const r = Math.max(sphere.radius, 1e-6);
+    const fov = THREE.MathUtils.degToRad(this.camera.fov);
+    const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * this.camera.aspect));
+    const distance = (r / Math.sin(fit / 2)) * 1.12;
+    this.camera.near = distance / 100;
+    this.camera.far = distance * 10;
+    this.camera.position.copy(sphere.center).addScaledVector(view, distance);
+    this.camera.updateProjectionMatrix();
+    this.makeControls(up);
+    this.controls.target.copy(sphere.center);
+    this.controls.update();
+    this.requestRender();
+  }
+
+  hover(event) {
+    const rect = this.canvas.getBoundingClientRect();
+    const pointer = new THREE.Vector2(
+      ((event.clientX - rect.left) / rect.width) * 2 - 1,
+      -((event.clientY - rect.top) / rect.height) * 2 + 1,
+    );
+    this.raycaster.setFromCamera(pointer, this.camera);
+    const visible = this.pickable.filter((o) => o.parent.visible);
+    const hit = this.raycaster.intersectObjects(visible, false)[0];
+    if (!hit) {
+      this.tooltip.hidden = true;
+      return;
+    }
+    this.tooltip.textContent = hit.object.userData.label;
+    this.tooltip.style.left = `${event.clientX - rect.left + 14}px`;
+    this.tooltip.style.top = `${event.clientY - rect.top + 10}px`;
+    this.tooltip.hidden = false;
+  }
+
+  /** Non-background pixels of the last frame (for tests and sanity checks). */
+  drawnPixels() {
+    this.renderNow();
+    const gl = this.renderer.getContext();
+    const w = gl.drawingBufferWidth;
+    const h = gl.drawingBufferHeight;
+    const pixels = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+    const [r0, g0, b0] = [0x1d, 0x21, 0x27];
+    let count = 0;
+    for (let i = 0; i < pixels.length; i += 4) {
+      if (Math.abs(pixels[i] - r0) + Math.abs(pixels[i + 1] - g0) + Math.abs(pixels[i + 2] - b0) > 24) count++;
+    }
+    return { count, total: w * h };
+  }
+
+  dispose() {
+    this.resizeObserver.disconnect();
+    this.controls.dispose();
+    this.clearOverlays();
+    this.renderer.dispose();
+  }
+}
+
+function snapToAxis(v) {
+  const a = [Math.abs(v.x), Math.abs(v.y), Math.abs(v.z)];
+  const k = a.indexOf(Math.max(...a));
+  const axis = new THREE.Vector3();
+  axis.setComponent(k, Math.sign(v.getComponent(k)) || 1);
+  return axis;
+}
