@@ -188,6 +188,14 @@ pub struct DebugData {
     pub leg_separation: f32,
     /// Whether the working surface was the input or the solid proxy, and its size.
     pub surface: String,
+    /// The working surface itself (input frame), for colouring by distance.
+    pub surface_positions: Vec<[f32; 3]>,
+    pub surface_triangles: Vec<[u32; 3]>,
+    /// Geodesic distance from the head top at each vertex of the working
+    /// surface (infinite where a piece was not reached).
+    pub from_head: Vec<f32>,
+    /// Isoline spacing: level k lies at distance k × step from the head.
+    pub step: f32,
 }
 
 /// The result of one extraction.
@@ -769,6 +777,10 @@ fn debug_data(
         body_length: fields.body_length,
         leg_separation: fields.leg_separation,
         surface: surface_note,
+        surface_positions: surface.positions.iter().map(|p| p.to_array()).collect(),
+        surface_triangles: surface.triangles.clone(),
+        from_head: fields.from_head.clone(),
+        step,
     }
 }
 
