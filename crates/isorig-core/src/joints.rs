@@ -23,6 +23,8 @@ pub enum Rule {
     AngleMinimum,
     CircularityMinimum,
     PerimeterMinimum,
+    /// Where the circularity rises to that of a round limb (see [`Criterion::TurnsRound`]).
+    CircularityRise,
     /// Placed at the middle of its range: the limb is straight there, or its
     /// centreline does not reach the range.
     Proportion,
@@ -70,6 +72,14 @@ pub enum Criterion {
     },
     Circularity,
     Perimeter,
+    /// Where the limb turns round: the first section (from the tip) whose
+    /// circularity reaches `threshold` and stays near it, then the narrowest of
+    /// it and its two neighbours. Marks the wrist, where the flat hand meets
+    /// the round forearm; the narrowest section alone can sit mid-forearm on
+    /// stylised arms.
+    TurnsRound {
+        threshold: f32,
+    },
 }
 
 /// Find a joint among the sections whose level lies in `range` (distance from the tip).
@@ -125,6 +135,25 @@ pub fn find_joint(
             arg_min(&|i| line.sections[i].perimeter),
             Rule::PerimeterMinimum,
         ),
+        Criterion::TurnsRound { threshold } => {
+            let sections = &line.sections;
+            let stays_round = |k: usize| {
+                sections[k].circularity >= threshold
+                    && in_range
+                        .iter()
+                        .filter(|&&j| j > k && j <= k + 3)
+                        .all(|&j| sections[j].circularity >= threshold - 0.03)
+            };
+            match in_range.iter().copied().find(|&k| stays_round(k)) {
+                Some(k) => {
+                    let near = k.saturating_sub(1)..=(k + 1).min(sections.len() - 1);
+                    let narrowest = near
+                        .min_by(|&a, &b| sections[a].perimeter.total_cmp(&sections[b].perimeter));
+                    (narrowest.unwrap_or(k), Rule::CircularityRise)
+                }
+                None => (arg_min(&|i| sections[i].perimeter), Rule::PerimeterMinimum),
+            }
+        }
     };
     JointChoice {
         position: line.sections[index].centre,

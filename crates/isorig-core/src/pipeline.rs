@@ -638,7 +638,7 @@ fn trace_limb(
 /// toe-to-knee 0.30–0.35), widened by a margin.
 type JointRule = ((f32, f32), Criterion);
 fn joint_rules(options: &Options, is_arm: bool) -> (JointRule, JointRule) {
-    let (distal_range, proximal_range) = if is_arm {
+    let (mut distal_range, proximal_range) = if is_arm {
         ((0.085, 0.15), (0.20, 0.30))
     } else {
         ((0.10, 0.16), (0.27, 0.36))
@@ -647,15 +647,17 @@ fn joint_rules(options: &Options, is_arm: bool) -> (JointRule, JointRule) {
     let paper = Criterion::AngleThenCircularity { threshold_deg };
     let (distal, proximal) = match options.method {
         Method::Isorig => {
-            // Straight-limb cues measured on the bench: the wrist is the narrowest
-            // section between hand and forearm; a straight elbow shows nothing
-            // reliable; a straight knee is least round. Ankles are always bent.
+            // Straight-limb cues measured on the bench: the wrist is where the
+            // flat hand turns into the round forearm (searched a little wider,
+            // since the cue is sharp); a straight elbow shows nothing reliable;
+            // a straight knee is least round. Ankles are always bent.
             let bent = Criterion::AngleThenCircularity {
                 threshold_deg: threshold_deg.max(170.0),
             };
             if is_arm {
+                distal_range = (0.06, 0.17);
                 (
-                    Criterion::Perimeter,
+                    Criterion::TurnsRound { threshold: 0.84 },
                     Criterion::AngleThenProportion {
                         threshold_deg: threshold_deg.max(170.0),
                     },
