@@ -193,17 +193,17 @@ pub fn trace_torso(
         }
         sections.push(section);
     }
-    // Where an arm branches off, one level's centre can jump sideways; a running
-    // median over a few levels (per coordinate) takes such spikes out.
+    // Where an arm branches off, one level's centre can jump sideways. Each
+    // centre is replaced by the medoid of its neighbourhood (the centre nearest
+    // to all others within four levels): spikes drop out, and unlike a median
+    // per coordinate it does not depend on how the input is oriented.
     let raw: Vec<Vec3> = sections.iter().map(|s| s.centre).collect();
     for (i, section) in sections.iter_mut().enumerate() {
         let window = &raw[i.saturating_sub(4)..(i + 5).min(raw.len())];
-        let median = |axis: usize| {
-            let mut v: Vec<f32> = window.iter().map(|p| p[axis]).collect();
-            v.sort_by(f32::total_cmp);
-            v[v.len() / 2]
-        };
-        section.centre = Vec3::new(median(0), median(1), median(2));
+        let spread = |p: &Vec3| window.iter().map(|q| p.distance(*q)).sum::<f32>();
+        if let Some(medoid) = window.iter().min_by(|a, b| spread(a).total_cmp(&spread(b))) {
+            section.centre = *medoid;
+        }
     }
     Centreline { sections }
 }

@@ -186,6 +186,8 @@ pub struct DebugData {
     pub joint_rows: Vec<(String, Vec<(String, usize)>)>,
     pub body_length: f32,
     pub leg_separation: f32,
+    /// Head-field levels at which each arm's region separates from the rest.
+    pub arm_separation: [f32; 2],
     /// Whether the working surface was the input or the solid proxy, and its size.
     pub surface: String,
     /// The working surface itself (input frame), for colouring by distance.
@@ -540,6 +542,7 @@ fn extract_loaded(
         torso: &torso,
         body_length: fields.body_length,
         leg_separation: fields.leg_separation,
+        arm_separation: 0.5 * (fields.arm_separation[0] + fields.arm_separation[1]),
     })?;
     let features = skeleton_positions.features;
     let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);
@@ -778,6 +781,7 @@ fn debug_data(
         limb_ends,
         body_length: fields.body_length,
         leg_separation: fields.leg_separation,
+        arm_separation: fields.arm_separation,
         surface: surface_note,
         surface_positions: surface.positions.iter().map(|p| p.to_array()).collect(),
         surface_triangles: surface.triangles.clone(),

@@ -137,20 +137,22 @@ impl Skeleton {
 
 /// Proportions that place the joints the isolines do not mark, measured on
 /// artist rigs (Mixamo and MakeHuman characters, many poses) and kept as named
-/// constants so they can be re-measured. Trunk levels are fractions of the
-/// head-to-crotch geodesic distance along the torso centreline; the shoulder and
-/// hip height is a fraction of the pelvis-to-neck distance, measured from the
-/// pelvis; lateral offsets of shoulders and hips are fractions of the
-/// pelvis-to-neck distance too (straight-line, so they do not grow with the
-/// longer paths of a surface made of many pieces).
+/// constants so they can be re-measured. Every trunk joint sits on the torso
+/// centreline at a level of the head's distance field, given relative to two
+/// levels the body itself marks: where the arms branch off (the armpits, A) and
+/// where the legs do (the crotch, C). Head and neck are fractions of C; the
+/// chest is at A on every rig measured; shoulders a fraction of A; spine and
+/// pelvis a fraction of the way from A to C. Hips are below the pelvis by a
+/// fraction of the pelvis-to-neck distance, and shoulders and hips lie out to
+/// the sides by fractions of that distance (straight-line, so they do not grow
+/// with the longer paths of a surface made of many pieces).
 mod proportion {
     pub const HEAD: f32 = 0.26;
     pub const NECK: f32 = 0.32;
-    pub const CHEST: f32 = 0.51;
-    pub const SPINE: f32 = 0.64;
-    pub const PELVIS: f32 = 0.82;
-    /// Shoulders on the torso centreline, like the trunk joints (then out to the side).
-    pub const SHOULDER_LEVEL: f32 = 0.37;
+    pub const SHOULDER_OF_ARMPIT: f32 = 0.80;
+    pub const CHEST_OF_ARMPIT: f32 = 1.0;
+    pub const SPINE_ARMPIT_TO_CROTCH: f32 = 0.25;
+    pub const PELVIS_ARMPIT_TO_CROTCH: f32 = 0.67;
     pub const SHOULDER_LATERAL: f32 = 0.36;
     pub const HIP_HEIGHT: f32 = -0.07;
     pub const HIP_LATERAL: f32 = 0.19;
@@ -167,6 +169,8 @@ pub struct BodyParts<'a> {
     pub body_length: f32,
     /// Head-field level at which the legs separate (the crotch).
     pub leg_separation: f32,
+    /// Head-field level at which the arms separate (the armpits; mean of both).
+    pub arm_separation: f32,
 }
 
 /// Joint positions in [`JOINT_NAMES`] order, the named extremities, and warnings.
@@ -209,9 +213,10 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         return Err(Error::NotHuman("it does not have four limbs".into()));
     }
     let tip = |i: usize| parts.positions[limbs[i].tip as usize];
-    let crotch = parts.leg_separation;
+    let (armpit, crotch) = (parts.arm_separation, parts.leg_separation);
     let torso_at = |fraction: f32| point_at(parts.torso, fraction * crotch);
-    let (Some(neck), Some(pelvis)) = (torso_at(NECK), torso_at(PELVIS)) else {
+    let below_armpit = |fraction: f32| point_at(parts.torso, armpit + fraction * (crotch - armpit));
+    let (Some(neck), Some(pelvis)) = (torso_at(NECK), below_armpit(PELVIS_ARMPIT_TO_CROTCH)) else {
         return Err(Error::NotHuman(
             "no torso was found between the arms and the legs".into(),
         ));
@@ -221,8 +226,8 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         .try_normalize()
         .ok_or_else(|| Error::NotHuman("its torso has no length".into()))?;
     let head = torso_at(HEAD).unwrap_or(neck);
-    let chest = torso_at(CHEST).unwrap_or(neck.lerp(pelvis, 0.4));
-    let spine = torso_at(SPINE).unwrap_or(neck.lerp(pelvis, 0.7));
+    let chest = point_at(parts.torso, CHEST_OF_ARMPIT * armpit).unwrap_or(neck.lerp(pelvis, 0.4));
+    let spine = below_armpit(SPINE_ARMPIT_TO_CROTCH).unwrap_or(neck.lerp(pelvis, 0.7));
     let flat = |v: Vec3| v - up * v.dot(up);
 
     // Two cues for "forward", both from the legs: the feet point forward (a
@@ -256,7 +261,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
 
     // Shoulders and hips sit at fixed places on the trunk, out to either side:
     // they are pivots, so they do not follow where the arm or thigh points.
-    let shoulder_base = torso_at(SHOULDER_LEVEL).unwrap_or(neck);
+    let shoulder_base = point_at(parts.torso, SHOULDER_OF_ARMPIT * armpit).unwrap_or(neck);
     let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
     let lateral =
         |base: Vec3, sign: f32, fraction: f32| base + left * sign * fraction * torso_length;
