@@ -4,17 +4,8 @@ import { Viewer } from './viewer.js';
 import { drawProfile } from './plot.js';
 import { baseName, download, exportGlb } from './export.js';
 import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
-
-const STAGES = ['load', 'surface', 'geodesic', 'isolines', 'joints'];
-const STAGE_WORDS = {
-  mannequin: 'Building the mannequin',
-  reading: 'Reading the file',
-  load: 'Loading and cleaning the mesh',
-  surface: 'Choosing the working surface',
-  geodesic: 'Geodesic distances and extremities',
-  isolines: 'Isolines and centrelines',
-  joints: 'Placing the joints',
-};
+import { WorkerClient, workerStats } from './lib/worker-client.js';
+import { STAGES, STAGE_WORDS } from './lib/stages.js';
 /** Larger files are refused before reading (a wasm32 tab has 4 GB in all). */
 const MAX_FILE_BYTES = 512 * 1024 * 1024;
 const DEFAULT_POSE = 'a';
@@ -28,62 +19,19 @@ const app = {
   lastError: null,
   source: null,
   runs: 0,
+  workerStats,
 };
 window.isorig = app;
 
 // ---- the worker --------------------------------------------------------------
 
-let worker = null;
-let running = null; // { id, resolve, reject }
-let nextId = 1;
+const client = new WorkerClient();
 
-function startWorker() {
-  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-  worker.onmessage = ({ data }) => {
-    if (!running || data.id !== running.id) return;
-    if (data.type === 'progress') {
-      showStage(data.stage);
-    } else if (data.type === 'result') {
-      const job = running;
-      running = null;
-      job.resolve(data.result);
-    } else if (data.type === 'error') {
-      const job = running;
-      running = null;
-      if (data.fatal) restartWorker();
-      job.reject(new Error(data.message));
-    }
-  };
-  worker.onerror = (event) => {
-    event.preventDefault();
-    const job = running;
-    running = null;
-    restartWorker();
-    job?.reject(new Error(`the extractor stopped unexpectedly (${event.message || 'worker error'})`));
-  };
-}
-
-function restartWorker() {
-  worker?.terminate();
-  startWorker();
-}
-
-/** Run one job in the worker; a job still running is cancelled first. */
+/** Run one job in the worker; a job still running is cancelled first (it rejects with an AbortError). */
 function runJob(job) {
-  if (running) {
-    const old = running;
-    running = null;
-    restartWorker();
-    old.reject(Object.assign(new Error('cancelled'), { cancelled: true }));
-  }
-  return new Promise((resolve, reject) => {
-    const id = nextId++;
-    running = { id, resolve, reject };
-    worker.postMessage({ ...job, id });
-  });
+  client.cancel();
+  return client.run(job, { onProgress: showStage });
 }
-
-startWorker();
 
 // ---- status -------------------------------------------------------------------
 
@@ -113,13 +61,7 @@ function hideMessage() {
 }
 
 $('message-close').addEventListener('click', hideMessage);
-$('cancel').addEventListener('click', () => {
-  if (!running) return;
-  const old = running;
-  running = null;
-  restartWorker();
-  old.reject(Object.assign(new Error('cancelled'), { cancelled: true }));
-});
+$('cancel').addEventListener('click', () => client.cancel());
 
 // ---- parameters -------------------------------------------------------------
 
@@ -165,8 +107,8 @@ async function rig(source, { keepMesh = false } = {}) {
   try {
     result = await runJob(job);
   } catch (e) {
-    if (e.cancelled) {
-      if (!running) {
+    if (e.name === 'AbortError') {
+      if (!client.busy) {
         hideBusy();
         setState(app.lastResult ? 'ready' : 'error');
       }
@@ -311,6 +253,8 @@ window.addEventListener('drop', (e) => {
 // ---- view toggles -------------------------------------------------------------
 
 $('xray').addEventListener('change', (e) => viewer.setXray(e.target.checked));
+viewer.setDistanceView($('distance').checked);
+$('distance').addEventListener('change', (e) => viewer.setDistanceView(e.target.checked));
 for (const box of document.querySelectorAll('[data-layer]')) {
   viewer.setLayer(box.dataset.layer, box.checked);
   box.addEventListener('change', () => viewer.setLayer(box.dataset.layer, box.checked));

@@ -1,6 +1,8 @@
 // The 3D view: the model (what gets exported) and, in their own group, the
 // overlays drawn from an extraction (joints, bones, feature points, centrelines,
-// isolines). Renders only when something changed.
+// isolines, the working surface coloured by distance from the head). Renders
+// only when something changed. Shared by the page (main.js) and the
+// <isorig-viewer> element (lib/element.js); `dispose()` releases everything.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { CSS2DObject, CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
@@ -20,6 +22,29 @@ function side(name) {
   return 'c';
 }
 
+/** Viridis at nine evenly spaced points (dark purple → blue → teal → green → yellow):
+ * perceptually uniform and readable without colour vision. */
+const VIRIDIS = [
+  [0x44, 0x01, 0x54], [0x47, 0x2d, 0x7b], [0x3b, 0x52, 0x8b], [0x2c, 0x72, 0x8e], [0x21, 0x91, 0x8c],
+  [0x28, 0xae, 0x80], [0x5e, 0xc9, 0x62], [0xad, 0xdc, 0x30], [0xfd, 0xe7, 0x25],
+];
+/** The colour for unreached vertices (infinite distance). */
+const UNREACHED = new THREE.Color(0x6b6f76);
+
+/** Perceptual ramp for t in [0, 1] (viridis, linear between its sampled points), in sRGB. */
+export function viridis(t, target = new THREE.Color()) {
+  const x = Math.min(Math.max(t, 0), 1) * (VIRIDIS.length - 1);
+  const i = Math.min(Math.floor(x), VIRIDIS.length - 2);
+  const f = x - i;
+  const [a, b] = [VIRIDIS[i], VIRIDIS[i + 1]];
+  return target.setRGB(
+    (a[0] + (b[0] - a[0]) * f) / 255,
+    (a[1] + (b[1] - a[1]) * f) / 255,
+    (a[2] + (b[2] - a[2]) * f) / 255,
+    THREE.SRGBColorSpace,
+  );
+}
+
 /** A colour ramp for level t in [0, 1] (dark blue → teal → yellow). */
 export function ramp(t, target = new THREE.Color()) {
   const h = 0.66 - 0.5 * t;
@@ -29,6 +54,10 @@ export function ramp(t, target = new THREE.Color()) {
 export class Viewer {
   constructor(container) {
     this.container = container;
+    /** Frames drawn so far (a still view draws none). */
+    this.frames = 0;
+    this.listeners = new AbortController();
+    const signal = this.listeners.signal;
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(0x1d2127);
@@ -65,6 +94,11 @@ export class Viewer {
       side: THREE.DoubleSide,
     });
     this.setXray(true);
+    this.distanceView = false;
+    this.legend = document.createElement('div');
+    this.legend.className = 'distance-legend';
+    this.legend.hidden = true;
+    container.appendChild(this.legend);
 
     this.makeControls(new THREE.Vector3(0, 1, 0));
     this.tooltip = document.createElement('div');
@@ -72,10 +106,19 @@ export class Viewer {
     this.tooltip.hidden = true;
     container.appendChild(this.tooltip);
     this.raycaster = new THREE.Raycaster();
-    this.canvas.addEventListener('pointermove', (e) => this.hover(e));
-    this.canvas.addEventListener('pointerleave', () => { this.tooltip.hidden = true; });
-    this.canvas.addEventListener('webglcontextlost', (e) => e.preventDefault());
-    this.canvas.addEventListener('webglcontextrestored', () => this.requestRender());
+    this.canvas.addEventListener('pointermove', (e) => this.hover(e), { signal });
+    this.canvas.addEventListener('pointerleave', () => { this.tooltip.hidden = true; }, { signal });
+    // Keep the context restorable (preventDefault); three.js re-creates its GPU
+    // state on restore, so drawing again is all that is needed.
+    this.contextLost = false;
+    this.canvas.addEventListener('webglcontextlost', (e) => {
+      e.preventDefault();
+      this.contextLost = true;
+    }, { signal });
+    this.canvas.addEventListener('webglcontextrestored', () => {
+      this.contextLost = false;
+      this.requestRender();
+    }, { signal });
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -101,7 +144,7 @@ export class Viewer {
   }
 
   requestRender() {
-    if (this.pending) return;
+    if (this.pending || this.disposed) return;
     this.pending = requestAnimationFrame(() => {
       this.pending = 0;
       this.renderNow();
@@ -109,6 +152,8 @@ export class Viewer {
   }
 
   renderNow() {
+    if (this.disposed || this.contextLost) return;
+    this.frames += 1;
     this.renderer.render(this.scene, this.camera);
     this.labels.render(this.scene, this.camera);
   }
@@ -162,6 +207,8 @@ export class Viewer {
       if (o.isCSS2DObject) o.element.remove();
     });
     this.overlays.clear();
+    this.distanceGroup = null;
+    this.headIsolineMaterial = null;
     this.layers = {};
     this.pickable = [];
     this.featureLabels = [];
@@ -286,7 +333,80 @@ export class Viewer {
       limb.add(new THREE.LineSegments(geometry, new THREE.LineBasicMaterial({ color: 0xffa64d, transparent: true, opacity: 0.7 })));
     }
 
+    this.headIsolineMaterial = head.children[0]?.material ?? null;
+    this.buildDistance(result.distance);
+    this.setDistanceView(this.distanceView);
+
     if (frame) this.orient(result);
+    this.requestRender();
+  }
+
+  /** The working surface coloured by geodesic distance from the head (hidden until the distance view is on). */
+  buildDistance(distance) {
+    const group = new THREE.Group();
+    group.name = 'distance';
+    group.visible = false;
+    this.overlays.add(group);
+    this.distanceGroup = group;
+    this.distanceMax = 0;
+    if (!distance || distance.positions.length === 0) return;
+    const { positions, triangles, fromHead } = distance;
+    let max = 0;
+    for (const d of fromHead) if (Number.isFinite(d) && d > max) max = d;
+    const colours = new Float32Array(positions.length);
+    const c = new THREE.Color();
+    for (let i = 0; i < fromHead.length; i++) {
+      const d = fromHead[i];
+      if (Number.isFinite(d)) viridis(max > 0 ? d / max : 0, c);
+      else c.copy(UNREACHED);
+      colours[3 * i] = c.r;
+      colours[3 * i + 1] = c.g;
+      colours[3 * i + 2] = c.b;
+    }
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+    geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+    geometry.setIndex(new THREE.BufferAttribute(triangles, 1));
+    geometry.computeVertexNormals();
+    // Lit gently (mostly ambient) so the ramp stays readable; pushed back in
+    // depth so the isolines lying on it draw on top.
+    const material = new THREE.MeshLambertMaterial({
+      vertexColors: true,
+      side: THREE.DoubleSide,
+      polygonOffset: true,
+      polygonOffsetFactor: 1,
+      polygonOffsetUnits: 1,
+    });
+    const mesh = new THREE.Mesh(geometry, material);
+    mesh.name = 'distance surface';
+    group.add(mesh);
+    this.distanceMax = max;
+  }
+
+  /** Show the working surface coloured by distance from the head instead of the model. */
+  setDistanceView(on) {
+    this.distanceView = on;
+    const have = Boolean(this.distanceGroup?.children.length);
+    if (this.distanceGroup) this.distanceGroup.visible = on && have;
+    this.model.visible = !(on && have);
+    // Isolines over the ramp are drawn in one light colour, not in their own ramp.
+    const iso = this.headIsolineMaterial;
+    if (iso) {
+      iso.vertexColors = !(on && have);
+      iso.transparent = on && have;
+      iso.opacity = on && have ? 0.45 : 1;
+      iso.needsUpdate = true;
+    }
+    this.legend.hidden = !(on && have);
+    if (on && have) {
+      const max = this.distanceMax;
+      const digits = max >= 100 ? 0 : max >= 10 ? 1 : 2;
+      this.legend.replaceChildren(
+        Object.assign(document.createElement('span'), { textContent: 'distance from head' }),
+        Object.assign(document.createElement('span'), { className: 'bar' }),
+        Object.assign(document.createElement('span'), { className: 'ends', textContent: `0 … ${max.toFixed(digits)}` }),
+      );
+    }
     this.requestRender();
   }
 
@@ -369,11 +489,26 @@ export class Viewer {
     return { count, total: w * h };
   }
 
+  /** Release everything: listeners, observer, GPU resources and the WebGL context, DOM. */
   dispose() {
+    if (this.disposed) return;
+    this.disposed = true;
+    if (this.pending) cancelAnimationFrame(this.pending);
+    this.pending = 0;
+    this.listeners.abort();
     this.resizeObserver.disconnect();
     this.controls.dispose();
     this.clearOverlays();
+    for (const child of this.model.children) child.geometry?.dispose();
+    this.model.clear();
+    this.material.dispose();
     this.renderer.dispose();
+    // Browsers cap live WebGL contexts per page: give this one back now.
+    this.renderer.forceContextLoss();
+    this.canvas.remove();
+    this.labels.domElement.remove();
+    this.tooltip.remove();
+    this.legend.remove();
   }
 }
 

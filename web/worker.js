@@ -3,13 +3,15 @@
 // In:  { id, type: 'mannequin', pose, cell, options }
 //      { id, type: 'obj', bytes: ArrayBuffer, options }
 //      { id, type: 'arrays', positions: Float32Array, indices: Uint32Array, options }
+//      (obj: haveMesh true skips parsing the file a second time for display)
 // Out: { id, type: 'progress', stage }
-//      { id, type: 'result', result }   (see `pack`; typed arrays are transferred)
+//      { id, type: 'result', result }   (lib/pack.js `pack`, plus `mesh` for display; typed arrays are transferred)
 //      { id, type: 'error', message, fatal }  fatal: the module trapped; start a new worker.
 import init, { extract_arrays, extract_obj, joint_names, mannequin } from './pkg/isorig_wasm.js';
 import { BufferAttribute, BufferGeometry } from 'three';
 import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 import { mergeVertices } from 'three/addons/utils/BufferGeometryUtils.js';
+import { pack, transferables } from './lib/pack.js';
 
 const ready = init();
 
@@ -36,7 +38,7 @@ self.onmessage = async (event) => {
     } else {
       throw new Error(`unknown job type ${job.type}`);
     }
-    const result = pack(extraction);
+    const result = pack(extraction, joint_names());
     extraction.free();
     if (mesh) result.mesh = mesh;
     self.postMessage({ id: job.id, type: 'result', result }, transferables(result));
@@ -50,34 +52,6 @@ self.onmessage = async (event) => {
     self.postMessage({ id: job.id, type: 'error', message, fatal });
   }
 };
-
-/** Copy everything out of the wasm object once, into plain data. */
-function pack(extraction) {
-  const skeleton = JSON.parse(extraction.skeleton_json);
-  const debugJson = extraction.debug_json;
-  return {
-    names: joint_names(),
-    joints: extraction.joints,
-    parents: extraction.parents,
-    features: extraction.features,
-    skeletonJson: extraction.skeleton_json,
-    timings: skeleton.timings_ms,
-    warnings: skeleton.warnings ?? [],
-    debug: debugJson ? JSON.parse(debugJson) : null,
-    isolines: {
-      points: extraction.isoline_points,
-      starts: extraction.isoline_starts,
-      levels: extraction.isoline_levels,
-    },
-  };
-}
-
-function transferables(result) {
-  const list = [result.joints.buffer, result.features.buffer, result.isolines.points.buffer,
-    result.isolines.starts.buffer, result.isolines.levels.buffer];
-  if (result.mesh) list.push(result.mesh.positions.buffer, result.mesh.indices.buffer);
-  return list;
-}
 
 /** OBJ bytes to one indexed triangle mesh (all groups merged) for display. */
 function objMesh(bytes) {

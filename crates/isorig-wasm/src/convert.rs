@@ -92,6 +92,15 @@ pub struct Flat {
     pub isoline_starts: Vec<u32>,
     /// Level index (1 = nearest the head) of each polyline.
     pub isoline_levels: Vec<u32>,
+    /// The working surface: xyz per vertex (input frame).
+    pub surface_positions: Vec<f32>,
+    /// The working surface: three vertex indices per triangle.
+    pub surface_triangles: Vec<u32>,
+    /// Geodesic distance from the head top per working-surface vertex
+    /// (`f32::INFINITY` where a piece was not reached).
+    pub from_head: Vec<f32>,
+    /// Isoline spacing: head isoline level `k` lies at distance `k * step`.
+    pub step: f32,
 }
 
 /// The debug data for the viewer, without the head isolines (those go out as flat
@@ -151,6 +160,10 @@ pub fn flatten(extraction: &Extraction) -> Flat {
                 .push((flat.isoline_points.len() / 3) as u32);
             flat.isoline_levels.push(*level as u32);
         }
+        flat.surface_positions = debug.surface_positions.iter().flatten().copied().collect();
+        flat.surface_triangles = debug.surface_triangles.iter().flatten().copied().collect();
+        flat.from_head = debug.from_head.clone();
+        flat.step = debug.step;
         let view = debug_view(debug);
         flat.debug_json = serde_json::to_string(&view).ok();
     }

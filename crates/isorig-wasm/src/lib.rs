@@ -16,6 +16,7 @@
 //! ```
 
 pub mod convert;
+mod surface;
 
 use convert::{Flat, Settings, SETTING_KEYS};
 use isorig_core::mannequin::{self, Pose, PoseName};
