@@ -22,6 +22,11 @@
 //! triangles around it. Samples are classified as inside when strictly
 //! negative, which is the "perturb zero to a tiny positive value" rule, so no
 //! vertex ever sits on a sample and no case is ambiguous.
+//!
+//! Why not a crate: the isosurface crates on crates.io that build for wasm32
+//! (naive surface nets, for one) can put four quads on one edge where a cube
+//! face is ambiguous; the isoline tracer needs every edge shared by two
+//! triangles, which this split guarantees in about a hundred lines.
 
 use crate::{Error, TriMesh};
 use glam::{Mat3, Vec3};
