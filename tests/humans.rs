@@ -152,6 +152,26 @@ fn rotating_moving_and_scaling_the_input_moves_the_skeleton_with_it() {
 }
 
 #[test]
+fn a_figure_in_pieces_moves_with_a_rigid_motion_too() {
+    let m = mannequin::build_in_pieces(&Pose::named(PoseName::Sitting), 0.02);
+    let reference = extract(&m.mesh, &Options::default()).unwrap();
+    let rotation = Mat3::from_quat(Quat::from_rotation_y(2.0) * Quat::from_rotation_x(-0.4));
+    let (scale, offset) = (10.0, Vec3::new(-3.0, 8.0, 1.0));
+    let transform = |p: Vec3| rotation * p * scale + offset;
+    let moved = TriMesh {
+        positions: m.mesh.positions.iter().map(|p| transform(*p)).collect(),
+        triangles: m.mesh.triangles.clone(),
+    };
+    let result = extract(&moved, &Options::default()).unwrap();
+    for name in JOINT_NAMES {
+        let expected = transform(reference.skeleton.joint(name).unwrap());
+        let drift =
+            expected.distance(result.skeleton.joint(name).unwrap()) / (m.height * scale) * 100.0;
+        assert!(drift < 1.0, "{name} moved by {drift:.2} % of height");
+    }
+}
+
+#[test]
 fn coarse_and_fine_meshes_agree() {
     for cell in [0.03, 0.012] {
         let m = mannequin::build(&Pose::named(PoseName::A), cell);

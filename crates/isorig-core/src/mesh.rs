@@ -224,6 +224,24 @@ impl TriMesh {
         let axes = symmetric_eigenvectors(cov / total);
         let x = axes.x_axis.normalize_or(DVec3::X);
         let y = (axes.y_axis - x * axes.y_axis.dot(x)).normalize_or(x.any_orthonormal_vector());
+        // An eigenvector's sign is arbitrary: point each axis towards the
+        // heavier tail of the surface along it (positive third moment), so the
+        // frame turns with the mesh instead of depending on its coordinates.
+        let skew = |axis: DVec3| {
+            let mut m3 = 0.0;
+            for t in &self.triangles {
+                let a = self.triangle_area(*t) as f64;
+                let c = t
+                    .iter()
+                    .map(|&v| self.positions[v as usize].as_dvec3())
+                    .sum::<DVec3>()
+                    / 3.0;
+                m3 += a * (c - mean).dot(axis).powi(3);
+            }
+            m3
+        };
+        let x = if skew(x) < 0.0 { -x } else { x };
+        let y = if skew(y) < 0.0 { -y } else { y };
         Mat3::from_cols(x.as_vec3(), y.as_vec3(), x.cross(y).as_vec3())
     }
 
@@ -273,8 +291,37 @@ fn symmetric_eigenvectors(m: DMat3) -> DMat3 {
     DMat3::from_cols(first, second, first.cross(second))
 }
 
+/// Texture coordinates of a parsed OBJ. OBJ indexes them apart from the
+/// positions (`f v/vt`), so one vertex can carry different coordinates on
+/// different faces (a UV seam): they are kept per triangle corner.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TexCoords {
+    /// The coordinates as in the file (`vt u v`; v grows upwards).
+    pub uvs: Vec<[f32; 2]>,
+    /// For each triangle of the parsed mesh (same order), the `uvs` index of
+    /// each corner.
+    pub triangles: Vec<[u32; 3]>,
+}
+
 /// Parse OBJ bytes. Polygons are triangulated; points and lines are ignored.
 pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
+    parse_obj_inner(bytes, limits, false).map(|(mesh, _)| mesh)
+}
+
+/// [`parse_obj`], also returning the texture coordinates when the file has any
+/// (`None` otherwise). The mesh is the same as [`parse_obj`]'s.
+pub fn parse_obj_with_uvs(
+    bytes: &[u8],
+    limits: LoadLimits,
+) -> Result<(TriMesh, Option<TexCoords>), Error> {
+    parse_obj_inner(bytes, limits, true)
+}
+
+fn parse_obj_inner(
+    bytes: &[u8],
+    limits: LoadLimits,
+    want_uvs: bool,
+) -> Result<(TriMesh, Option<TexCoords>), Error> {
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(Error::EmptyInput);
     }
@@ -330,6 +377,10 @@ pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
         other => Error::NotObj(other.to_string()),
     })?;
     let mut mesh = TriMesh::default();
+    // tobj gives every group the file's texture coordinates when there are any,
+    // or none to any group; a group whose corners do not line up gets (0, 0).
+    let has_uvs = want_uvs && models.iter().any(|m| !m.mesh.texcoords.is_empty());
+    let mut uvs = TexCoords::default();
     for model in &models {
         let base = mesh.positions.len() as u32;
         let m = &model.mesh;
@@ -343,12 +394,31 @@ pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
                 .chunks_exact(3)
                 .map(|c| [c[0] + base, c[1] + base, c[2] + base]),
         );
+        if has_uvs {
+            let uv_base = uvs.uvs.len() as u32;
+            let count = (m.texcoords.len() / 2) as u32;
+            let corners_ok = m.texcoord_indices.len() == m.indices.len()
+                && m.texcoord_indices.iter().all(|&i| i < count);
+            if corners_ok {
+                uvs.uvs
+                    .extend(m.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]));
+                uvs.triangles.extend(
+                    m.texcoord_indices
+                        .chunks_exact(3)
+                        .map(|c| [c[0] + uv_base, c[1] + uv_base, c[2] + uv_base]),
+                );
+            } else {
+                uvs.uvs.push([0.0, 0.0]);
+                uvs.triangles
+                    .extend(m.indices.chunks_exact(3).map(|_| [uv_base; 3]));
+            }
+        }
     }
     mesh.validate()?;
     if mesh.triangles.is_empty() {
         return Err(Error::NoFaces);
     }
-    Ok(mesh)
+    Ok((mesh, has_uvs.then_some(uvs)))
 }
 
 /// Weld vertices closer than `tolerance`, drop degenerate and duplicate triangles.
@@ -415,13 +485,26 @@ pub fn weld(input: &TriMesh, tolerance: f32) -> (TriMesh, Vec<u32>) {
 /// triangles, which are several per cell.
 pub fn cluster_vertices(mesh: &TriMesh, cell: f32, frame: Mat3) -> TriMesh {
     let to_local = frame.transpose();
+    // Cells are laid out from the centre of the mesh's box in the frame, so that
+    // mirroring an axis of the frame maps them onto themselves.
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for p in &mesh.positions {
+        let q = to_local * *p;
+        lo = lo.min(q);
+        hi = hi.max(q);
+    }
+    let centre = if lo.is_finite() {
+        0.5 * (lo + hi)
+    } else {
+        Vec3::ZERO
+    };
     let mut cluster_of: FastMap<(i32, i32, i32), u32> = FastMap::default();
     let mut sums: Vec<(Vec3, u32)> = Vec::new();
     let map: Vec<u32> = mesh
         .positions
         .iter()
         .map(|p| {
-            let q = (to_local * *p / cell).floor();
+            let q = ((to_local * *p - centre) / cell + 0.5).floor();
             let key = (q.x as i32, q.y as i32, q.z as i32);
             let id = *cluster_of.entry(key).or_insert_with(|| {
                 sums.push((Vec3::ZERO, 0));

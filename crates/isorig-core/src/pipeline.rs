@@ -101,9 +101,9 @@ pub struct Options {
     /// Above this smallest centreline angle a joint counts as unbent (degrees).
     pub angle_threshold_deg: f32,
     pub surface: SurfaceMode,
-    /// Proxy voxel size as a fraction of the bounding-box diagonal.
+    /// Proxy voxel size as a fraction of the diagonal of the box along the mesh's principal axes.
     pub proxy_cell: f32,
-    /// Pieces closer than this (fraction of the bounding-box diagonal) are joined
+    /// Pieces closer than this (fraction of the principal-axes box diagonal) are joined
     /// by bridges on the bridged surface.
     pub bridge_radius: f32,
     /// Gaps up to twice this many voxels between pieces are closed in the proxy.
@@ -379,8 +379,7 @@ pub fn working_surface(
             });
         }
         SurfaceKind::Bridged => {
-            let (lo, hi) = mesh.bounds();
-            let radius = (hi - lo).length() * options.bridge_radius;
+            let radius = frame_extent(mesh).length() * options.bridge_radius;
             let bridges = mesh::proximity_bridges(mesh, &loaded.component, radius, 8.0 * radius);
             let note = format!(
                 "input surface, {} pieces joined by {} bridges ({} vertices)",
@@ -396,8 +395,7 @@ pub fn working_surface(
         }
         SurfaceKind::Proxy { close_voxels } => close_voxels,
     };
-    let (lo, hi) = mesh.bounds();
-    let extent = hi - lo;
+    let extent = frame_extent(mesh);
     if extent.min_element() <= extent.max_element() * 1e-4 {
         return Err(Error::Degenerate("it is flat".into()));
     }
@@ -418,6 +416,20 @@ pub fn working_surface(
         bridges: Vec::new(),
         note,
     })
+}
+
+/// Size of the box around the mesh along its principal axes: unlike the
+/// axis-aligned box, it does not change when the input is rotated, so sizes
+/// derived from it (voxels, bridge reach) do not either.
+fn frame_extent(mesh: &TriMesh) -> Vec3 {
+    let to_local = mesh.principal_frame().transpose();
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for p in &mesh.positions {
+        let q = to_local * *p;
+        lo = lo.min(q);
+        hi = hi.max(q);
+    }
+    (hi - lo).max(Vec3::ZERO)
 }
 
 /// Every edge is shared by exactly two triangles.
@@ -542,7 +554,7 @@ fn extract_loaded(
         torso: &torso,
         body_length: fields.body_length,
         leg_separation: fields.leg_separation,
-        arm_separation: 0.5 * (fields.arm_separation[0] + fields.arm_separation[1]),
+        arm_separation: fields.arm_separation,
     })?;
     let features = skeleton_positions.features;
     let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);

@@ -169,8 +169,8 @@ pub struct BodyParts<'a> {
     pub body_length: f32,
     /// Head-field level at which the legs separate (the crotch).
     pub leg_separation: f32,
-    /// Head-field level at which the arms separate (the armpits; mean of both).
-    pub arm_separation: f32,
+    /// Head-field levels at which the two arms separate (the armpits).
+    pub arm_separation: [f32; 2],
 }
 
 /// Joint positions in [`JOINT_NAMES`] order, the named extremities, and warnings.
@@ -213,9 +213,31 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         return Err(Error::NotHuman("it does not have four limbs".into()));
     }
     let tip = |i: usize| parts.positions[limbs[i].tip as usize];
-    let (armpit, crotch) = (parts.arm_separation, parts.leg_separation);
-    let torso_at = |fraction: f32| point_at(parts.torso, fraction * crotch);
-    let below_armpit = |fraction: f32| point_at(parts.torso, armpit + fraction * (crotch - armpit));
+    let [first_armpit, second_armpit] = {
+        let [a, b] = parts.arm_separation;
+        [a.min(b), a.max(b)]
+    };
+    let (armpit, crotch) = (0.5 * (first_armpit + second_armpit), parts.leg_separation);
+    // Between the two armpits the torso's cut still holds one arm, and its centre
+    // swings towards it; across that stretch (with a margin) the line is taken
+    // straight from just above the first armpit to just below the second.
+    let (calm_above, calm_below) = (
+        0.95 * first_armpit,
+        second_armpit + 0.08 * (crotch - second_armpit),
+    );
+    let line_at = |level: f32| {
+        if level > calm_above && level < calm_below {
+            let (a, b) = (
+                point_at(parts.torso, calm_above)?,
+                point_at(parts.torso, calm_below)?,
+            );
+            Some(a.lerp(b, (level - calm_above) / (calm_below - calm_above)))
+        } else {
+            point_at(parts.torso, level)
+        }
+    };
+    let torso_at = |fraction: f32| line_at(fraction * crotch);
+    let below_armpit = |fraction: f32| line_at(armpit + fraction * (crotch - armpit));
     let (Some(neck), Some(pelvis)) = (torso_at(NECK), below_armpit(PELVIS_ARMPIT_TO_CROTCH)) else {
         return Err(Error::NotHuman(
             "no torso was found between the arms and the legs".into(),
@@ -226,7 +248,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         .try_normalize()
         .ok_or_else(|| Error::NotHuman("its torso has no length".into()))?;
     let head = torso_at(HEAD).unwrap_or(neck);
-    let chest = point_at(parts.torso, CHEST_OF_ARMPIT * armpit).unwrap_or(neck.lerp(pelvis, 0.4));
+    let chest = line_at(CHEST_OF_ARMPIT * armpit).unwrap_or(neck.lerp(pelvis, 0.4));
     let spine = below_armpit(SPINE_ARMPIT_TO_CROTCH).unwrap_or(neck.lerp(pelvis, 0.7));
     let flat = |v: Vec3| v - up * v.dot(up);
 
@@ -261,7 +283,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
 
     // Shoulders and hips sit at fixed places on the trunk, out to either side:
     // they are pivots, so they do not follow where the arm or thigh points.
-    let shoulder_base = point_at(parts.torso, SHOULDER_OF_ARMPIT * armpit).unwrap_or(neck);
+    let shoulder_base = line_at(SHOULDER_OF_ARMPIT * armpit).unwrap_or(neck);
     let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
     let lateral =
         |base: Vec3, sign: f32, fraction: f32| base + left * sign * fraction * torso_length;

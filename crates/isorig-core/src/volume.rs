@@ -683,10 +683,13 @@ pub fn solid_proxy(
         }
     }
     let pad = close_voxels + 2;
-    let ext = (hi - lo) / cell;
-    // The input's extreme points sit at voxel centres (not on voxel faces, where
-    // rounding would put a flat wall on either side at random).
-    let dims_f = [ext.x, ext.y, ext.z].map(|e| (e as f64 + 0.5).floor() + 1.0 + 2.0 * pad as f64);
+    let half = (hi - lo) / (2.0 * cell);
+    // The grid is symmetric about the centre of the input's box, whose centre
+    // is a voxel centre: mirroring an axis of `frame` (the sign of a principal
+    // axis is arbitrary) then maps the grid onto itself, so the proxy does not
+    // depend on it.
+    let dims_f =
+        [half.x, half.y, half.z].map(|h| 2.0 * (h as f64 + 0.5).ceil() + 1.0 + 2.0 * pad as f64);
     let voxels = dims_f[0] * dims_f[1] * dims_f[2];
     if voxels.is_nan() || voxels > MAX_VOXELS as f64 {
         return Err(Error::BadOption(format!(
@@ -698,7 +701,9 @@ pub fn solid_proxy(
     let dims = dims_f.map(|d| d as usize);
     let [nx, ny, nz] = dims;
     let total = nx * ny * nz;
-    let origin = lo - Vec3::splat((pad as f32 + 0.5) * cell);
+    let centre = 0.5 * (lo + hi);
+    let origin =
+        centre - Vec3::new(dims_f[0] as f32, dims_f[1] as f32, dims_f[2] as f32) * (0.5 * cell);
     let inv_cell = 1.0 / cell;
 
     // 1. Rasterise each triangle as a thin ("naive") digital plane: along its
