@@ -3,7 +3,9 @@
 //! Flags take their value as the next argument or after `=` (`--levels 150`,
 //! `--levels=150`); `--` ends the flags.
 
+use isorig_core::gltf::BoneNames;
 use isorig_core::pipeline::{GeodesicSolver, Method, Options};
+use isorig_core::skin::SkinOptions;
 use std::ffi::OsString;
 use std::path::PathBuf;
 
@@ -15,6 +17,7 @@ pub enum Command {
     Version,
     Extract(ExtractArgs),
     Eval(EvalArgs),
+    Rig(RigArgs),
 }
 
 /// Where `extract` writes the skeleton.
@@ -31,6 +34,18 @@ pub struct ExtractArgs {
     pub output: Option<Output>,
     pub dump: Option<PathBuf>,
     pub options: Options,
+    pub quiet: bool,
+}
+
+/// `isorig rig`: skeleton, skin weights and a GLB.
+#[derive(Debug)]
+pub struct RigArgs {
+    pub input: PathBuf,
+    /// `None`: IN's stem + `.glb`, beside IN.
+    pub output: Option<Output>,
+    pub bones: BoneNames,
+    pub options: Options,
+    pub skin: SkinOptions,
     pub quiet: bool,
 }
 
@@ -120,10 +135,11 @@ pub fn main_usage() -> String {
 
 Usage:
   isorig extract IN.obj [-o OUT.json] [options]   write the skeleton of one mesh
+  isorig rig IN.obj [-o OUT.glb] [options]        write a rigged, skinned GLB
   isorig eval [DIR] [options]                     score every method on a bench folder
   isorig --help | --version
 
-Run 'isorig extract --help' or 'isorig eval --help' for the options.
+Run 'isorig extract --help', 'isorig rig --help' or 'isorig eval --help' for the options.
 "
     .to_string()
 }
@@ -167,6 +183,45 @@ stderr says why), 2 for a usage error.
         method_name(d.method),
         pipeline_options_help()
     )
+}
+
+pub fn rig_usage() -> String {
+    let d = Options::default();
+    let s = SkinOptions::default();
+    format!(
+        "Usage: isorig rig IN.obj [-o OUT.glb] [options]
+
+Extract the skeleton of a human mesh, compute skin weights (geodesic voxel
+binding, at most 4 joints per vertex) and write a rigged binary glTF 2.0 file:
+the mesh in the input's frame and units, its texture coordinates if it has
+any, and the joint hierarchy. The output is written whole or not at all.
+
+Options:
+  -o, --output PATH          output file (default: IN's stem + .glb, beside IN);
+                             '-' writes to stdout
+      --bones NAMES          canonical | mixamo | vrm (default canonical)
+      --voxels N             skinning grid: voxels along the longest side
+                             (default {})
+      --method M             paper | circularity | perimeter (default {})
+{}
+  -q, --quiet                no summary line on stderr
+  -h, --help                 this text
+
+Exit status: 0 on success, 1 if the mesh could not be rigged (one line on
+stderr says why), 2 for a usage error.
+",
+        s.resolution,
+        method_name(d.method),
+        pipeline_options_help()
+    )
+}
+
+fn parse_bones(s: &str) -> Result<BoneNames, UsageError> {
+    BoneNames::from_name(s).ok_or_else(|| {
+        UsageError(format!(
+            "unknown bone names '{s}' (expected canonical, mixamo or vrm)"
+        ))
+    })
 }
 
 pub fn eval_usage() -> String {
@@ -293,9 +348,10 @@ pub fn parse(args: Vec<OsString>) -> Result<Command, UsageError> {
     match command.as_str() {
         "extract" => parse_extract(c),
         "eval" => parse_eval(c),
+        "rig" => parse_rig(c),
         "help" => Ok(Command::Help(main_usage())),
         other => Err(UsageError(format!(
-            "unknown command '{other}' (expected extract or eval)"
+            "unknown command '{other}' (expected extract, rig or eval)"
         ))),
     }
 }
@@ -347,6 +403,59 @@ fn parse_extract(mut c: Cursor) -> Result<Command, UsageError> {
         output,
         dump,
         options,
+        quiet,
+    }))
+}
+
+fn parse_rig(mut c: Cursor) -> Result<Command, UsageError> {
+    let mut flags_done = false;
+    let mut input: Option<PathBuf> = None;
+    let mut output = None;
+    let mut bones = BoneNames::Canonical;
+    let mut options = Options::default();
+    let mut skin = SkinOptions::default();
+    let mut quiet = false;
+    while let Some(arg) = next_arg(&mut c, &mut flags_done)? {
+        match arg {
+            Arg::Positional(p) => {
+                if input.is_some() {
+                    return Err(UsageError(format!(
+                        "rig takes one input file; '{}' is one too many",
+                        p.to_string_lossy()
+                    )));
+                }
+                input = Some(PathBuf::from(p));
+            }
+            Arg::Flag(f) => match f.as_str() {
+                "-h" | "--help" => return Ok(Command::Help(rig_usage())),
+                "-o" | "--output" => {
+                    let v = c.value(&f)?;
+                    output = Some(if v == "-" {
+                        Output::Stdout
+                    } else {
+                        Output::File(PathBuf::from(v))
+                    });
+                }
+                "--bones" => bones = parse_bones(&c.str_value(&f)?)?,
+                "--voxels" => skin.resolution = parse_count(&f, &c.str_value(&f)?)?,
+                "--method" => options.method = parse_method(&c.str_value(&f)?)?,
+                "-q" | "--quiet" => quiet = true,
+                _ => {
+                    if !pipeline_flag(&mut c, &f, &mut options)? {
+                        return Err(unknown(&f, "rig"));
+                    }
+                }
+            },
+        }
+    }
+    let input =
+        input.ok_or_else(|| UsageError("rig needs an input file: isorig rig IN.obj".into()))?;
+    Ok(Command::Rig(RigArgs {
+        input,
+        output,
+        bones,
+        options,
+        skin,
         quiet,
     }))
 }
@@ -458,6 +567,30 @@ mod tests {
         };
         assert_eq!(a.methods, vec![Method::Perimeter, Method::Paper]);
         assert_eq!(a.dir, Some(PathBuf::from("bench")));
+    }
+
+    #[test]
+    fn rig_takes_bone_names_voxels_and_the_pipeline_flags() {
+        let Ok(Command::Rig(a)) = parse_strs(&[
+            "rig",
+            "m.obj",
+            "--bones=mixamo",
+            "--voxels",
+            "64",
+            "--levels",
+            "90",
+            "-o",
+            "x.glb",
+        ]) else {
+            panic!("should parse");
+        };
+        assert_eq!(a.bones, BoneNames::Mixamo);
+        assert_eq!(a.skin.resolution, 64);
+        assert_eq!(a.options.levels, 90);
+        assert_eq!(a.output, Some(Output::File(PathBuf::from("x.glb"))));
+        assert!(parse_strs(&["rig"]).is_err());
+        assert!(parse_strs(&["rig", "m.obj", "--bones", "unreal"]).is_err());
+        assert!(parse_strs(&["rig", "m.obj", "--dump", "d.json"]).is_err());
     }
 
     #[test]

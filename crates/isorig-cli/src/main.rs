@@ -8,6 +8,7 @@ mod args;
 mod eval;
 mod extract;
 mod files;
+mod rig;
 mod score;
 mod table;
 
@@ -39,6 +40,7 @@ fn main() -> ExitCode {
         }
         Ok(args::Command::Extract(a)) => extract::run(&a),
         Ok(args::Command::Eval(a)) => eval::run(&a),
+        Ok(args::Command::Rig(a)) => rig::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -14,12 +14,14 @@ pub mod centreline;
 pub mod error;
 pub mod features;
 pub mod geodesic;
+pub mod gltf;
 pub mod isolines;
 pub mod joints;
 pub mod mannequin;
 pub mod mesh;
 pub mod pipeline;
 pub mod skeleton;
+pub mod skin;
 pub mod volume;
 
 pub use error::Error;

@@ -401,3 +401,36 @@ mod tests {
         assert_eq!(skeleton["joints"].as_array().unwrap().len(), 22);
     }
 }
+
+/// Rig an OBJ file: extract its skeleton, compute skin weights and return a
+/// rigged binary glTF 2.0 file (Uint8Array) with the mesh in the input's frame
+/// and units. `bones` names the joints: `canonical` (default), `mixamo` or
+/// `vrm`. `options` and `progress` as for [`extract_obj`]; progress also
+/// reports `weights` and `export`.
+#[wasm_bindgen]
+pub fn rig_glb(
+    bytes: &[u8],
+    bones: Option<String>,
+    options: JsValue,
+    progress: Option<js_sys::Function>,
+) -> Result<Vec<u8>, JsError> {
+    use isorig_core::gltf::{self, BoneNames, RigOptions};
+    let bones = bones.unwrap_or_else(|| "canonical".into());
+    let names = BoneNames::from_name(&bones).ok_or_else(|| {
+        JsError::new(&format!(
+            "bad option: unknown bone names '{bones}' (canonical, mixamo or vrm)"
+        ))
+    })?;
+    let extract = settings_from_js(&options)?
+        .to_options()
+        .map_err(|e| JsError::new(&e))?;
+    let options = RigOptions {
+        extract,
+        names,
+        ..RigOptions::default()
+    };
+    let mut report = reporter(progress);
+    gltf::rig_obj_with(bytes, &options, &performance_now, &mut report)
+        .map(|rigged| rigged.glb)
+        .map_err(|e| JsError::new(&e.to_string()))
+}

@@ -1,0 +1,98 @@
+//! `isorig rig`: one mesh in, one rigged and skinned GLB out.
+
+use crate::args::{Output, RigArgs};
+use crate::extract::exit_code;
+use crate::files;
+use crate::Failure;
+use isorig_core::gltf::{rig_obj, RigOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// IN's stem + `.glb`, in IN's folder.
+pub fn default_output(input: &Path) -> PathBuf {
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "mesh".into());
+    input.with_file_name(format!("{stem}.glb"))
+}
+
+pub fn run(a: &RigArgs) -> Result<(), Failure> {
+    let name = a.input.display().to_string();
+    let fail = |code: u8, why: String| Failure {
+        code,
+        message: format!("{name}: {why}"),
+    };
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| Output::File(default_output(&a.input)));
+    if output == Output::File(a.input.clone()) {
+        return Err(fail(
+            2,
+            format!("refusing to write the GLB over {}", a.input.display()),
+        ));
+    }
+
+    let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
+    let options = RigOptions {
+        extract: a.options.clone(),
+        skin: a.skin.clone(),
+        names: a.bones,
+    };
+    let start = Instant::now();
+    let rigged = files::catch_panic(|| rig_obj(&bytes, &options))
+        .map_err(|why| fail(101, why))?
+        .map_err(|e| fail(exit_code(&e), e.to_string()))?;
+    let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
+    drop(bytes);
+
+    let out_label = match &output {
+        Output::Stdout => {
+            let mut stdout = std::io::stdout().lock();
+            stdout
+                .write_all(&rigged.glb)
+                .and_then(|_| stdout.flush())
+                .map_err(|e| fail(1, format!("cannot write to stdout: {e}")))?;
+            "stdout".to_string()
+        }
+        Output::File(out) => {
+            files::write_atomic(out, &rigged.glb).map_err(|why| fail(1, why))?;
+            out.display().to_string()
+        }
+    };
+
+    if !a.quiet {
+        for w in &rigged.warnings {
+            eprintln!("isorig: {name}: warning: {w}");
+        }
+        let ms = |k: &str| rigged.timings_ms.get(k).copied().unwrap_or(0.0);
+        eprintln!(
+            "isorig: {name}: {} vertices, {} joints ({} names) in {wall_ms:.0} ms \
+             (skeleton {:.0} ms, weights {:.0} ms, export {:.0} ms) -> {out_label} ({:.0} KB)",
+            rigged.mesh.positions.len(),
+            rigged.rig.joints.len(),
+            a.bones.name(),
+            ms("load") + ms("extract"),
+            ms("weights"),
+            ms("export"),
+            rigged.glb.len() as f64 / 1024.0
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_output_sits_beside_the_input() {
+        assert_eq!(
+            default_output(Path::new("dir/man.obj")),
+            PathBuf::from("dir/man.glb")
+        );
+        assert_eq!(default_output(Path::new("man")), PathBuf::from("man.glb"));
+    }
+}
