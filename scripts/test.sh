@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Every test of the project, from a fresh checkout. Installs what is missing
 # (and skips what is already there at the right version), then runs:
-# formatting, lints, the Rust tests, and the core's wasm32 build.
+# formatting, lints, the core's wasm32 build, the Rust tests (which validate the
+# rigged GLB with the Khronos validator from node_modules), the web build, and
+# the JavaScript tests (vitest, then Playwright in Debian's Chromium).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,7 +12,10 @@ step() { printf '\n== %s\n' "$*"; }
 step "toolchain"
 rustup component list --installed 2>/dev/null | grep -q '^rustfmt' || rustup component add rustfmt
 rustup component list --installed 2>/dev/null | grep -q '^clippy' || rustup component add clippy
-rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || rustup target add wasm32-unknown-unknown
+
+# The wasm target, the pinned wasm-bindgen CLI, Chromium and the npm packages.
+step "setup (skipped where already installed)"
+./scripts/setup-web.sh
 
 step "format"
 cargo fmt --all -- --check
@@ -24,15 +29,8 @@ cargo build -p isorig-core --target wasm32-unknown-unknown --release
 step "Rust tests"
 cargo test --workspace
 
-# ---- web side (crates/isorig-wasm, web/): added for the browser app ----------
-# Installs the wasm-bindgen CLI, Chromium and the npm packages when missing,
-# builds the wasm module and the static site, then runs vitest and Playwright.
-step "web: setup"
-./scripts/setup-web.sh
-
 step "web: build (wasm + vite)"
 npm run build
 
 step "web: tests (vitest, Playwright)"
 npm test
-# ---- end of the web side -------------------------------------------------------
