@@ -490,45 +490,25 @@ fn extract_loaded(
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
         let result = features::find(&geodesic, options.solver);
         lap("geodesic", &mut timings);
+        let result = result.and_then(|fields| {
+            progress("isolines");
+            let limbs = trace_limbs(&surface, &geodesic, &fields, options)?;
+            Ok((fields, limbs))
+        });
         match result {
-            Ok(fields) => {
-                found = Some((surface, note, geodesic, fields));
+            Ok((fields, limbs)) => {
+                found = Some((surface, note, fields, limbs));
                 break;
             }
             Err(Error::NotHuman(_)) if i + 1 < attempts.len() => continue,
             Err(e) => return Err(e),
         }
     }
-    let Some((surface, surface_note, geodesic, fields)) = found else {
+    let Some((surface, surface_note, fields, limbs)) = found else {
         return Err(Error::NotHuman("no extremities were found".into()));
     };
-
-    progress("isolines");
     let step = fields.body_length / options.levels as f32;
-    let neighbours = |v: u32| geodesic.neighbours(v).iter().map(|e| e.0);
     let e = fields.extremities;
-    let tips = [e.hands[0], e.hands[1], e.feet[0], e.feet[1]];
-    let separations = [
-        fields.arm_separation[0],
-        fields.arm_separation[1],
-        fields.leg_separation,
-        fields.leg_separation,
-    ];
-    let mut limbs = Vec::with_capacity(4);
-    for (i, (&tip, &separation)) in tips.iter().zip(&separations).enumerate() {
-        let from_tip = if i < 2 {
-            fields.from_hands[i].clone()
-        } else {
-            fields.from_feet[i - 2].clone()
-        };
-        // The region just beyond the separation: a hair above it, so the other
-        // limb (legs join each other exactly there) is not included.
-        let region =
-            isolines::region_beyond(neighbours, &fields.from_head, tip, separation + 0.5 * step);
-        limbs.push(trace_limb(
-            &surface, &fields, tip, from_tip, region, separation, step, options,
-        ));
-    }
     let torso_triangles: Vec<usize> = (0..surface.triangles.len())
         .filter(|&t| {
             surface.triangles[t]
@@ -574,6 +554,53 @@ fn extract_loaded(
         )
     });
     Ok(Extraction { skeleton, debug })
+}
+
+/// The four limbs' regions, centrelines and joints, arms first. Refuses (as
+/// not a human) a body whose two arms or two legs differ in length by more than
+/// a person's do: on a surface where a hand touches the head or a hip the
+/// extremities can be misnamed, and another surface may do better.
+fn trace_limbs(
+    surface: &TriMesh,
+    geodesic: &Geodesic,
+    fields: &FeatureFields,
+    options: &Options,
+) -> Result<Vec<Limb>, Error> {
+    let step = fields.body_length / options.levels as f32;
+    let neighbours = |v: u32| geodesic.neighbours(v).iter().map(|e| e.0);
+    let e = fields.extremities;
+    let tips = [e.hands[0], e.hands[1], e.feet[0], e.feet[1]];
+    let separations = [
+        fields.arm_separation[0],
+        fields.arm_separation[1],
+        fields.leg_separation,
+        fields.leg_separation,
+    ];
+    let mut limbs = Vec::with_capacity(4);
+    for (i, (&tip, &separation)) in tips.iter().zip(&separations).enumerate() {
+        let from_tip = if i < 2 {
+            fields.from_hands[i].clone()
+        } else {
+            fields.from_feet[i - 2].clone()
+        };
+        // The region just beyond the separation: a hair above it, so the other
+        // limb (legs join each other exactly there) is not included.
+        let region =
+            isolines::region_beyond(neighbours, &fields.from_head, tip, separation + 0.5 * step);
+        limbs.push(trace_limb(
+            surface, fields, tip, from_tip, region, separation, step, options,
+        ));
+    }
+    let span = |l: &Limb| l.centreline.sections.last().map_or(0.0, |s| s.level);
+    for (pair, name) in [([0, 1], "arms"), ([2, 3], "legs")] {
+        let (a, b) = (span(&limbs[pair[0]]), span(&limbs[pair[1]]));
+        if a.max(b) > 1.8 * a.min(b) {
+            return Err(Error::NotHuman(format!(
+                "its two {name} differ too much in length (a hand or foot may rest against the body)"
+            )));
+        }
+    }
+    Ok(limbs)
 }
 
 #[allow(clippy::too_many_arguments)]
