@@ -591,7 +591,14 @@ fn trace_limbs(
             surface, fields, tip, from_tip, region, separation, step, options,
         ));
     }
-    let span = |l: &Limb| l.centreline.sections.last().map_or(0.0, |s| s.level);
+    // A limb's length: the farthest its own region reaches from its tip.
+    let span = |l: &Limb| {
+        l.region
+            .iter()
+            .zip(&l.from_tip)
+            .filter(|(inside, d)| **inside && d.is_finite())
+            .fold(0.0f32, |m, (_, d)| m.max(*d))
+    };
     for (pair, name) in [([0, 1], "arms"), ([2, 3], "legs")] {
         let (a, b) = (span(&limbs[pair[0]]), span(&limbs[pair[1]]));
         if a.max(b) > 1.8 * a.min(b) {
