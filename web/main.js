@@ -2,7 +2,10 @@
 // files, runs the extraction in a worker and shows the result.
 import { Viewer } from './viewer.js';
 import { drawProfile } from './plot.js';
-import { baseName, download, exportGlb } from './export.js';
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { baseName, download } from './export.js';
+import { DOFS, MOTIONS, SLIDERS, bodyFrame, boneRotations } from './pose.js';
 import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, STAGE_WORDS } from './lib/stages.js';
@@ -20,6 +23,11 @@ const app = {
   source: null,
   runs: 0,
   workerStats,
+  /** The rigged GLB (canonical names) of the current joints, as shown; `joints` those joints (Float32Array(66)). */
+  rigGlb: null,
+  joints: null,
+  /** three.js and its glTF loader, for tests that load a GLB in the page. */
+  lib: { THREE, GLTFLoader },
 };
 window.isorig = app;
 
@@ -42,7 +50,9 @@ function setState(state) {
 function showStage(stage) {
   $('busy').hidden = false;
   $('busy-label').textContent = `${STAGE_WORDS[stage] ?? stage}…`;
-  $('busy-bar').value = Math.max(0, STAGES.indexOf(stage)) + (STAGES.includes(stage) ? 0.5 : 0);
+  $('busy-bar').value = stage === 'weights' || stage === 'export'
+    ? STAGES.length + 0.5
+    : Math.max(0, STAGES.indexOf(stage)) + (STAGES.includes(stage) ? 0.5 : 0);
   $('busy').dataset.stage = stage;
 }
 
@@ -94,7 +104,8 @@ async function rig(source, { keepMesh = false } = {}) {
   setState('working');
   showStage(source.type === 'mannequin' ? 'mannequin' : 'load');
   const options = readOptions();
-  const job = { type: source.type, options };
+  // Bound too: the preview shows the skinned mesh (canonical bone names).
+  const job = { type: source.type, options, bind: 'canonical' };
   if (source.type === 'mannequin') Object.assign(job, { pose: source.pose, cell: 0.02 });
   if (source.type === 'obj') Object.assign(job, { bytes: source.bytes, haveMesh: keepMesh });
   if (source.type === 'arrays') Object.assign(job, { positions: source.positions, indices: source.indices });
@@ -137,8 +148,27 @@ async function rig(source, { keepMesh = false } = {}) {
   app.runs += 1;
   delete document.body.dataset.error;
   viewer.setResult(result, { frame: Boolean(result.mesh) || !keepMesh });
+  app.joints = viewer.jointPositions;
+  app.edited = false;
+  $('rebind').disabled = true;
+  stopMotion();
+  try {
+    await showRig(result.glb);
+  } catch (e) {
+    showMessage(`The skeleton is shown, but the rigged mesh could not be loaded: ${e.message}`);
+  }
   showResult(result, source);
   setState('ready');
+}
+
+/** Load the rigged GLB into the view (the pose preview and weight view work on it). */
+async function showRig(glb) {
+  app.rigGlb = glb;
+  const gltf = await new GLTFLoader().parseAsync(glb.slice().buffer, '');
+  viewer.setRig(gltf.scene);
+  app.frame = bodyFrame(app.joints, app.lastResult.names);
+  fillWeightBones();
+  applySliders();
 }
 
 function showResult(result, source) {
@@ -264,19 +294,237 @@ for (const box of document.querySelectorAll('[data-layer]')) {
 
 $('export-json').addEventListener('click', () => {
   if (!app.lastResult) return;
-  download(app.lastResult.skeletonJson, `${baseName(app.source.name)}.skeleton.json`, 'application/json');
+  let text = app.lastResult.skeletonJson;
+  if (app.edited) {
+    // Edited joints replace the extracted positions; the rest of the file stays.
+    const file = JSON.parse(text);
+    for (const joint of file.joints) {
+      const j = app.lastResult.names.indexOf(joint.name);
+      if (j >= 0) joint.position = Array.from(app.joints.subarray(3 * j, 3 * j + 3));
+    }
+    file.edited = true;
+    text = JSON.stringify(file, null, 2);
+  }
+  download(text, `${baseName(app.source.name)}.skeleton.json`, 'application/json');
 });
 
+/** The mesh of the current model as the worker binds it: OBJ bytes (UVs kept) or arrays. */
+function bindSource() {
+  if (app.source.type === 'obj') return { bytes: app.source.bytes };
+  return { positions: app.mesh.positions, indices: app.mesh.indices };
+}
+
+/** Bind the current mesh to `joints` in the worker: the rigged GLB (Uint8Array). */
+async function bindGlb(joints, bones) {
+  const job = { type: 'bind', ...bindSource(), joints: Float32Array.from(joints), bones };
+  const { glb } = await client.run(job, { onProgress: showStage });
+  hideBusy();
+  return glb;
+}
+
 $('export-glb').addEventListener('click', async () => {
-  if (!app.lastResult || !viewer.mesh) return;
+  if (!app.lastResult || !app.rigGlb) return;
+  const bones = $('bones').value;
   try {
     const name = baseName(app.source.name);
-    const glb = await exportGlb(viewer.mesh, app.lastResult, name);
+    // The preview's GLB is already bound with canonical names; others are bound again.
+    const glb = bones === 'canonical' ? app.rigGlb : await bindGlb(app.joints, bones);
     download(glb, `${name}.glb`, 'model/gltf-binary');
   } catch (e) {
-    showMessage(`Could not export the GLB: ${e.message}`);
+    hideBusy();
+    if (e.name !== 'AbortError') showMessage(`Could not export the GLB: ${e.message}`);
   }
 });
+
+// ---- pose preview -------------------------------------------------------------------
+
+const sliders = new Map();
+$('pose-sliders').replaceChildren(...SLIDERS.flatMap((dof) => {
+  const input = Object.assign(document.createElement('input'), {
+    type: 'range', min: dof.min, max: dof.max, step: 1, value: 0, id: `dof-${dof.id}`,
+  });
+  input.dataset.dof = dof.id;
+  const label = el('label', dof.label);
+  label.htmlFor = input.id;
+  const output = el('output', '0°');
+  input.addEventListener('input', () => {
+    stopMotion();
+    applySliders();
+  });
+  sliders.set(dof.id, { input, output });
+  return [label, input, output];
+}));
+
+function sliderValues() {
+  const values = {};
+  for (const [id, { input, output }] of sliders) {
+    values[id] = Number(input.value);
+    output.textContent = `${input.value}°`;
+  }
+  return values;
+}
+
+/** Pose the rig from DOF values (degrees by DOF id, see pose.js). */
+function poseFrom(values) {
+  if (!app.frame) return;
+  viewer.setPose(boneRotations(values, app.frame));
+  document.body.dataset.posed = String(viewer.posed);
+}
+
+function applySliders() {
+  poseFrom(sliderValues());
+}
+
+let motion = null;
+function playMotion(name) {
+  stopMotion();
+  for (const { input } of sliders.values()) input.value = 0;
+  sliderValues();
+  const start = performance.now();
+  const tick = () => {
+    poseFrom(MOTIONS[name]((performance.now() - start) / 1000));
+    motion.frame = requestAnimationFrame(tick);
+  };
+  motion = { name, frame: 0 };
+  tick();
+  for (const b of document.querySelectorAll('[data-motion]')) b.setAttribute('aria-pressed', String(b.dataset.motion === name));
+  document.body.dataset.motion = name;
+}
+
+function stopMotion() {
+  if (!motion) return;
+  cancelAnimationFrame(motion.frame);
+  motion = null;
+  for (const b of document.querySelectorAll('[data-motion]')) b.setAttribute('aria-pressed', 'false');
+  delete document.body.dataset.motion;
+}
+
+for (const button of document.querySelectorAll('[data-motion]')) {
+  button.addEventListener('click', () => playMotion(button.dataset.motion));
+}
+$('motion-stop').addEventListener('click', () => {
+  stopMotion();
+  applySliders();
+});
+$('pose-reset').addEventListener('click', () => {
+  stopMotion();
+  for (const { input } of sliders.values()) input.value = 0;
+  applySliders();
+});
+
+/** For tests and screenshots: stop any motion and show one moment of it (`t` in seconds), or DOF values. */
+app.pose = {
+  dofs: DOFS,
+  motion(name, t) {
+    stopMotion();
+    poseFrom(MOTIONS[name](t));
+  },
+  set(values) {
+    stopMotion();
+    poseFrom(values);
+  },
+  reset() {
+    $('pose-reset').click();
+  },
+};
+
+// ---- weight view ----------------------------------------------------------------------
+
+const BONE_WORDS = {
+  pelvis: 'pelvis', spine: 'lower spine', chest: 'chest', neck: 'neck', head: 'head',
+  shoulder_l: 'left upper arm', elbow_l: 'left forearm', wrist_l: 'left hand',
+  shoulder_r: 'right upper arm', elbow_r: 'right forearm', wrist_r: 'right hand',
+  hip_l: 'left thigh', knee_l: 'left shin', ankle_l: 'left foot',
+  hip_r: 'right thigh', knee_r: 'right shin', ankle_r: 'right foot',
+};
+
+function fillWeightBones() {
+  const keep = $('weight-bone').value || 'elbow_l';
+  const owners = app.lastResult.names.filter((n) => n in BONE_WORDS && viewer.bones.has(n));
+  $('weight-bone').replaceChildren(...owners.map((n) => {
+    const o = el('option', `${n} (${BONE_WORDS[n]})`);
+    o.value = n;
+    return o;
+  }));
+  $('weight-bone').value = owners.includes(keep) ? keep : owners[0];
+  updateWeights();
+}
+
+function updateWeights() {
+  viewer.setWeightView($('weights').checked ? $('weight-bone').value : null);
+}
+$('weights').addEventListener('change', updateWeights);
+$('weight-bone').addEventListener('change', updateWeights);
+
+// A click (not a drag) on a joint chooses it for the weight view.
+let down = null;
+viewer.canvas.addEventListener('pointerdown', (e) => { down = { x: e.clientX, y: e.clientY }; });
+viewer.canvas.addEventListener('pointerup', (e) => {
+  if (!down || Math.hypot(e.clientX - down.x, e.clientY - down.y) > 4 || editing()) return;
+  const name = viewer.jointAt(e);
+  if (name && [...$('weight-bone').options].some((o) => o.value === name)) {
+    $('weight-bone').value = name;
+    updateWeights();
+  }
+});
+
+// ---- editing joints ---------------------------------------------------------------
+
+function editing() {
+  return $('edit-joints').checked && Boolean(app.rigGlb);
+}
+
+$('edit-joints').addEventListener('change', () => {
+  document.body.dataset.edit = editing() ? 'on' : 'off';
+  // Joints are edited in the bind pose.
+  if (editing()) $('pose-reset').click();
+});
+
+// Drag a joint on the plane through it facing the camera. Capture on the
+// container, so the orbit controls on the canvas never see the drag.
+let drag = null;
+viewer.container.addEventListener('pointerdown', (e) => {
+  if (!editing() || e.button !== 0) return;
+  const name = viewer.jointAt(e);
+  if (!name) return;
+  e.stopPropagation();
+  const j = app.lastResult.names.indexOf(name);
+  const start = new THREE.Vector3().fromArray(app.joints, 3 * j);
+  const normal = viewer.camera.getWorldDirection(new THREE.Vector3());
+  drag = { j, plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, start), pointer: e.pointerId };
+  if (viewer.posed || motion) $('pose-reset').click();
+}, { capture: true });
+
+window.addEventListener('pointermove', (e) => {
+  if (!drag || e.pointerId !== drag.pointer) return;
+  const rect = viewer.canvas.getBoundingClientRect();
+  const ndc = new THREE.Vector2(((e.clientX - rect.left) / rect.width) * 2 - 1, -((e.clientY - rect.top) / rect.height) * 2 + 1);
+  viewer.raycaster.setFromCamera(ndc, viewer.camera);
+  const point = viewer.raycaster.ray.intersectPlane(drag.plane, new THREE.Vector3());
+  if (!point) return;
+  viewer.moveJoint(drag.j, point);
+  app.edited = true;
+  $('rebind').disabled = false;
+  document.body.dataset.edited = 'true';
+});
+
+window.addEventListener('pointerup', () => { drag = null; });
+
+/** Recompute the skin weights for the edited joints (in the worker); preview and export then use them. */
+async function rebind() {
+  if (!app.rigGlb) return;
+  $('rebind').disabled = true;
+  try {
+    const glb = await bindGlb(app.joints, 'canonical');
+    await showRig(glb);
+    document.body.dataset.rebinds = String(Number(document.body.dataset.rebinds ?? 0) + 1);
+  } catch (e) {
+    hideBusy();
+    $('rebind').disabled = false;
+    if (e.name !== 'AbortError') showMessage(`Could not re-bind the skin: ${e.message}`);
+  }
+}
+$('rebind').addEventListener('click', rebind);
 
 // ---- the demo mannequin ---------------------------------------------------------
 

@@ -160,6 +160,7 @@ export class Viewer {
 
   /** Replace the model with an indexed triangle mesh. */
   setMesh(positions, indices) {
+    this.clearRig();
     for (const child of [...this.model.children]) {
       child.geometry?.dispose();
       this.model.remove(child);
@@ -193,11 +194,18 @@ export class Viewer {
   /** Show or hide one overlay layer: skeleton, features, centrelines, headIsolines, limbIsolines. */
   setLayer(name, visible) {
     this.visibility = { ...this.visibility, [name]: visible };
-    if (this.layers[name]) this.layers[name].visible = visible;
-    if (name === 'features') {
-      for (const label of this.featureLabels ?? []) label.element.hidden = !visible;
-    }
+    this.applyLayerVisibility();
     this.requestRender();
+  }
+
+  /** Layers as the toggles say, except that only the skeleton is drawn while posed
+   * (the others are measured on the bind pose and would not follow). */
+  applyLayerVisibility() {
+    for (const [name, group] of Object.entries(this.layers)) {
+      group.visible = (this.visibility?.[name] ?? true) && (name === 'skeleton' || !this.posed);
+    }
+    const features = (this.visibility?.features ?? true) && !this.posed;
+    for (const label of this.featureLabels ?? []) label.element.hidden = !features;
   }
 
   clearOverlays() {
@@ -237,6 +245,12 @@ export class Viewer {
       return materials[key];
     };
     const up = new THREE.Vector3(0, 1, 0);
+    this.jointMarkers = [];
+    this.boneMarkers = [];
+    this.boneThickness = radius * 0.007;
+    this.result = result;
+    /** The joints as drawn when not posed: the extraction's, or edited (`moveJoint`). */
+    this.jointPositions = Float32Array.from(result.joints);
     result.names.forEach((name, j) => {
       const p = at(result.joints, j);
       const joint = new THREE.Mesh(jointGeometry, material(`j${side(name)}`, 0xffffff));
@@ -246,6 +260,7 @@ export class Viewer {
       joint.renderOrder = 3;
       skeleton.add(joint);
       this.pickable.push(joint);
+      this.jointMarkers[j] = joint;
       const parent = result.parents[j];
       if (parent < 0) return;
       const q = at(result.joints, parent);
@@ -258,6 +273,7 @@ export class Viewer {
       bone.userData.label = `bone ${result.names[parent]} → ${name}`;
       bone.renderOrder = 2;
       skeleton.add(bone);
+      this.boneMarkers.push({ mesh: bone, parent, child: j });
       this.pickable.push(bone);
     });
     this.boneMaterials = Object.values(materials);
@@ -335,6 +351,7 @@ export class Viewer {
 
     this.headIsolineMaterial = head.children[0]?.material ?? null;
     this.buildDistance(result.distance);
+    this.applyLayerVisibility();
     this.setDistanceView(this.distanceView);
 
     if (frame) this.orient(result);
@@ -386,28 +403,175 @@ export class Viewer {
   /** Show the working surface coloured by distance from the head instead of the model. */
   setDistanceView(on) {
     this.distanceView = on;
+    this.updateView();
+  }
+
+  /** What the model shows: the weight view (rigged mesh coloured by one bone's
+   * influence) first, else the distance view (not while posed), else the mesh. */
+  updateView() {
+    const weights = Boolean(this.skinned && this.weightBone);
     const have = Boolean(this.distanceGroup?.children.length);
-    if (this.distanceGroup) this.distanceGroup.visible = on && have;
-    this.model.visible = !(on && have);
+    const distance = this.distanceView && have && !weights && !this.posed;
+    if (this.distanceGroup) this.distanceGroup.visible = distance;
+    this.model.visible = !distance;
+    if (this.skinned) this.skinned.material = weights ? this.weightMaterial : this.material;
     // Isolines over the ramp are drawn in one light colour, not in their own ramp.
     const iso = this.headIsolineMaterial;
     if (iso) {
-      iso.vertexColors = !(on && have);
-      iso.transparent = on && have;
-      iso.opacity = on && have ? 0.45 : 1;
+      iso.vertexColors = !distance;
+      iso.transparent = distance;
+      iso.opacity = distance ? 0.45 : 1;
       iso.needsUpdate = true;
     }
-    this.legend.hidden = !(on && have);
-    if (on && have) {
+    this.legend.hidden = !(distance || weights);
+    const span = (props) => Object.assign(document.createElement('span'), props);
+    if (distance) {
       const max = this.distanceMax;
       const digits = max >= 100 ? 0 : max >= 10 ? 1 : 2;
       this.legend.replaceChildren(
-        Object.assign(document.createElement('span'), { textContent: 'distance from head' }),
-        Object.assign(document.createElement('span'), { className: 'bar' }),
-        Object.assign(document.createElement('span'), { className: 'ends', textContent: `0 … ${max.toFixed(digits)}` }),
+        span({ textContent: 'distance from head' }),
+        span({ className: 'bar' }),
+        span({ className: 'ends', textContent: `0 … ${max.toFixed(digits)}` }),
+      );
+    } else if (weights) {
+      this.legend.replaceChildren(
+        span({ textContent: `influence of ${this.weightBone}` }),
+        span({ className: 'bar' }),
+        span({ className: 'ends', textContent: '0 … 1' }),
       );
     }
     this.requestRender();
+  }
+
+  // ---- the rigged mesh: pose preview and weight view ------------------------
+
+  /**
+   * Show the skinned mesh of a loaded GLB (`gltf.scene` from three's GLTFLoader,
+   * canonical bone names) in place of the plain mesh. The plain mesh stays as
+   * `this.mesh` (hidden) for framing.
+   */
+  setRig(scene) {
+    this.clearRig();
+    let skinned = null;
+    scene.traverse((o) => {
+      if (o.isSkinnedMesh && !skinned) skinned = o;
+    });
+    if (!skinned) throw new Error('the GLB has no skinned mesh');
+    skinned.material.dispose?.();
+    skinned.material = this.material;
+    // The posed mesh leaves its bind-pose bounds.
+    skinned.frustumCulled = false;
+    skinned.name = 'rigged mesh';
+    scene.name = 'rig';
+    this.rig = scene;
+    this.skinned = skinned;
+    this.bones = new Map(skinned.skeleton.bones.map((b) => [b.name, b]));
+    this.restPose = new Map(skinned.skeleton.bones.map((b) => [b, b.quaternion.clone()]));
+    this.weightMaterial ??= new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide });
+    if (this.mesh) this.mesh.visible = false;
+    this.model.add(scene);
+    this.posed = false;
+    this.applyLayerVisibility();
+    this.setWeightView(this.weightBone ?? null);
+  }
+
+  clearRig() {
+    if (!this.rig) return;
+    this.rig.traverse((o) => {
+      o.geometry?.dispose();
+      o.skeleton?.dispose();
+    });
+    this.rig.removeFromParent();
+    this.rig = null;
+    this.skinned = null;
+    this.bones = new Map();
+    this.posed = false;
+    if (this.mesh) this.mesh.visible = true;
+    this.followPose();
+    this.applyLayerVisibility();
+  }
+
+  /**
+   * Pose the rig: `rotations` Map bone name → local Quaternion; bones not named
+   * return to the bind pose (an empty map is the bind pose). The skeleton
+   * overlay follows; the other overlays hide while posed.
+   */
+  setPose(rotations) {
+    if (!this.skinned) return;
+    for (const [bone, rest] of this.restPose) {
+      bone.quaternion.copy(rotations.get(bone.name) ?? rest);
+    }
+    this.posed = rotations.size > 0;
+    this.rig.updateMatrixWorld(true);
+    this.followPose();
+    this.applyLayerVisibility();
+    this.updateView();
+  }
+
+  /** Move the joint and bone markers to the posed bones (or back to the extraction). */
+  followPose() {
+    if (!this.jointMarkers || !this.result) return;
+    const names = this.result.names;
+    const p = new THREE.Vector3();
+    const positions = names.map((name, j) => {
+      const bone = this.posed ? this.bones?.get(name) : null;
+      if (bone) return bone.getWorldPosition(p.clone());
+      return p.clone().fromArray(this.jointPositions, 3 * j);
+    });
+    this.jointMarkers.forEach((marker, j) => marker?.position.copy(positions[j]));
+    const up = new THREE.Vector3(0, 1, 0);
+    for (const { mesh, parent, child } of this.boneMarkers) {
+      const a = positions[parent];
+      const b = positions[child];
+      const length = a.distanceTo(b);
+      if (!(length > 0)) continue;
+      mesh.position.copy(a);
+      mesh.quaternion.setFromUnitVectors(up, b.clone().sub(a).normalize());
+      mesh.scale.set(this.boneThickness, length, this.boneThickness);
+    }
+  }
+
+  /** Colour the rigged mesh by the influence (0 → 1, viridis) of one joint's bones; null turns it off. */
+  setWeightView(boneName) {
+    this.weightBone = boneName;
+    if (this.skinned && boneName) {
+      const geometry = this.skinned.geometry;
+      const index = this.skinned.skeleton.bones.findIndex((b) => b.name === boneName);
+      const joints = geometry.getAttribute('skinIndex');
+      const weights = geometry.getAttribute('skinWeight');
+      const colours = new Float32Array(joints.count * 3);
+      const c = new THREE.Color();
+      for (let v = 0; v < joints.count; v++) {
+        let w = 0;
+        for (let k = 0; k < 4; k++) {
+          if (joints.getComponent(v, k) === index) w += weights.getComponent(v, k);
+        }
+        viridis(w, c);
+        colours.set([c.r, c.g, c.b], 3 * v);
+      }
+      geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+    }
+    this.updateView();
+  }
+
+  /** Move joint `j` (bind pose) to `position`; its markers follow. Re-bind to skin to it. */
+  moveJoint(j, position) {
+    position.toArray(this.jointPositions, 3 * j);
+    this.followPose();
+    this.requestRender();
+  }
+
+  /** The joint marker under a pointer event (its canonical name), or null. */
+  jointAt(event) {
+    const rect = this.canvas.getBoundingClientRect();
+    const pointer = new THREE.Vector2(
+      ((event.clientX - rect.left) / rect.width) * 2 - 1,
+      -((event.clientY - rect.top) / rect.height) * 2 + 1,
+    );
+    this.raycaster.setFromCamera(pointer, this.camera);
+    const markers = (this.jointMarkers ?? []).filter((m) => m?.parent?.visible);
+    const hit = this.raycaster.intersectObjects(markers, false)[0];
+    return hit ? hit.object.name : null;
   }
 
   layer(name) {
@@ -498,7 +662,9 @@ export class Viewer {
     this.listeners.abort();
     this.resizeObserver.disconnect();
     this.controls.dispose();
+    this.clearRig();
     this.clearOverlays();
+    this.weightMaterial?.dispose();
     for (const child of this.model.children) child.geometry?.dispose();
     this.model.clear();
     this.material.dispose();

@@ -3,11 +3,18 @@
 // In:  { id, type: 'mannequin', pose, cell, options }
 //      { id, type: 'obj', bytes: ArrayBuffer, options }
 //      { id, type: 'arrays', positions: Float32Array, indices: Uint32Array, options }
-//      (obj: haveMesh true skips parsing the file a second time for display)
+//      (obj: haveMesh true skips parsing the file a second time for display;
+//       bind: 'canonical' | 'mixamo' | 'vrm' also binds the mesh to the extracted
+//       joints and adds `glb`, the rigged GLB as a Uint8Array)
+//      { id, type: 'bind', bytes: ArrayBuffer (OBJ) | positions + indices, joints: Float32Array(66), bones }
+//      (skin weights for the given joints, no extraction: an edited skeleton, or another naming)
 // Out: { id, type: 'progress', stage }
-//      { id, type: 'result', result }   (lib/pack.js `pack`, plus `mesh` for display; typed arrays are transferred)
+//      { id, type: 'result', result }   (lib/pack.js `pack`, plus `mesh` for display and `glb` when
+//                                        bound; bind: { glb }; typed arrays are transferred)
 //      { id, type: 'error', message, fatal }  fatal: the module trapped; start a new worker.
-import init, { extract_arrays, extract_obj, joint_names, mannequin } from './pkg/isorig_wasm.js';
+import init, {
+  extract_arrays, extract_obj, joint_names, mannequin, rig_arrays_with_joints, rig_with_joints,
+} from './pkg/isorig_wasm.js';
 import { BufferAttribute, BufferGeometry } from 'three';
 import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 import { mergeVertices } from 'three/addons/utils/BufferGeometryUtils.js';
@@ -20,13 +27,21 @@ self.onmessage = async (event) => {
   const progress = (stage) => self.postMessage({ id: job.id, type: 'progress', stage });
   try {
     await ready;
+    if (job.type === 'bind') {
+      progress('weights');
+      const glb = bind(job, job.joints, job.bones);
+      self.postMessage({ id: job.id, type: 'result', result: { glb } }, [glb.buffer]);
+      return;
+    }
     let mesh;
     let extraction;
+    let arrays;
     if (job.type === 'mannequin') {
       progress('mannequin');
       const m = mannequin(job.pose, job.cell);
       mesh = { positions: m.positions, indices: m.indices };
       m.free();
+      arrays = mesh;
       extraction = extract_arrays(mesh.positions, mesh.indices, job.options, progress);
     } else if (job.type === 'obj') {
       const bytes = new Uint8Array(job.bytes);
@@ -34,6 +49,7 @@ self.onmessage = async (event) => {
       // The core read the file; read it again with three.js for display.
       if (!job.haveMesh) mesh = objMesh(bytes);
     } else if (job.type === 'arrays') {
+      arrays = job;
       extraction = extract_arrays(job.positions, job.indices, job.options, progress);
     } else {
       throw new Error(`unknown job type ${job.type}`);
@@ -41,7 +57,13 @@ self.onmessage = async (event) => {
     const result = pack(extraction, joint_names());
     extraction.free();
     if (mesh) result.mesh = mesh;
-    self.postMessage({ id: job.id, type: 'result', result }, transferables(result));
+    const transfer = transferables(result);
+    if (job.bind) {
+      progress('weights');
+      result.glb = bind(arrays ?? job, result.joints, job.bind);
+      transfer.push(result.glb.buffer);
+    }
+    self.postMessage({ id: job.id, type: 'result', result }, transfer);
   } catch (e) {
     // Errors from the core are Errors with its message; a trap is a RuntimeError
     // (the panic message went to the console) after which the module is unusable.
@@ -52,6 +74,15 @@ self.onmessage = async (event) => {
     self.postMessage({ id: job.id, type: 'error', message, fatal });
   }
 };
+
+/**
+ * The rigged GLB (Uint8Array) of a mesh bound to `joints` (Float32Array(66)):
+ * `source.bytes` (OBJ, read by the core, UVs kept) or `source.positions` + `source.indices`.
+ */
+function bind(source, joints, bones) {
+  if (source.bytes) return rig_with_joints(new Uint8Array(source.bytes), joints, bones);
+  return rig_arrays_with_joints(source.positions, source.indices, joints, bones);
+}
 
 /** OBJ bytes to one indexed triangle mesh (all groups merged) for display. */
 function objMesh(bytes) {

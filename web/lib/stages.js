@@ -11,4 +11,6 @@ export const STAGE_WORDS = {
   geodesic: 'Geodesic distances and extremities',
   isolines: 'Isolines and centrelines',
   joints: 'Placing the joints',
+  weights: 'Skin weights',
+  export: 'Writing the GLB',
 };

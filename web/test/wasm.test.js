@@ -8,6 +8,9 @@ import {
   joint_names,
   mannequin,
   pose_names,
+  rig_arrays,
+  rig_arrays_with_joints,
+  rig_with_joints,
 } from '../pkg/isorig_wasm.js';
 import { meshToObj } from '../obj.js';
 
@@ -97,5 +100,26 @@ describe('isorig-wasm from Node', () => {
     // The module still works after errors.
     const m = mannequin('a', 0.03);
     expect(extract_arrays(m.positions, m.indices, { keepDebug: false }, null).debug_json).toBeUndefined();
+  });
+
+  it('rigs arrays and given joints: skinned GLBs, bad joints explained', () => {
+    const m = mannequin('a', 0.03);
+    const json = (glb) => {
+      expect(new TextDecoder().decode(glb.subarray(0, 4))).toBe('glTF');
+      const length = new DataView(glb.buffer, glb.byteOffset).getUint32(12, true);
+      return JSON.parse(new TextDecoder().decode(glb.subarray(20, 20 + length)));
+    };
+    const stages = [];
+    const extracted = json(rig_arrays(m.positions, m.indices, 'mixamo', { keepDebug: false }, (s) => stages.push(s)));
+    expect(stages).toEqual(['load', 'surface', 'geodesic', 'isolines', 'joints', 'weights', 'export']);
+    expect(extracted.skins[0].joints).toHaveLength(25);
+    const given = json(rig_arrays_with_joints(m.positions, m.indices, m.joints, 'vrm'));
+    expect(given.nodes.map((n) => n.name)).toContain('leftLowerArm');
+    const obj = new TextEncoder().encode(meshToObj(m.positions, m.indices));
+    const fromObj = json(rig_with_joints(obj, m.joints, undefined));
+    const elbow = fromObj.nodes.find((n) => n.name === 'elbow_l');
+    expect(elbow).toBeDefined();
+    expect(() => rig_with_joints(obj, new Float32Array(65), null)).toThrow(/66 numbers/);
+    expect(() => rig_arrays_with_joints(m.positions, m.indices, m.joints, 'unreal')).toThrow(/unknown bone names/);
   });
 });

@@ -434,3 +434,84 @@ pub fn rig_glb(
         .map(|rigged| rigged.glb)
         .map_err(|e| JsError::new(&e.to_string()))
 }
+
+fn bone_names(bones: Option<String>) -> Result<isorig_core::gltf::BoneNames, JsError> {
+    let bones = bones.unwrap_or_else(|| "canonical".into());
+    isorig_core::gltf::BoneNames::from_name(&bones).ok_or_else(|| {
+        JsError::new(&format!(
+            "bad option: unknown bone names '{bones}' (canonical, mixamo or vrm)"
+        ))
+    })
+}
+
+/// [`rig_glb`] for a mesh given as arrays (`positions` xyz per vertex,
+/// `indices` three per triangle): extract, bind, write the GLB (Uint8Array).
+/// The GLB keeps the given vertex order; it has no texture coordinates.
+#[wasm_bindgen]
+pub fn rig_arrays(
+    positions: &[f32],
+    indices: &[u32],
+    bones: Option<String>,
+    options: JsValue,
+    progress: Option<js_sys::Function>,
+) -> Result<Vec<u8>, JsError> {
+    use isorig_core::gltf::{self, RigOptions};
+    let names = bone_names(bones)?;
+    let extract = settings_from_js(&options)?
+        .to_options()
+        .map_err(|e| JsError::new(&e))?;
+    let options = RigOptions {
+        extract,
+        names,
+        ..RigOptions::default()
+    };
+    let mut report = reporter(progress);
+    gltf::rig_arrays(positions, indices, &options, &performance_now, &mut report)
+        .map(|rigged| rigged.glb)
+        .map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// Bind an OBJ to the given joints (no extraction: an edited skeleton) and
+/// return the rigged GLB (Uint8Array). `joints`: Float32Array(66), xyz per
+/// joint in `joint_names()` order, the OBJ's frame and units. `bones` as for
+/// [`rig_glb`]; the extra Mixamo/VRM joints are placed from these.
+#[wasm_bindgen]
+pub fn rig_with_joints(
+    bytes: &[u8],
+    joints: &[f32],
+    bones: Option<String>,
+) -> Result<Vec<u8>, JsError> {
+    use isorig_core::gltf;
+    use isorig_core::skin::SkinOptions;
+    let names = bone_names(bones)?;
+    let joints = gltf::joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
+    let limits = pipeline::Options::default().limits;
+    gltf::rig_obj_with_joints(bytes, &joints, names, &SkinOptions::default(), limits)
+        .map(|bound| bound.glb)
+        .map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// [`rig_with_joints`] for a mesh given as arrays.
+#[wasm_bindgen]
+pub fn rig_arrays_with_joints(
+    positions: &[f32],
+    indices: &[u32],
+    joints: &[f32],
+    bones: Option<String>,
+) -> Result<Vec<u8>, JsError> {
+    use isorig_core::gltf;
+    use isorig_core::skin::SkinOptions;
+    let names = bone_names(bones)?;
+    let joints = gltf::joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
+    let limits = pipeline::Options::default().limits;
+    gltf::rig_arrays_with_joints(
+        positions,
+        indices,
+        &joints,
+        names,
+        &SkinOptions::default(),
+        limits,
+    )
+    .map(|bound| bound.glb)
+    .map_err(|e| JsError::new(&e.to_string()))
+}
