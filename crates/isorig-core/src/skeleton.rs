@@ -317,15 +317,6 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         set(&format!("ankle_{side}"), l.distal.position);
         set(&format!("toe_tip_{side}"), tip(*leg));
     }
-    for (i, limb) in limbs.iter().enumerate() {
-        for choice in [&limb.distal, &limb.proximal] {
-            if choice.rule == crate::joints::Rule::Proportion {
-                warnings.push(format!(
-                    "limb {i}: a joint was placed by proportion (its centreline is short)"
-                ));
-            }
-        }
-    }
     let features = Features {
         head: parts.head_top.to_array(),
         hand_l: tip(arm_left[0]).to_array(),
@@ -338,6 +329,24 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     limb_names[arm_left[1]] = "arm_r";
     limb_names[leg_left[0]] = "leg_l";
     limb_names[leg_left[1]] = "leg_r";
+    // A joint whose limb's centreline does not reach its search range was placed
+    // by proportion alone: say so. (A straight elbow placed by proportion, on a
+    // full centreline, is the rule working as meant.)
+    for (limb, name) in limbs.iter().zip(limb_names) {
+        let (distal, proximal) = if name.starts_with("arm") {
+            ("wrist", "elbow")
+        } else {
+            ("ankle", "knee")
+        };
+        for (choice, joint) in [(&limb.distal, distal), (&limb.proximal, proximal)] {
+            if choice.section.is_none() {
+                let side = if name.ends_with('l') { "left" } else { "right" };
+                warnings.push(format!(
+                    "the {side} {joint} was placed by proportion: the isolines along that limb stop short of it"
+                ));
+            }
+        }
+    }
     Ok(Assembled {
         joints,
         features,
