@@ -153,7 +153,7 @@ mod proportion {
     pub const CHEST_OF_ARMPIT: f32 = 1.0;
     pub const SPINE_ARMPIT_TO_CROTCH: f32 = 0.25;
     pub const PELVIS_ARMPIT_TO_CROTCH: f32 = 0.67;
-    pub const SHOULDER_LATERAL: f32 = 0.36;
+    pub const SHOULDER_LATERAL: f32 = 0.34;
     pub const HIP_HEIGHT: f32 = -0.07;
     pub const HIP_LATERAL: f32 = 0.19;
 }
