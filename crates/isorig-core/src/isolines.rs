@@ -10,7 +10,7 @@
 //!   another. Small bumps (a nose, a knuckle) make extra loops but never
 //!   separate two extremities, so they cannot confuse it.
 
-use crate::mesh::FastMap;
+use crate::mesh::{find_root, FastMap};
 use crate::TriMesh;
 use glam::Vec3;
 
@@ -199,14 +199,6 @@ pub fn separation_levels<I: IntoIterator<Item = u32>>(
     for (i, &m) in marks.iter().enumerate() {
         holds[m as usize] |= 1 << i;
     }
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let up = parent[parent[x as usize] as usize];
-            parent[x as usize] = up;
-            x = up;
-        }
-        x
-    }
     let mut separation = vec![f32::NEG_INFINITY; marks.len()];
     for &v in &order {
         added[v as usize] = true;
@@ -214,7 +206,7 @@ pub fn separation_levels<I: IntoIterator<Item = u32>>(
             if !added[w as usize] {
                 continue;
             }
-            let (rv, rw) = (find(&mut parent, v), find(&mut parent, w));
+            let (rv, rw) = (find_root(&mut parent, v), find_root(&mut parent, w));
             if rv == rw {
                 continue;
             }
@@ -250,21 +242,13 @@ pub fn persistent_maxima<I: IntoIterator<Item = u32>>(
     // Peak vertex of each root's region.
     let mut peak: Vec<u32> = (0..n as u32).collect();
     let mut result = Vec::new();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let up = parent[parent[x as usize] as usize];
-            parent[x as usize] = up;
-            x = up;
-        }
-        x
-    }
     for &v in &order {
         added[v as usize] = true;
         for w in neighbours(v) {
             if !added[w as usize] {
                 continue;
             }
-            let (rv, rw) = (find(&mut parent, v), find(&mut parent, w));
+            let (rv, rw) = (find_root(&mut parent, v), find_root(&mut parent, w));
             if rv == rw {
                 continue;
             }
@@ -284,7 +268,7 @@ pub fn persistent_maxima<I: IntoIterator<Item = u32>>(
     }
     // Roots left are the highest peaks of their connected pieces.
     for v in 0..n as u32 {
-        if added[v as usize] && find(&mut parent, v) == v {
+        if added[v as usize] && find_root(&mut parent, v) == v {
             result.push((peak[v as usize], f32::INFINITY));
         }
     }

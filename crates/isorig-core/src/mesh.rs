@@ -44,6 +44,17 @@ impl Hasher for FastHasher {
 pub type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FastHasher>>;
 pub type FastSet<K> = HashSet<K, BuildHasherDefault<FastHasher>>;
 
+/// Root of `x` in a union-find forest stored as parent links, halving the path
+/// on the way up.
+pub(crate) fn find_root(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let up = parent[parent[x as usize] as usize];
+        parent[x as usize] = up;
+        x = up;
+    }
+    x
+}
+
 /// Plain triangle mesh: positions and counter-clockwise triangles.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TriMesh {
@@ -141,18 +152,10 @@ impl TriMesh {
     pub fn components(&self) -> (Vec<u32>, usize) {
         let n = self.positions.len();
         let mut parent: Vec<u32> = (0..n as u32).collect();
-        fn find(parent: &mut [u32], mut x: u32) -> u32 {
-            while parent[x as usize] != x {
-                let up = parent[parent[x as usize] as usize];
-                parent[x as usize] = up;
-                x = up;
-            }
-            x
-        }
         for t in &self.triangles {
-            let r0 = find(&mut parent, t[0]);
+            let r0 = find_root(&mut parent, t[0]);
             for &v in &t[1..] {
-                let r = find(&mut parent, v);
+                let r = find_root(&mut parent, v);
                 if r != r0 {
                     parent[r as usize] = r0;
                 }
@@ -162,7 +165,7 @@ impl TriMesh {
         let mut count = 0u32;
         let mut out = vec![0u32; n];
         for (v, slot) in out.iter_mut().enumerate() {
-            let r = find(&mut parent, v as u32) as usize;
+            let r = find_root(&mut parent, v as u32) as usize;
             if label[r] == u32::MAX {
                 label[r] = count;
                 count += 1;
@@ -587,28 +590,22 @@ pub fn proximity_bridges(
         .filter(|&(a, b)| joined(component[a as usize], component[b as usize]))
         .collect();
     let mut parent: Vec<u32> = (0..pieces as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let up = parent[parent[x as usize] as usize];
-            parent[x as usize] = up;
-            x = up;
-        }
-        x
-    }
     for &(a, b) in &bridges {
         let (ra, rb) = (
-            find(&mut parent, component[a as usize]),
-            find(&mut parent, component[b as usize]),
+            find_root(&mut parent, component[a as usize]),
+            find_root(&mut parent, component[b as usize]),
         );
         parent[ra as usize] = rb;
     }
     // Pieces not yet in the largest group look farther for a partner.
     let mut group_size = vec![0usize; pieces];
     for &c in component {
-        group_size[find(&mut parent, c) as usize] += 1;
+        group_size[find_root(&mut parent, c) as usize] += 1;
     }
     let largest = (0..pieces).max_by_key(|&g| group_size[g]).unwrap_or(0) as u32;
-    let group: Vec<u32> = (0..pieces as u32).map(|c| find(&mut parent, c)).collect();
+    let group: Vec<u32> = (0..pieces as u32)
+        .map(|c| find_root(&mut parent, c))
+        .collect();
     let apart = |v: u32| group[component[v as usize] as usize] != largest;
     if far_radius > radius && (0..mesh.positions.len() as u32).any(apart) {
         let mut candidates: Vec<(f32, u32, u32)> =
@@ -625,8 +622,8 @@ pub fn proximity_bridges(
         candidates.sort_by(|x, y| x.0.total_cmp(&y.0));
         for (_, a, b) in candidates {
             let (ra, rb) = (
-                find(&mut parent, component[a as usize]),
-                find(&mut parent, component[b as usize]),
+                find_root(&mut parent, component[a as usize]),
+                find_root(&mut parent, component[b as usize]),
             );
             if ra != rb {
                 parent[ra as usize] = rb;

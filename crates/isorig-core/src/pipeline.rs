@@ -229,17 +229,9 @@ pub fn extract_obj_with(
     clock: Clock,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Extraction, Error> {
-    options.validate()?;
-    let start = clock();
-    progress("load");
-    let loaded = mesh::load_obj(bytes, options.limits)?;
-    let mut extraction = extract_loaded(&loaded, options, clock, progress)?;
-    extraction.skeleton.timings_ms.insert(
-        "load".into(),
-        extraction.skeleton.timings_ms["surface_start"] - start,
-    );
-    finish_timings(&mut extraction.skeleton, clock() - start);
-    Ok(extraction)
+    extract_timed(options, clock, progress, || {
+        mesh::load_obj(bytes, options.limits)
+    })
 }
 
 /// Extract from arrays (positions xyz, triangle indices), for non-OBJ inputs.
@@ -250,37 +242,53 @@ pub fn extract_arrays(
     clock: Clock,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Extraction, Error> {
+    extract_timed(options, clock, progress, || {
+        if positions.len() % 3 != 0 || indices.len() % 3 != 0 {
+            return Err(Error::BadIndex(
+                "positions and indices must come in threes".into(),
+            ));
+        }
+        if positions.len() / 3 > options.limits.max_vertices {
+            return Err(Error::TooLarge {
+                what: "vertices",
+                count: positions.len() / 3,
+                limit: options.limits.max_vertices,
+            });
+        }
+        mesh::clean(TriMesh {
+            positions: positions
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]))
+                .collect(),
+            triangles: indices
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect(),
+        })
+    })
+}
+
+/// Validate the options, load the mesh, run the stages, and time it all.
+fn extract_timed(
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+    load: impl FnOnce() -> Result<LoadedMesh, Error>,
+) -> Result<Extraction, Error> {
     options.validate()?;
     let start = clock();
     progress("load");
-    if positions.len() % 3 != 0 || indices.len() % 3 != 0 {
-        return Err(Error::BadIndex(
-            "positions and indices must come in threes".into(),
-        ));
-    }
-    if positions.len() / 3 > options.limits.max_vertices {
-        return Err(Error::TooLarge {
-            what: "vertices",
-            count: positions.len() / 3,
-            limit: options.limits.max_vertices,
-        });
-    }
-    let input = TriMesh {
-        positions: positions
-            .chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
-            .collect(),
-        triangles: indices
-            .chunks_exact(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect(),
-    };
-    let loaded = mesh::clean(input)?;
+    let loaded = load()?;
     let mut extraction = extract_loaded(&loaded, options, clock, progress)?;
-    extraction.skeleton.timings_ms.insert(
-        "load".into(),
-        extraction.skeleton.timings_ms["surface_start"] - start,
-    );
+    let load_ms = extraction
+        .skeleton
+        .timings_ms
+        .get("surface_start")
+        .map_or(0.0, |t| t - start);
+    extraction
+        .skeleton
+        .timings_ms
+        .insert("load".into(), load_ms);
     finish_timings(&mut extraction.skeleton, clock() - start);
     Ok(extraction)
 }
