@@ -243,3 +243,34 @@ fn report() {
         }
     }
 }
+
+/// Arms hanging down with the hands against the thighs: the contact can make a
+/// hand look like part of the leg. The tool may refuse such a body, but it must
+/// never name a hand as the head or swap limbs.
+#[test]
+fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
+    let idx = |name: &str| JOINT_NAMES.iter().position(|n| *n == name).unwrap();
+    for extra_deg in [30.0f32, 38.0, 44.0] {
+        let mut pose = Pose::named(PoseName::A);
+        let (l, r) = (idx("shoulder_l"), idx("shoulder_r"));
+        pose.local[l] = Quat::from_rotation_z(-extra_deg.to_radians()) * pose.local[l];
+        pose.local[r] = Quat::from_rotation_z(extra_deg.to_radians()) * pose.local[r];
+        for pieces in [false, true] {
+            let m = if pieces {
+                mannequin::build_in_pieces(&pose, 0.02)
+            } else {
+                mannequin::build(&pose, 0.02)
+            };
+            match extract(&m.mesh, &Options::default()) {
+                Err(Error::NotHuman(_)) => println!("{extra_deg}° pieces {pieces}: refused"),
+                Err(e) => panic!("unexpected error {e}"),
+                Ok(result) => {
+                    let e = errors(&m, &result, &|p| p, 1.0);
+                    let (name, worst_tip) = worst(&e, &["head_top", "hand_tip", "toe_tip"]);
+                    println!("{extra_deg}° pieces {pieces}: worst tip {name} {worst_tip:.1}");
+                    assert!(worst_tip < 8.0, "{extra_deg}° pieces {pieces}: {name} is {worst_tip:.1} % off: a misnamed extremity");
+                }
+            }
+        }
+    }
+}
