@@ -721,28 +721,27 @@ pub fn rig_obj_with(
     progress("load");
     let (input, uvs) = mesh::parse_obj_with_uvs(bytes, options.extract.limits)?;
     let loaded = mesh::clean(input)?;
+    rig_loaded(&loaded, uvs.as_ref(), options, clock, progress, start)
+}
+
+/// Extract the skeleton of a loaded mesh, bind it and write the GLB; `start`
+/// is when loading began, for the timings.
+fn rig_loaded(
+    loaded: &LoadedMesh,
+    uvs: Option<&TexCoords>,
+    options: &RigOptions,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+    start: f64,
+) -> Result<Rigged, Error> {
     let loaded_at = clock();
-    let positions: Vec<f32> = loaded
-        .input_positions
-        .iter()
-        .flat_map(|p| p.to_array())
-        .collect();
-    let indices: Vec<u32> = loaded.input_triangles.iter().flatten().copied().collect();
-    // The pipeline reports `load` again for its own weld: once is enough.
-    let mut inner = |stage: &str| {
-        if stage != "load" {
-            progress(stage);
-        }
-    };
-    let extraction =
-        pipeline::extract_arrays(&positions, &indices, &options.extract, clock, &mut inner)?;
-    drop((positions, indices));
+    let extraction = pipeline::extract_from_loaded(loaded, &options.extract, clock, progress)?;
     let extracted_at = clock();
     progress("weights");
     let positions = skeleton_positions(&extraction.skeleton)?;
     let bound = bind_loaded(
-        &loaded,
-        uvs.as_ref(),
+        loaded,
+        uvs,
         &positions,
         options.names,
         &options.skin,
@@ -909,45 +908,7 @@ pub fn rig_arrays(
     let start = clock();
     progress("load");
     let loaded = load_arrays(positions, indices, options.extract.limits)?;
-    let loaded_at = clock();
-    let mut inner = |stage: &str| {
-        if stage != "load" {
-            progress(stage);
-        }
-    };
-    let extraction =
-        pipeline::extract_arrays(positions, indices, &options.extract, clock, &mut inner)?;
-    let extracted_at = clock();
-    progress("weights");
-    let joints = skeleton_positions(&extraction.skeleton)?;
-    let bound = bind_loaded(
-        &loaded,
-        None,
-        &joints,
-        options.names,
-        &options.skin,
-        &mut |stage| progress(stage),
-    )?;
-    let end = clock();
-    let mut warnings = extraction.skeleton.warnings.clone();
-    warnings.extend(bound.warnings);
-    let weighted_at = end - bound.export_ms;
-    let timings_ms = BTreeMap::from([
-        ("load".to_string(), loaded_at - start),
-        ("extract".to_string(), extracted_at - loaded_at),
-        ("weights".to_string(), weighted_at - extracted_at),
-        ("export".to_string(), end - weighted_at),
-        ("total".to_string(), end - start),
-    ]);
-    Ok(Rigged {
-        glb: bound.glb,
-        skeleton: extraction.skeleton,
-        rig: bound.rig,
-        mesh: bound.mesh,
-        skin: bound.skin,
-        timings_ms,
-        warnings,
-    })
+    rig_loaded(&loaded, None, options, clock, progress, start)
 }
 
 /// Bind an OBJ to given canonical joint positions (no extraction): an edited

@@ -268,6 +268,22 @@ pub fn extract_arrays(
     })
 }
 
+/// Extract from a mesh the caller has loaded and cleaned already (the rigging
+/// path, which keeps the loaded mesh for the export). Its load time is the
+/// caller's to report.
+pub fn extract_from_loaded(
+    loaded: &LoadedMesh,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Extraction, Error> {
+    options.validate()?;
+    let start = clock();
+    let mut extraction = extract_loaded(loaded, options, clock, progress)?;
+    finish_timings(&mut extraction.skeleton, clock() - start);
+    Ok(extraction)
+}
+
 /// Validate the options, load the mesh, run the stages, and time it all.
 fn extract_timed(
     options: &Options,
