@@ -179,6 +179,39 @@ fn chain(
     lines
 }
 
+/// Sweep the level down from the maximum, growing the superlevel regions
+/// `{values > level}` one vertex at a time (union-find). `merge(v, kept,
+/// absorbed)` is called when adding vertex `v` joins two regions, with their
+/// roots, before `absorbed` is merged into `kept`. Returns the union-find
+/// parents and which vertices were reached (finite values).
+fn sweep_down<I: IntoIterator<Item = u32>>(
+    neighbours: impl Fn(u32) -> I,
+    values: &[f32],
+    mut merge: impl FnMut(u32, u32, u32),
+) -> (Vec<u32>, Vec<bool>) {
+    let n = values.len();
+    let mut order: Vec<u32> = (0..n as u32)
+        .filter(|&v| values[v as usize].is_finite())
+        .collect();
+    order.sort_by(|&a, &b| values[b as usize].total_cmp(&values[a as usize]));
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut added = vec![false; n];
+    for &v in &order {
+        added[v as usize] = true;
+        for w in neighbours(v) {
+            if !added[w as usize] {
+                continue;
+            }
+            let (rv, rw) = (find_root(&mut parent, v), find_root(&mut parent, w));
+            if rv != rw {
+                merge(v, rv, rw);
+                parent[rw as usize] = rv;
+            }
+        }
+    }
+    (parent, added)
+}
+
 /// For each of `marks` (vertices), the level at which its superlevel region
 /// `{values > level}` first joins the region of another mark, sweeping the level
 /// down from the maximum. A mark that never joins another gets `-inf`.
@@ -187,41 +220,23 @@ pub fn separation_levels<I: IntoIterator<Item = u32>>(
     values: &[f32],
     marks: &[u32],
 ) -> Vec<f32> {
-    let n = values.len();
-    let mut order: Vec<u32> = (0..n as u32)
-        .filter(|&v| values[v as usize].is_finite())
-        .collect();
-    order.sort_by(|&a, &b| values[b as usize].total_cmp(&values[a as usize]));
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    let mut added = vec![false; n];
     // Which marks each root's region holds (bitmask; at most 32 marks).
-    let mut holds = vec![0u32; n];
+    let mut holds = vec![0u32; values.len()];
     for (i, &m) in marks.iter().enumerate() {
         holds[m as usize] |= 1 << i;
     }
     let mut separation = vec![f32::NEG_INFINITY; marks.len()];
-    for &v in &order {
-        added[v as usize] = true;
-        for w in neighbours(v) {
-            if !added[w as usize] {
-                continue;
-            }
-            let (rv, rw) = (find_root(&mut parent, v), find_root(&mut parent, w));
-            if rv == rw {
-                continue;
-            }
-            let (hv, hw) = (holds[rv as usize], holds[rw as usize]);
-            if hv != 0 && hw != 0 {
-                for (i, s) in separation.iter_mut().enumerate() {
-                    if (hv | hw) & (1 << i) != 0 && *s == f32::NEG_INFINITY {
-                        *s = values[v as usize];
-                    }
+    sweep_down(neighbours, values, |v, kept, absorbed| {
+        let (hk, ha) = (holds[kept as usize], holds[absorbed as usize]);
+        if hk != 0 && ha != 0 {
+            for (i, s) in separation.iter_mut().enumerate() {
+                if (hk | ha) & (1 << i) != 0 && *s == f32::NEG_INFINITY {
+                    *s = values[v as usize];
                 }
             }
-            parent[rw as usize] = rv;
-            holds[rv as usize] = hv | hw;
         }
-    }
+        holds[kept as usize] = hk | ha;
+    });
     separation
 }
 
@@ -232,42 +247,24 @@ pub fn persistent_maxima<I: IntoIterator<Item = u32>>(
     neighbours: impl Fn(u32) -> I,
     values: &[f32],
 ) -> Vec<(u32, f32)> {
-    let n = values.len();
-    let mut order: Vec<u32> = (0..n as u32)
-        .filter(|&v| values[v as usize].is_finite())
-        .collect();
-    order.sort_by(|&a, &b| values[b as usize].total_cmp(&values[a as usize]));
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    let mut added = vec![false; n];
     // Peak vertex of each root's region.
-    let mut peak: Vec<u32> = (0..n as u32).collect();
+    let mut peak: Vec<u32> = (0..values.len() as u32).collect();
     let mut result = Vec::new();
-    for &v in &order {
-        added[v as usize] = true;
-        for w in neighbours(v) {
-            if !added[w as usize] {
-                continue;
-            }
-            let (rv, rw) = (find_root(&mut parent, v), find_root(&mut parent, w));
-            if rv == rw {
-                continue;
-            }
-            let (pv, pw) = (peak[rv as usize], peak[rw as usize]);
-            // The lower peak dies here (elder rule); v itself is not a peak once it joins.
-            let (elder, younger) = if values[pv as usize] >= values[pw as usize] {
-                (pv, pw)
-            } else {
-                (pw, pv)
-            };
-            if younger != v {
-                result.push((younger, values[younger as usize] - values[v as usize]));
-            }
-            parent[rw as usize] = rv;
-            peak[rv as usize] = elder;
+    let (mut parent, added) = sweep_down(neighbours, values, |v, kept, absorbed| {
+        let (pk, pa) = (peak[kept as usize], peak[absorbed as usize]);
+        // The lower peak dies here (elder rule); v itself is not a peak once it joins.
+        let (elder, younger) = if values[pk as usize] >= values[pa as usize] {
+            (pk, pa)
+        } else {
+            (pa, pk)
+        };
+        if younger != v {
+            result.push((younger, values[younger as usize] - values[v as usize]));
         }
-    }
+        peak[kept as usize] = elder;
+    });
     // Roots left are the highest peaks of their connected pieces.
-    for v in 0..n as u32 {
+    for v in 0..values.len() as u32 {
         if added[v as usize] && find_root(&mut parent, v) == v {
             result.push((peak[v as usize], f32::INFINITY));
         }
