@@ -11,11 +11,7 @@ use std::time::Instant;
 
 /// IN's stem + `.skeleton.json`, in IN's folder.
 pub fn default_output(input: &Path) -> PathBuf {
-    let stem = input
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "mesh".into());
-    input.with_file_name(format!("{stem}.skeleton.json"))
+    files::beside(input, ".skeleton.json")
 }
 
 /// Exit code for a pipeline error: a bad option is the user's usage error.

@@ -171,6 +171,15 @@ pub fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     })
 }
 
+/// IN's file stem + `suffix`, in IN's folder: output files are named after their input.
+pub fn beside(input: &std::path::Path, suffix: &str) -> std::path::PathBuf {
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "mesh".into());
+    input.with_file_name(format!("{stem}{suffix}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

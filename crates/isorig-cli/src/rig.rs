@@ -11,11 +11,7 @@ use std::time::Instant;
 
 /// IN's stem + `.glb`, in IN's folder.
 pub fn default_output(input: &Path) -> PathBuf {
-    let stem = input
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "mesh".into());
-    input.with_file_name(format!("{stem}.glb"))
+    files::beside(input, ".glb")
 }
 
 pub fn run(a: &RigArgs) -> Result<(), Failure> {
