@@ -414,25 +414,28 @@ pub fn rig_glb(
     options: JsValue,
     progress: Option<js_sys::Function>,
 ) -> Result<Vec<u8>, JsError> {
-    use isorig_core::gltf::{self, BoneNames, RigOptions};
-    let bones = bones.unwrap_or_else(|| "canonical".into());
-    let names = BoneNames::from_name(&bones).ok_or_else(|| {
-        JsError::new(&format!(
-            "bad option: unknown bone names '{bones}' (canonical, mixamo or vrm)"
-        ))
-    })?;
-    let extract = settings_from_js(&options)?
-        .to_options()
-        .map_err(|e| JsError::new(&e))?;
-    let options = RigOptions {
-        extract,
-        names,
-        ..RigOptions::default()
-    };
+    use isorig_core::gltf;
+    let options = rig_options(bones, &options)?;
     let mut report = reporter(progress);
     gltf::rig_obj_with(bytes, &options, &performance_now, &mut report)
         .map(|rigged| rigged.glb)
         .map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// Rigging options from the JS side: bone names and the extraction settings.
+fn rig_options(
+    bones: Option<String>,
+    options: &JsValue,
+) -> Result<isorig_core::gltf::RigOptions, JsError> {
+    let names = bone_names(bones)?;
+    let extract = settings_from_js(options)?
+        .to_options()
+        .map_err(|e| JsError::new(&e))?;
+    Ok(isorig_core::gltf::RigOptions {
+        extract,
+        names,
+        ..isorig_core::gltf::RigOptions::default()
+    })
 }
 
 fn bone_names(bones: Option<String>) -> Result<isorig_core::gltf::BoneNames, JsError> {
@@ -455,16 +458,8 @@ pub fn rig_arrays(
     options: JsValue,
     progress: Option<js_sys::Function>,
 ) -> Result<Vec<u8>, JsError> {
-    use isorig_core::gltf::{self, RigOptions};
-    let names = bone_names(bones)?;
-    let extract = settings_from_js(&options)?
-        .to_options()
-        .map_err(|e| JsError::new(&e))?;
-    let options = RigOptions {
-        extract,
-        names,
-        ..RigOptions::default()
-    };
+    use isorig_core::gltf;
+    let options = rig_options(bones, &options)?;
     let mut report = reporter(progress);
     gltf::rig_arrays(positions, indices, &options, &performance_now, &mut report)
         .map(|rigged| rigged.glb)
