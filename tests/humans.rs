@@ -274,3 +274,37 @@ fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
         }
     }
 }
+
+/// Legs pressed together from the thighs to the knees: the surface joins
+/// them, so the head's isolines see two legs only below the knees. The legs
+/// must still be followed up to the crotch (knees and hips in place), on one
+/// closed surface and on separate pieces.
+#[test]
+fn legs_pressed_together_keep_their_knees_and_hips() {
+    let idx = |name: &str| JOINT_NAMES.iter().position(|n| *n == name).unwrap();
+    let mut pose = Pose::named(PoseName::A);
+    // Each thigh turned 6° in and the shin back out: the legs touch from the
+    // thighs to the knees (at 7° the contact is so broad that the knee, inside
+    // it, is placed 6 % off; at 8° the feet merge too).
+    let inward = 6f32.to_radians();
+    pose.local[idx("hip_l")] = Quat::from_rotation_z(-inward);
+    pose.local[idx("hip_r")] = Quat::from_rotation_z(inward);
+    pose.local[idx("knee_l")] = Quat::from_rotation_z(inward);
+    pose.local[idx("knee_r")] = Quat::from_rotation_z(-inward);
+    for pieces in [false, true] {
+        let m = if pieces {
+            mannequin::build_in_pieces(&pose, 0.015)
+        } else {
+            mannequin::build(&pose, 0.015)
+        };
+        let result = extract(&m.mesh, &Options::default())
+            .unwrap_or_else(|e| panic!("pieces {pieces}: {e}"));
+        let e = errors(&m, &result, &|p| p, 1.0);
+        let (name, legs) = worst(&e, &["knee", "hip"]);
+        println!("pieces {pieces}: worst leg joint {name} {legs:.2} %");
+        assert!(
+            legs < 3.0,
+            "pieces {pieces}: {name} is {legs:.2} % of height off"
+        );
+    }
+}

@@ -4,7 +4,7 @@
 //! `--levels=150`); `--` ends the flags.
 
 use isorig_core::gltf::BoneNames;
-use isorig_core::pipeline::{GeodesicSolver, Method, Options};
+use isorig_core::pipeline::{GeodesicSolver, Method, Options, SurfaceMode};
 use isorig_core::skin::SkinOptions;
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -98,6 +98,16 @@ fn parse_solver(s: &str) -> Result<GeodesicSolver, UsageError> {
         })
 }
 
+fn parse_surface(s: &str) -> Result<SurfaceMode, UsageError> {
+    match s {
+        "auto" => Ok(SurfaceMode::Auto),
+        "proxy" => Ok(SurfaceMode::Proxy),
+        _ => Err(UsageError(format!(
+            "unknown surface '{s}' (expected auto or proxy)"
+        ))),
+    }
+}
+
 fn parse_methods(s: &str) -> Result<Vec<Method>, UsageError> {
     let mut out = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -151,7 +161,10 @@ fn pipeline_options_help() -> String {
       --levels N             number of isolines from the head (default {})
       --window T             angle window, in levels (default {})
       --angle-threshold DEG  above this centreline angle a joint counts as unbent
-                             (default {})",
+                             (default {})
+      --surface S            auto | proxy: proxy always works on a solid rebuilt
+                             from the voxelised mesh (default auto: the input
+                             itself when it is one closed piece)",
         solver_name(d.solver),
         d.levels,
         d.window,
@@ -314,6 +327,7 @@ fn pipeline_flag(c: &mut Cursor, flag: &str, o: &mut Options) -> Result<bool, Us
         "--levels" => o.levels = parse_count(flag, &c.str_value(flag)?)?,
         "--window" => o.window = parse_count(flag, &c.str_value(flag)?)?,
         "--angle-threshold" => o.angle_threshold_deg = parse_degrees(flag, &c.str_value(flag)?)?,
+        "--surface" => o.surface = parse_surface(&c.str_value(flag)?)?,
         _ => return Ok(false),
     }
     Ok(true)

@@ -99,7 +99,7 @@ pub fn trace(
     Centreline { sections }
 }
 
-fn section(level: f32, loops: Vec<Isoline>) -> Section {
+pub(crate) fn section(level: f32, loops: Vec<Isoline>) -> Section {
     let lengths: Vec<f32> = loops.iter().map(|l| l.length()).collect();
     let total: f32 = lengths.iter().sum();
     let centre = if total > 0.0 {

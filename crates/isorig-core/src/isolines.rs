@@ -179,6 +179,46 @@ fn chain(
     lines
 }
 
+/// Join open lines whose ends lie within `tolerance` of each other, end to
+/// end, and close a line whose two ends meet. A surface with a non-manifold
+/// spot or a pinhole breaks a loop there; this mends such breaks (it never
+/// joins lines whose ends are farther apart).
+pub fn join_open(lines: Vec<Isoline>, tolerance: f32) -> Vec<Isoline> {
+    let (mut done, mut open): (Vec<Isoline>, Vec<Isoline>) = lines
+        .into_iter()
+        .partition(|l| l.closed || l.points.is_empty());
+    while let Some(mut line) = open.pop() {
+        while let (Some(&head), Some(&tail)) = (line.points.first(), line.points.last()) {
+            // The nearest end of another open line to this line's tail.
+            let best = open
+                .iter()
+                .enumerate()
+                .flat_map(|(i, other)| {
+                    let first = other.points.first().map(|p| (i, false, p.distance(tail)));
+                    let last = other.points.last().map(|p| (i, true, p.distance(tail)));
+                    first.into_iter().chain(last)
+                })
+                .min_by(|a, b| a.2.total_cmp(&b.2));
+            let own = head.distance(tail);
+            match best {
+                Some((i, reversed, d)) if d <= tolerance && d < own => {
+                    let mut other = open.swap_remove(i).points;
+                    if reversed {
+                        other.reverse();
+                    }
+                    line.points.extend(other);
+                }
+                _ => {
+                    line.closed = own <= tolerance && line.points.len() >= 3;
+                    break;
+                }
+            }
+        }
+        done.push(line);
+    }
+    done
+}
+
 /// Sweep the level down from the maximum, growing the superlevel regions
 /// `{values > level}` one vertex at a time (union-find). `merge(v, kept,
 /// absorbed)` is called when adding vertex `v` joins two regions, with their
@@ -333,6 +373,33 @@ mod tests {
         assert_eq!(lines.len(), 1);
         assert!(!lines[0].closed);
         assert!((lines[0].length() - 1.0).abs() < 0.1);
+    }
+
+    #[test]
+    fn a_loop_broken_in_two_is_mended_and_distant_pieces_are_not() {
+        let arc = |from: f32, to: f32| Isoline {
+            points: (0..=20)
+                .map(|k| {
+                    let a = from + (to - from) * k as f32 / 20.0;
+                    Vec3::new(a.cos(), a.sin(), 0.0)
+                })
+                .collect(),
+            closed: false,
+        };
+        let pi = std::f32::consts::PI;
+        // A circle in two halves with small gaps, one half running backwards,
+        // and a far-away open line.
+        let mut far = arc(0.0, 1.0);
+        far.points.iter_mut().for_each(|p| *p += Vec3::splat(10.0));
+        let lines = vec![arc(0.02, pi - 0.02), arc(-0.02, -pi + 0.02), far];
+        let joined = join_open(lines, 0.05);
+        assert_eq!(joined.len(), 2);
+        let circle = joined
+            .iter()
+            .find(|l| l.closed)
+            .expect("the circle is closed");
+        assert!((circle.length() - 2.0 * pi).abs() < 0.1);
+        assert!(joined.iter().any(|l| !l.closed && l.points[0].x > 5.0));
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //! The pipeline reads as the module list, in the order it runs:
 //! [`mesh`] (load, weld, clean) → [`volume`] (a watertight working surface for
 //! many-piece inputs) → [`geodesic`] → [`features`] (five extremities, left and
-//! right) → [`isolines`] → [`centreline`] → [`joints`] → [`skeleton`]; [`pipeline`]
+//! right) → [`isolines`] → [`centreline`] (with [`fused`] for legs pressed
+//! together) → [`joints`] → [`skeleton`]; [`pipeline`]
 //! runs them in order and times each stage. [`mannequin`] builds procedural test
 //! humans with known joints.
 //!
@@ -13,6 +14,7 @@
 pub mod centreline;
 pub mod error;
 pub mod features;
+pub mod fused;
 pub mod geodesic;
 pub mod gltf;
 pub mod isolines;

@@ -12,6 +12,7 @@
 
 use crate::centreline::{self, Centreline};
 use crate::features::{self, FeatureFields};
+use crate::fused;
 use crate::geodesic::Geodesic;
 use crate::isolines;
 use crate::joints::{self, Criterion, JointChoice};
@@ -514,9 +515,13 @@ fn extract_loaded(
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
         let result = features::find(&geodesic, options.solver);
         lap("geodesic", &mut timings);
-        let result = result.and_then(|fields| {
+        let result = result.and_then(|mut fields| {
             progress("isolines");
-            let limbs = trace_limbs(&surface, &geodesic, &fields, options)?;
+            let one_piece = bridges.is_empty();
+            let (limbs, crotch) = trace_limbs(&surface, &geodesic, &fields, one_piece, options)?;
+            // Legs pressed together part lower than they join the trunk; from
+            // here on the trunk ends where they join it.
+            fields.leg_separation = crotch;
             Ok((fields, limbs))
         });
         match result {
@@ -584,12 +589,17 @@ fn extract_loaded(
 /// not a human) a body whose two arms or two legs differ in length by more than
 /// a person's do: on a surface where a hand touches the head or a hip the
 /// extremities can be misnamed, and another surface may do better.
+/// Also returns the head-field level of the crotch, where the legs join the trunk.
+/// Legs pressed together are followed up through their contact only on a
+/// surface of `one_piece`: on separate shells joined by bridges the isolines
+/// are broken into plates and show no waist worth cutting.
 fn trace_limbs(
     surface: &TriMesh,
     geodesic: &Geodesic,
     fields: &FeatureFields,
+    one_piece: bool,
     options: &Options,
-) -> Result<Vec<Limb>, Error> {
+) -> Result<(Vec<Limb>, f32), Error> {
     let step = fields.body_length / options.levels as f32;
     let neighbours = |v: u32| geodesic.neighbours(v).iter().map(|e| e.0);
     let e = fields.extremities;
@@ -615,6 +625,14 @@ fn trace_limbs(
             surface, fields, tip, from_tip, region, separation, step, options,
         ));
     }
+    let crotch = if one_piece {
+        follow_fused_legs(surface, fields, &mut limbs[2..], step)
+    } else {
+        fields.leg_separation
+    };
+    for (i, limb) in limbs.iter_mut().enumerate() {
+        place_joints(limb, i < 2, fields.body_length, options);
+    }
     // A limb's length: the farthest its own region reaches from its tip.
     let span = |l: &Limb| {
         l.region
@@ -631,7 +649,7 @@ fn trace_limbs(
             )));
         }
     }
-    Ok(limbs)
+    Ok((limbs, crotch))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -676,31 +694,88 @@ fn trace_limb(
         .map(|l| l.centre())
         .or_else(|| centreline.sections.last().map(|s| s.centre))
         .unwrap_or(surface.positions[tip as usize]);
-    let is_arm = fields.extremities.hands.contains(&tip);
-    let (distal_rule, proximal_rule) = joint_rules(options, is_arm);
-    let scaled = |r: (f32, f32)| (r.0 * fields.body_length, r.1 * fields.body_length);
-    let distal = joints::find_joint(
-        &centreline,
-        scaled(distal_rule.0),
-        options.window,
-        distal_rule.1,
-    );
-    let proximal = joints::find_joint(
-        &centreline,
-        scaled(proximal_rule.0),
-        options.window,
-        proximal_rule.1,
-    );
+    let unplaced = JointChoice {
+        position: root,
+        section: None,
+        rule: joints::Rule::Proportion,
+        angle_deg: 180.0,
+    };
     Limb {
         tip,
         from_tip,
         region,
         centreline,
         root,
-        distal,
-        proximal,
+        distal: unplaced,
+        proximal: unplaced,
     }
 }
+
+/// Choose the limb's distal and proximal joint on its centreline.
+fn place_joints(limb: &mut Limb, is_arm: bool, body_length: f32, options: &Options) {
+    let (distal_rule, proximal_rule) = joint_rules(options, is_arm);
+    let scaled = |r: (f32, f32)| (r.0 * body_length, r.1 * body_length);
+    limb.distal = joints::find_joint(
+        &limb.centreline,
+        scaled(distal_rule.0),
+        options.window,
+        distal_rule.1,
+    );
+    limb.proximal = joints::find_joint(
+        &limb.centreline,
+        scaled(proximal_rule.0),
+        options.window,
+        proximal_rule.1,
+    );
+}
+
+/// Legs pressed together (thighs or knees touching) part, in the head's field,
+/// only below the contact. Follow both up through it (see [`fused`]), add what
+/// was climbed to their centrelines, and return the level where they really
+/// join the trunk: the crotch.
+fn follow_fused_legs(
+    surface: &TriMesh,
+    fields: &FeatureFields,
+    legs: &mut [Limb],
+    step: f32,
+) -> f32 {
+    let [a, b] = legs else {
+        return fields.leg_separation;
+    };
+    let followed = fused::follow_pair(
+        surface,
+        &fields.from_head,
+        fields.leg_separation,
+        step,
+        [a.root, b.root],
+        FUSED_LEG_CLIMB * fields.body_length,
+        FUSED_LEG_JUMP * step,
+    );
+    for (leg, climbed) in [a, b].into_iter().zip(followed.sections) {
+        let Some(last) = leg.centreline.sections.last() else {
+            continue;
+        };
+        // Climbed sections carry head-field levels; along the limb they continue
+        // the distance from the tip one step per level.
+        let base = last.level;
+        for (k, mut s) in climbed.into_iter().enumerate() {
+            s.level = base + (k + 1) as f32 * step;
+            leg.centreline.sections.push(s);
+        }
+    }
+    // Thighs always stay pinched for a little above the level where they part
+    // (about 0.02 body lengths on every bench body, the same measure the
+    // trunk's proportions were fitted to): only a longer climb moves the crotch.
+    let normal = FUSED_NORMAL_CLIMB * fields.body_length;
+    (followed.join_level + normal).min(fields.leg_separation)
+}
+
+/// How far above the level where pressed-together legs part they are followed
+/// (body lengths: knee to crotch is about 0.2), and how far a leg's centre may
+/// move from one level to the next (isoline steps).
+const FUSED_LEG_CLIMB: f32 = 0.3;
+const FUSED_LEG_JUMP: f32 = 4.0;
+const FUSED_NORMAL_CLIMB: f32 = 0.02;
 
 /// Search range (distance from the tip, in body lengths) and criterion for the
 /// distal (wrist, ankle) and proximal (elbow, knee) joint of a limb.
