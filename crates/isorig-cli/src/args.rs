@@ -545,9 +545,12 @@ mod tests {
             "150.5",
             "--dump",
             "d.json",
+            "--surface",
+            "proxy",
         ]) else {
             panic!("should parse");
         };
+        assert_eq!(a.options.surface, SurfaceMode::Proxy);
         assert_eq!(a.input, PathBuf::from("m.obj"));
         assert_eq!(a.output, Some(Output::Stdout));
         assert_eq!(a.options.levels, 80);
@@ -570,6 +573,7 @@ mod tests {
         assert!(parse_strs(&["extract", "a.obj", "--angle-threshold", "nan"]).is_err());
         assert!(parse_strs(&["extract", "a.obj", "--quiet=yes"]).is_err());
         assert!(parse_strs(&["eval", "--methods", "paper,nope"]).is_err());
+        assert!(parse_strs(&["eval", "--surface", "voxels"]).is_err());
     }
 
     #[test]

@@ -222,7 +222,7 @@ fn resample(l: &Isoline, n: usize) -> Vec<Vec3> {
 /// The narrowest chord of a closed loop between points at least a quarter of
 /// the loop apart both ways: (its two sample indices, its length, the loop's
 /// length), over the loop resampled to [`SAMPLES`] points.
-pub fn waist(l: &Isoline) -> Option<(usize, usize, f32, Vec<Vec3>)> {
+fn waist(l: &Isoline) -> Option<(usize, usize, f32, Vec<Vec3>)> {
     let p = resample(l, SAMPLES);
     let n = p.len();
     if n < 8 {
