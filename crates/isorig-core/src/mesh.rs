@@ -634,6 +634,41 @@ pub fn proximity_bridges(
     bridges
 }
 
+/// The bridges that join the pieces as a tree: pairs of pieces are taken in
+/// order of how many bridges join them (the longest seams first), and a pair
+/// whose pieces are already joined through others is dropped. A body's pieces
+/// join like its bones, in a tree; a hand resting on the head or on a hip
+/// adds a loop, usually with a shorter seam than the wrist's or the
+/// shoulder's, and this cuts it.
+pub fn tree_of_pieces(bridges: &[(u32, u32)], component: &[u32]) -> Vec<(u32, u32)> {
+    let mut by_pair: FastMap<(u32, u32), Vec<(u32, u32)>> = FastMap::default();
+    for &(a, b) in bridges {
+        let (ca, cb) = (component[a as usize], component[b as usize]);
+        by_pair
+            .entry((ca.min(cb), ca.max(cb)))
+            .or_default()
+            .push((a, b));
+    }
+    let mut pairs: Vec<_> = by_pair.into_iter().collect();
+    // Ties broken by the pieces' labels, so the result does not depend on hashing.
+    pairs.sort_by(|x, y| y.1.len().cmp(&x.1.len()).then(x.0.cmp(&y.0)));
+    let pieces = component
+        .iter()
+        .copied()
+        .max()
+        .map_or(0, |m| m as usize + 1);
+    let mut parent: Vec<u32> = (0..pieces as u32).collect();
+    let mut kept = Vec::new();
+    for ((ca, cb), edges) in pairs {
+        let (ra, rb) = (find_root(&mut parent, ca), find_root(&mut parent, cb));
+        if ra != rb {
+            parent[ra as usize] = rb;
+            kept.extend(edges);
+        }
+    }
+    kept
+}
+
 /// Vertex pairs of different pieces within `radius`: from each vertex, the
 /// nearest vertex of each other piece (`all`), or only of the nearest other
 /// piece. With `from` false for a vertex, it starts no pair of its own.
@@ -745,6 +780,23 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_loop_of_pieces_is_cut_at_its_shortest_seam() {
+        // Pieces 0 (torso), 1 (arm), 2 (hand), 3 (head), two vertices each:
+        // vertex 2k and 2k+1 belong to piece k. Seams: torso–arm 5 bridges,
+        // arm–hand 4, torso–head 6, and a hand resting on the head, 2.
+        let component: Vec<u32> = (0..8).map(|v| v / 2).collect();
+        let seam = |a: u32, b: u32, n: usize| vec![(2 * a, 2 * b); n];
+        let bridges: Vec<(u32, u32)> =
+            [seam(0, 1, 5), seam(1, 2, 4), seam(0, 3, 6), seam(2, 3, 2)].concat();
+        let tree = tree_of_pieces(&bridges, &component);
+        assert_eq!(tree.len(), 15, "all but the hand–head contact are kept");
+        assert!(!tree.contains(&(4, 6)));
+        // Without a loop nothing is dropped.
+        let chain: Vec<(u32, u32)> = [seam(0, 1, 5), seam(1, 2, 1)].concat();
+        assert_eq!(tree_of_pieces(&chain, &component).len(), 6);
+    }
 
     const CUBE_WITH_SEAMS: &str =
         "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\

@@ -333,14 +333,19 @@ pub enum SurfaceKind {
     Input,
     /// All pieces of the input, joined by short bridges where they touch.
     Bridged,
+    /// The same, with the bridges that close a loop between pieces (a hand
+    /// resting on the head) cut: see [`mesh::tree_of_pieces`].
+    BridgedTree,
     /// The solid proxy, closing gaps up to twice this many voxels.
     Proxy { close_voxels: usize },
 }
 
 /// Surfaces to try, in order. A mesh that is one clean closed piece is used as
-/// it is. Anything else goes through the proxy: first one that keeps gaps of a
-/// voxel open (a hand resting near a thigh stays apart), then, if that does not
-/// show a human (a scan with holes leaks), one that closes small gaps.
+/// it is. A mesh of several pieces is tried with its pieces bridged, then with
+/// the bridges cut down to a tree of pieces (a hand resting on the head closes
+/// a loop). Then the proxy: first one that keeps gaps of a voxel open (a hand
+/// resting near a thigh stays apart), then, if that does not show a human (a
+/// scan with holes leaks), one that closes small gaps.
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let total_area: f32 = loaded.component_area.iter().sum();
     let main_share =
@@ -360,7 +365,7 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
         && pieces > 1
         && loaded.mesh.positions.len() <= options.max_direct_vertices;
     let mut attempts = if bridged {
-        vec![SurfaceKind::Bridged]
+        vec![SurfaceKind::Bridged, SurfaceKind::BridgedTree]
     } else {
         Vec::new()
     };
@@ -403,12 +408,21 @@ pub fn working_surface(
                 note,
             });
         }
-        SurfaceKind::Bridged => {
+        SurfaceKind::Bridged | SurfaceKind::BridgedTree => {
             let radius = frame_extent(mesh).length() * options.bridge_radius;
-            let bridges = mesh::proximity_bridges(mesh, &loaded.component, radius, 8.0 * radius);
+            let mut bridges =
+                mesh::proximity_bridges(mesh, &loaded.component, radius, 8.0 * radius);
+            if kind == SurfaceKind::BridgedTree {
+                bridges = mesh::tree_of_pieces(&bridges, &loaded.component);
+            }
             let note = format!(
-                "input surface, {} pieces joined by {} bridges ({} vertices)",
+                "input surface, {} pieces joined {}by {} bridges ({} vertices)",
                 loaded.component_area.len(),
+                if kind == SurfaceKind::BridgedTree {
+                    "as a tree "
+                } else {
+                    ""
+                },
                 bridges.len(),
                 mesh.positions.len()
             );
