@@ -285,14 +285,23 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     // they are pivots, so they do not follow where the arm or thigh points.
     let shoulder_base = line_at(SHOULDER_OF_ARMPIT * armpit).unwrap_or(neck);
     let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
-    let lateral =
-        |base: Vec3, sign: f32, fraction: f32| base + left * sign * fraction * torso_length;
+    let lateral = |base: Vec3, side: Vec3, sign: f32, fraction: f32| {
+        base + side * sign * fraction * torso_length
+    };
+    // The shoulders' line also follows the arms' roots: a trunk that twists
+    // or bends sideways turns the shoulders away from the feet's frame. Half
+    // and half, since either alone can be thrown (the roots by a shoulder
+    // pad, the feet by a kick); on the bench the mix is the closer of the three.
+    let between_arms = flat(limbs[arm_left[0]].root - limbs[arm_left[1]].root);
+    let shoulder_side = (left + between_arms.normalize_or_zero())
+        .try_normalize()
+        .unwrap_or(left);
     let mut shoulders = [Vec3::ZERO; 2];
-    shoulders[arm_left[0]] = lateral(shoulder_base, 1.0, SHOULDER_LATERAL);
-    shoulders[arm_left[1]] = lateral(shoulder_base, -1.0, SHOULDER_LATERAL);
+    shoulders[arm_left[0]] = lateral(shoulder_base, shoulder_side, 1.0, SHOULDER_LATERAL);
+    shoulders[arm_left[1]] = lateral(shoulder_base, shoulder_side, -1.0, SHOULDER_LATERAL);
     let mut hips = [Vec3::ZERO; 2];
-    hips[leg_left[0] - 2] = lateral(hip_base, 1.0, HIP_LATERAL);
-    hips[leg_left[1] - 2] = lateral(hip_base, -1.0, HIP_LATERAL);
+    hips[leg_left[0] - 2] = lateral(hip_base, left, 1.0, HIP_LATERAL);
+    hips[leg_left[1] - 2] = lateral(hip_base, left, -1.0, HIP_LATERAL);
 
     let mut joints = [Vec3::ZERO; 22];
     let mut set = |name: &str, p: Vec3| {
