@@ -25,6 +25,8 @@ pub enum Rule {
     PerimeterMinimum,
     /// Where the circularity rises to that of a round limb (see [`Criterion::TurnsRound`]).
     CircularityRise,
+    /// Where the two straight runs of the centreline meet (see [`Criterion::TwoLinesThenAngle`]).
+    TwoLines,
     /// Placed at the middle of its range: the limb is straight there, or its
     /// centreline does not reach the range.
     Proportion,
@@ -69,6 +71,17 @@ pub enum Criterion {
     /// Angle minimum, else the middle of the range (a straight elbow shows no mark).
     AngleThenProportion {
         threshold_deg: f32,
+    },
+    /// Where two straight runs meet: the section that best splits the
+    /// centreline from section `from` (the wrist) on into two straight runs
+    /// (the upper one 1.5 times the lower's length), by least-squares lines; used if the runs meet at less than
+    /// `threshold_deg`. Sturdier than the angle at one section where armour
+    /// plates or folds make the centreline zigzag. Else as
+    /// [`Criterion::AngleThenProportion`] with `angle_threshold_deg`.
+    TwoLinesThenAngle {
+        threshold_deg: f32,
+        angle_threshold_deg: f32,
+        from: usize,
     },
     Circularity,
     Perimeter,
@@ -127,6 +140,46 @@ pub fn find_joint(
                 )
             }
         }
+        Criterion::TwoLinesThenAngle {
+            threshold_deg,
+            angle_threshold_deg,
+            from,
+        } => {
+            let points = line.points();
+            let best = in_range
+                .iter()
+                .filter_map(|&i| {
+                    // The upper run reaches half again as far as the lower: an
+                    // elbow near the end of the centreline still has a run
+                    // beyond it long enough to show the bend.
+                    let run = i.checked_sub(from)?;
+                    let end = (i + run * 3 / 2).min(points.len() - 1);
+                    if run < 3 || end < i + 3 {
+                        return None;
+                    }
+                    let (lower, lower_residual) = line_fit(&points[from..=i])?;
+                    let (upper, upper_residual) = line_fit(&points[i..=end])?;
+                    // Both lines pointed away from the tip.
+                    let lower = lower * lower.dot(points[i] - points[from]).signum();
+                    let upper = upper * upper.dot(points[end] - points[i]).signum();
+                    let angle = 180.0 - lower.dot(upper).clamp(-1.0, 1.0).acos().to_degrees();
+                    let cost = (lower_residual + upper_residual) / (end - from + 1) as f32;
+                    Some((cost, i, angle))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let sharpest = arg_min(&|i| angles[i]);
+            match best {
+                Some((_, i, angle)) if angle < threshold_deg => (i, Rule::TwoLines),
+                _ if angles[sharpest] < angle_threshold_deg => (sharpest, Rule::AngleMinimum),
+                _ => {
+                    let middle = 0.5 * (range.0 + range.1);
+                    (
+                        arg_min(&|i| (line.sections[i].level - middle).abs()),
+                        Rule::Proportion,
+                    )
+                }
+            }
+        }
         Criterion::Circularity => (
             arg_min(&|i| line.sections[i].circularity),
             Rule::CircularityMinimum,
@@ -161,6 +214,30 @@ pub fn find_joint(
         rule,
         angle_deg: angles[index],
     }
+}
+
+/// The least-squares line through `points`: its direction and the sum of
+/// squared distances of the points from it. None for fewer than two points or
+/// points all in one place.
+fn line_fit(points: &[Vec3]) -> Option<(Vec3, f32)> {
+    if points.len() < 2 {
+        return None;
+    }
+    let centre = points.iter().copied().sum::<Vec3>() / points.len() as f32;
+    let mut scatter = glam::Mat3::ZERO;
+    for p in points {
+        let d = *p - centre;
+        scatter += glam::Mat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    // The largest eigenvector by power iteration, started from the chord
+    // (already close to the answer on a limb).
+    let mut direction = (points[points.len() - 1] - points[0]).try_normalize()?;
+    for _ in 0..30 {
+        direction = (scatter * direction).try_normalize()?;
+    }
+    let along = direction.dot(scatter * direction);
+    let total = scatter.x_axis.x + scatter.y_axis.y + scatter.z_axis.z;
+    Some((direction, (total - along).max(0.0)))
 }
 
 /// Fallback when the centreline does not reach the range: interpolate along what
@@ -226,6 +303,43 @@ mod tests {
         );
         assert_eq!(joint.section, Some(10));
         assert_eq!(joint.rule, Rule::AngleMinimum);
+    }
+
+    #[test]
+    fn two_straight_runs_meet_at_the_bend_even_on_a_zigzag() {
+        // Along x to (10, 0), then along y, with a zigzag of ±0.6 on every
+        // point: local angles are all small, the two runs still meet at 10.
+        let points: Vec<Vec3> = (0..=20)
+            .map(|i| {
+                let wiggle = if i % 2 == 0 { 0.6 } else { -0.6 };
+                if i <= 10 {
+                    Vec3::new(i as f32, wiggle, 0.0)
+                } else {
+                    Vec3::new(10.0 + wiggle, (i - 10) as f32, 0.0)
+                }
+            })
+            .collect();
+        let line = line_through(&points, &[1.0; 21]);
+        let criterion = Criterion::TwoLinesThenAngle {
+            threshold_deg: 160.0,
+            angle_threshold_deg: 170.0,
+            from: 2,
+        };
+        let joint = find_joint(&line, (6.0, 14.0), 3, criterion);
+        assert_eq!(joint.rule, Rule::TwoLines);
+        assert!(
+            joint.section.is_some_and(|i| (9..=11).contains(&i)),
+            "{joint:?}"
+        );
+        // A straight limb is not bent: the middle of the range.
+        let straight: Vec<Vec3> = (0..=20).map(|i| Vec3::new(i as f32, 0.0, 0.0)).collect();
+        let joint = find_joint(
+            &line_through(&straight, &[1.0; 21]),
+            (6.0, 14.0),
+            3,
+            criterion,
+        );
+        assert_eq!((joint.rule, joint.section), (Rule::Proportion, Some(10)));
     }
 
     #[test]

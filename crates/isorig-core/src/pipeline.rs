@@ -735,11 +735,16 @@ fn place_joints(limb: &mut Limb, is_arm: bool, body_length: f32, options: &Optio
         options.window,
         distal_rule.1,
     );
+    // A criterion that starts from the distal joint learns where it is.
+    let mut proximal_criterion = proximal_rule.1;
+    if let Criterion::TwoLinesThenAngle { from, .. } = &mut proximal_criterion {
+        *from = limb.distal.section.unwrap_or(0);
+    }
     limb.proximal = joints::find_joint(
         &limb.centreline,
         scaled(proximal_rule.0),
         options.window,
-        proximal_rule.1,
+        proximal_criterion,
     );
 }
 
@@ -811,8 +816,10 @@ fn joint_rules(options: &Options, is_arm: bool) -> (JointRule, JointRule) {
         Method::Isorig => {
             // Straight-limb cues measured on the bench: the wrist is where the
             // flat hand turns into the round forearm (searched a little wider,
-            // since the cue is sharp); a straight elbow shows nothing reliable;
-            // a straight knee is least round. Ankles are always bent.
+            // since the cue is sharp); an elbow is where the forearm's and the
+            // upper arm's straight runs meet (armour plates make the angle at
+            // one section zigzag), and a straight elbow shows nothing
+            // reliable; a straight knee is least round. Ankles are always bent.
             let bent = Criterion::AngleThenCircularity {
                 threshold_deg: threshold_deg.max(170.0),
             };
@@ -820,8 +827,10 @@ fn joint_rules(options: &Options, is_arm: bool) -> (JointRule, JointRule) {
                 distal_range = (0.06, 0.17);
                 (
                     Criterion::TurnsRound { threshold: 0.84 },
-                    Criterion::AngleThenProportion {
-                        threshold_deg: threshold_deg.max(170.0),
+                    Criterion::TwoLinesThenAngle {
+                        threshold_deg,
+                        angle_threshold_deg: threshold_deg.max(170.0),
+                        from: 0,
                     },
                 )
             } else {
