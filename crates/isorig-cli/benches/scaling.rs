@@ -462,7 +462,10 @@ fn proxy_path(
         let t1 = Instant::now();
         let surface = pipeline::working_surface(
             &loaded,
-            pipeline::SurfaceKind::Proxy { close_voxels: 0 },
+            pipeline::SurfaceKind::Proxy {
+                close_voxels: 0,
+                fine: false,
+            },
             options,
         )?;
         let t2 = Instant::now();

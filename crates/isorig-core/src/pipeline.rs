@@ -336,16 +336,22 @@ pub enum SurfaceKind {
     /// The same, with the bridges that close a loop between pieces (a hand
     /// resting on the head) cut: see [`mesh::tree_of_pieces`].
     BridgedTree,
-    /// The solid proxy, closing gaps up to twice this many voxels.
-    Proxy { close_voxels: usize },
+    /// The solid proxy, closing gaps up to twice this many voxels; `fine`
+    /// voxels are [`FINE_PROXY`] times the usual size, which keeps a hand
+    /// that almost touches the body apart from it.
+    Proxy { close_voxels: usize, fine: bool },
 }
+
+/// Voxel size of the fine proxy, relative to [`Options::proxy_cell`].
+pub const FINE_PROXY: f32 = 0.73;
 
 /// Surfaces to try, in order. A mesh that is one clean closed piece is used as
 /// it is. A mesh of several pieces is tried with its pieces bridged, then with
 /// the bridges cut down to a tree of pieces (a hand resting on the head closes
 /// a loop). Then the proxy: first one that keeps gaps of a voxel open (a hand
-/// resting near a thigh stays apart), then, if that does not show a human (a
-/// scan with holes leaks), one that closes small gaps.
+/// resting near a thigh stays apart), then a finer one (for a hand nearer
+/// still), then, if that does not show a human (a scan with holes leaks), one
+/// that closes small gaps.
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let total_area: f32 = loaded.component_area.iter().sum();
     let main_share =
@@ -369,10 +375,16 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
     } else {
         Vec::new()
     };
-    attempts.push(SurfaceKind::Proxy { close_voxels: 0 });
+    for fine in [false, true] {
+        attempts.push(SurfaceKind::Proxy {
+            close_voxels: 0,
+            fine,
+        });
+    }
     if options.proxy_close_voxels > 0 {
         attempts.push(SurfaceKind::Proxy {
             close_voxels: options.proxy_close_voxels,
+            fine: false,
         });
     }
     attempts
@@ -398,7 +410,7 @@ pub fn working_surface(
     options: &Options,
 ) -> Result<WorkingSurface, Error> {
     let mesh = &loaded.mesh;
-    let close_voxels = match kind {
+    let (close_voxels, fine) = match kind {
         SurfaceKind::Input => {
             let main = main_piece(loaded);
             let note = format!("input surface ({} vertices)", main.positions.len());
@@ -432,18 +444,18 @@ pub fn working_surface(
                 note,
             });
         }
-        SurfaceKind::Proxy { close_voxels } => close_voxels,
+        SurfaceKind::Proxy { close_voxels, fine } => (close_voxels, fine),
     };
     let extent = frame_extent(mesh);
     if extent.min_element() <= extent.max_element() * 1e-4 {
         return Err(Error::Degenerate("it is flat".into()));
     }
-    let cell = extent.length() * options.proxy_cell;
+    let cell = extent.length() * options.proxy_cell * if fine { FINE_PROXY } else { 1.0 };
     let frame = mesh.principal_frame();
-    let fine = volume::solid_proxy(mesh, frame, cell, close_voxels)?;
+    let solid = volume::solid_proxy(mesh, frame, cell, close_voxels)?;
     // Marching tetrahedra leave several small triangles per voxel; about one
     // vertex per voxel is plenty for geodesics and isolines, and much faster.
-    let proxy = mesh::cluster_vertices(&fine, cell * options.proxy_cluster, frame);
+    let proxy = mesh::cluster_vertices(&solid, cell * options.proxy_cluster, frame);
     let note = format!(
         "solid proxy ({} vertices, voxel {cell:.4}, gaps closed up to {} voxels; the input has {} pieces)",
         proxy.positions.len(),
