@@ -66,6 +66,12 @@ fn check_pose(pose: PoseName, limb_max: f32, root_max: f32) {
         "{}: {name} is {root:.2} % of height off (limit {root_max})",
         pose.name()
     );
+    let (_, head_top) = worst(&e, &["head_top"]);
+    assert!(
+        head_top < 2.0,
+        "{}: the head top is {head_top:.2} % of height off",
+        pose.name()
+    );
 }
 
 #[test]

@@ -585,6 +585,7 @@ fn extract_loaded(
     let mut skeleton_positions = skeleton::assemble(&skeleton::BodyParts {
         positions: &surface.positions,
         head_top: surface.positions[e.head as usize],
+        from_head: &fields.from_head,
         limbs: &limbs,
         torso: &torso,
         body_length: fields.body_length,

@@ -162,6 +162,8 @@ mod proportion {
 pub struct BodyParts<'a> {
     pub positions: &'a [Vec3],
     pub head_top: Vec3,
+    /// Distance from the head top at each of `positions`.
+    pub from_head: &'a [f32],
     /// Two arms then two legs; index 0 and 2 are on one side, 1 and 3 on the other.
     pub limbs: &'a [Limb],
     pub torso: &'a Centreline,
@@ -314,7 +316,23 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     set("chest", chest);
     set("neck", neck);
     set("head", head);
-    set("head_top", parts.head_top);
+    // The top of the head: the point of the head (above the neck's level)
+    // farthest along the line from the chest to the head. The extremity the
+    // geodesics found is the head's farthest point from the body's middle,
+    // which on a helmet with a visor, or a face with a long chin, can be the chin.
+    let head_top = {
+        let dir = (head - chest).try_normalize().unwrap_or(up);
+        let neck_level = NECK * crotch;
+        parts
+            .positions
+            .iter()
+            .zip(parts.from_head)
+            .filter(|(_, f)| **f < neck_level)
+            .map(|(p, _)| *p)
+            .max_by(|a, b| (*a - neck).dot(dir).total_cmp(&(*b - neck).dot(dir)))
+            .unwrap_or(parts.head_top)
+    };
+    set("head_top", head_top);
     for (side, (arm, leg)) in ["l", "r"].iter().zip(arm_left.iter().zip(leg_left.iter())) {
         let (a, l) = (&limbs[*arm], &limbs[*leg]);
         set(&format!("shoulder_{side}"), shoulders[*arm]);
