@@ -161,6 +161,7 @@ mod proportion {
 /// What the earlier stages found, for placing the named joints.
 pub struct BodyParts<'a> {
     pub positions: &'a [Vec3],
+    /// The head's extremity (where the head's distance field starts).
     pub head_top: Vec3,
     /// Distance from the head top at each of `positions`.
     pub from_head: &'a [f32],
@@ -345,7 +346,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         set(&format!("toe_tip_{side}"), tip(*leg));
     }
     let features = Features {
-        head: parts.head_top.to_array(),
+        head: head_top.to_array(),
         hand_l: tip(arm_left[0]).to_array(),
         hand_r: tip(arm_left[1]).to_array(),
         foot_l: tip(leg_left[0]).to_array(),
