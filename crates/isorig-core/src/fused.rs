@@ -56,8 +56,37 @@ pub fn follow_pair(
     if !(step > 0.0) || !start_level.is_finite() {
         return followed;
     }
+    // Levels climbed are start_level - k step, k = 1..=levels; each level cuts
+    // only the triangles bucketed under it.
+    let levels = (max_climb / step).ceil().max(0.0) as usize;
+    let mut crossing: Vec<Vec<usize>> = vec![Vec::new(); levels + 1];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let f = tri.map(|v| from_head[v as usize]);
+        if !f.iter().all(|x| x.is_finite()) {
+            continue;
+        }
+        let (lo, hi) = (f[0].min(f[1]).min(f[2]), f[0].max(f[1]).max(f[2]));
+        // Level start - k step lies in (lo, hi] for k in [first, last]; the
+        // bounds are widened a little against rounding (a triangle that does
+        // not cross a level gives no segment there anyway).
+        let first = ((start_level - hi) / step - 0.01).ceil().max(1.0);
+        let last = ((start_level - lo) / step + 0.01).floor();
+        if last < first {
+            continue;
+        }
+        for bucket in &mut crossing[(first as usize).min(levels + 1)..=(last as usize).min(levels)]
+        {
+            bucket.push(t);
+        }
+    }
     let loops_at = |level: f32| -> Vec<Isoline> {
-        let cut = isolines::extract(mesh, from_head, level, 0..mesh.triangles.len());
+        let k = ((start_level - level) / step).round() as usize;
+        let Some(triangles) = crossing.get(k) else {
+            return Vec::new();
+        };
+        // Cut exactly at the bucket's level, so no crossing triangle is missed.
+        let level = start_level - k as f32 * step;
+        let cut = isolines::extract(mesh, from_head, level, triangles.iter().copied());
         isolines::join_open(cut, step)
             .into_iter()
             .filter(|l| l.closed && l.points.len() >= 3)
