@@ -35,20 +35,38 @@ pub struct Followed {
     pub join_level: f32,
 }
 
+/// How [`follow_pair`] climbs.
+#[derive(Debug, Clone, Copy)]
+pub struct Climb {
+    /// Head-field distance between two levels.
+    pub step: f32,
+    /// How far above the start level to climb at most.
+    pub max_climb: f32,
+    /// How far a limb's centre may move from one level to the next.
+    pub max_jump: f32,
+    /// Where the two limbs cannot be told apart, look higher for them apart
+    /// again (a broad contact); else stop there.
+    pub look_past_contacts: bool,
+}
+
 /// Climb from `start_level` (the head-field level where the two limbs part)
-/// towards the head in steps of `step`, at most `max_climb`, following the two
-/// limbs last seen near `tops` (their roots). A level is climbed while the two
-/// limbs show there as two loops, or as one pinched loop, each within
-/// `max_jump` of the limb's centre one level down.
+/// towards the head one `step` at a time, following the two limbs last seen
+/// near `tops` (their roots). A level is climbed while the two limbs show there
+/// as two loops, or as one pinched loop, each within `max_jump` of the limb's
+/// centre one level down.
 pub fn follow_pair(
     mesh: &TriMesh,
     from_head: &[f32],
     start_level: f32,
-    step: f32,
     tops: [Vec3; 2],
-    max_climb: f32,
-    max_jump: f32,
+    climb: &Climb,
 ) -> Followed {
+    let Climb {
+        step,
+        max_climb,
+        max_jump,
+        look_past_contacts,
+    } = *climb;
     let mut followed = Followed {
         join_level: start_level,
         ..Followed::default()
@@ -105,7 +123,7 @@ pub fn follow_pair(
         });
         let (pair, skipped) = match found {
             Some(pair) => (pair, 0),
-            None if followed.sections[0].is_empty() => break,
+            None if followed.sections[0].is_empty() || !look_past_contacts => break,
             // Where the contact is broad, the loop round both limbs has no
             // waist; look a little higher for the two limbs apart again.
             None => {
@@ -357,7 +375,13 @@ mod tests {
         let from_head: Vec<f32> = mesh.positions.iter().map(|p| 1.4 - p.y).collect();
         // The legs "part" at y = 0.3 (as if a sweep had stopped there).
         let tops = [Vec3::new(-0.095, 0.3, 0.0), Vec3::new(0.095, 0.3, 0.0)];
-        let f = follow_pair(&mesh, &from_head, 1.1, 0.02, tops, 1.0, 0.08);
+        let climb = Climb {
+            step: 0.02,
+            max_climb: 1.0,
+            max_jump: 0.08,
+            look_past_contacts: true,
+        };
+        let f = follow_pair(&mesh, &from_head, 1.1, tops, &climb);
         let joined_at_y = 1.4 - f.join_level;
         assert!(
             (joined_at_y - 1.0).abs() < 0.05,

@@ -774,14 +774,18 @@ fn follow_fused_legs(
     let [a, b] = legs else {
         return fields.leg_separation;
     };
+    let climb = fused::Climb {
+        step,
+        max_climb: FUSED_LEG_CLIMB * fields.body_length,
+        max_jump: FUSED_LEG_JUMP * step,
+        look_past_contacts: fields.leg_separation > FUSED_LOW_PARTING * fields.body_length,
+    };
     let followed = fused::follow_pair(
         surface,
         &fields.from_head,
         fields.leg_separation,
-        step,
         [a.root, b.root],
-        FUSED_LEG_CLIMB * fields.body_length,
-        FUSED_LEG_JUMP * step,
+        &climb,
     );
     for (leg, climbed) in [a, b].into_iter().zip(followed.sections) {
         let Some(last) = leg.centreline.sections.last() else {
@@ -808,6 +812,11 @@ fn follow_fused_legs(
 const FUSED_LEG_CLIMB: f32 = 0.3;
 const FUSED_LEG_JUMP: f32 = 4.0;
 const FUSED_NORMAL_CLIMB: f32 = 0.02;
+/// Legs that part farther than this from the head (body lengths) may be
+/// pressed together over a broad stretch: only then is a contact with no
+/// waist looked past, which costs a few isoline cuts. On the bench's bodies
+/// the legs part at 0.49–0.59; knees pressed together part near 0.75.
+const FUSED_LOW_PARTING: f32 = 0.62;
 
 /// Search range (distance from the tip, in body lengths) and criterion for the
 /// distal (wrist, ankle) and proximal (elbow, knee) joint of a limb.
