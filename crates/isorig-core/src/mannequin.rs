@@ -755,6 +755,7 @@ impl Body {
 
     fn mesh(parts: &[Placed], cell: f32) -> TriMesh {
         let (lo, hi) = Body::bounds(parts);
+        let cell = fitting_cell(hi - lo, cell);
         let margin = Vec3::splat(2.0 * cell + 0.01);
         let field = |p: Vec3| Body::field_of(parts, p);
         // The ellipsoid distance is approximate, and the smooth minimum of
@@ -773,6 +774,15 @@ impl Body {
         }
         out
     }
+}
+
+/// `cell`, or, where a grid over a box of `size` (plus the meshing margins)
+/// would pass the voxel limit, the cell just coarse enough to fit: a mesh a
+/// little coarser than asked rather than no mesh at all.
+fn fitting_cell(size: Vec3, cell: f32) -> f32 {
+    let size = size + Vec3::splat(0.1);
+    let finest = (size.x * size.y * size.z / (0.9 * volume::MAX_VOXELS as f32)).cbrt();
+    cell.max(finest)
 }
 
 fn clean_cell(cell: f32) -> f32 {
@@ -805,7 +815,8 @@ fn rest_height() -> f32 {
 
 /// Build the mannequin in `pose`.
 /// `cell` = marching cell size in metres (0.012 gives roughly 10–20k vertices; test also coarser 0.02 and finer 0.008).
-/// Cells are clamped to [0.002, 0.2]; a non-finite or non-positive one means 0.012.
+/// Cells are clamped to [0.002, 0.2], and made coarser where the grid would
+/// pass [`volume::MAX_VOXELS`]; a non-finite or non-positive one means 0.012.
 pub fn build(pose: &Pose, cell: f32) -> Mannequin {
     let cell = clean_cell(cell);
     let body = Body::new(pose);
@@ -991,6 +1002,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_cell_too_fine_for_the_voxel_limit_is_made_to_fit() {
+        let body = Body::new(&Pose::rest());
+        let (lo, hi) = Body::bounds(&body.parts);
+        let cell = fitting_cell(hi - lo, 0.002);
+        assert!(cell > 0.002, "the finest cell is coarsened");
+        let margin = Vec3::splat(2.0 * cell + 0.01);
+        let size = hi - lo + 2.0 * margin;
+        let voxels = (size / cell).ceil() + Vec3::ONE;
+        assert!(
+            (voxels.x * voxels.y * voxels.z) as usize <= volume::MAX_VOXELS,
+            "{voxels:?}"
+        );
+        // Usual cells are left alone.
+        assert_eq!(fitting_cell(hi - lo, 0.012), 0.012);
     }
 
     #[test]
