@@ -83,6 +83,7 @@ function readOptions() {
     levels: Number(form.get('levels')),
     window: Number(form.get('window')),
     angleThresholdDeg: Number(form.get('angleThresholdDeg')),
+    surface: form.get('surface'),
     keepDebug: true,
   };
 }

@@ -193,6 +193,14 @@ test('the parameter panel re-runs the extraction; a bad value is explained', asy
   await page.locator('#run').click();
   await expect(page.locator('body')).toHaveAttribute('data-runs', '2');
   await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  await expect(page.locator('#summary')).toContainText('input surface');
+  // Forcing the solid proxy rebuilds the figure from voxels.
+  await page.locator('select[name="surface"]').selectOption('proxy');
+  await page.locator('#run').click();
+  await expect(page.locator('body')).toHaveAttribute('data-runs', '3');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  await expect(page.locator('#summary')).toContainText('solid proxy');
+  await expect(page.locator('body')).toHaveAttribute('data-joints', '22');
   await page.locator('input[name="levels"]').fill('5');
   await page.locator('#run').click();
   await expect(page.locator('#message')).toContainText('levels must be between 20 and 1000');

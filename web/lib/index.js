@@ -32,6 +32,7 @@ let shared = null;
  *   `{ positions: Float32Array (xyz per vertex), indices: Uint32Array (3 per triangle) }`.
  * options: `method` ('isorig' | 'paper' | 'circularity' | 'perimeter'), `solver`
  *   ('unfolding' | 'dijkstra'), `levels`, `window`, `angleThresholdDeg`,
+ *   `surface` ('auto' | 'proxy': always the solid rebuilt from voxels),
  *   `keepDebug` (default false here: true adds `result.debug`).
  * onProgress(stage): called with 'load', 'surface', 'geodesic', 'isolines', 'joints'.
  * signal: an AbortSignal; aborting terminates the worker and rejects with its

@@ -2,7 +2,7 @@
 //! boundary: settings by name, flat arrays, and the debug data as JSON. Nothing
 //! here touches JavaScript, so it is tested natively.
 
-use isorig_core::pipeline::{DebugData, Extraction, GeodesicSolver, Method, Options};
+use isorig_core::pipeline::{DebugData, Extraction, GeodesicSolver, Method, Options, SurfaceMode};
 use isorig_core::skeleton::{JOINT_NAMES, JOINT_PARENTS};
 use serde::Serialize;
 
@@ -15,17 +15,21 @@ pub struct Settings {
     pub levels: Option<f64>,
     pub window: Option<f64>,
     pub angle_threshold_deg: Option<f64>,
+    /// `auto` (the input itself when it is one closed piece) or `proxy`
+    /// (always the solid rebuilt from voxels).
+    pub surface: Option<String>,
     /// Defaults to true: the viewer draws the isolines and profiles.
     pub keep_debug: Option<bool>,
 }
 
 /// The keys of the JavaScript options object, in the order of [`Settings`].
-pub const SETTING_KEYS: [&str; 6] = [
+pub const SETTING_KEYS: [&str; 7] = [
     "method",
     "solver",
     "levels",
     "window",
     "angleThresholdDeg",
+    "surface",
     "keepDebug",
 ];
 
@@ -59,6 +63,17 @@ impl Settings {
         }
         if let Some(angle) = self.angle_threshold_deg {
             options.angle_threshold_deg = angle as f32;
+        }
+        if let Some(name) = &self.surface {
+            options.surface = match name.as_str() {
+                "auto" => SurfaceMode::Auto,
+                "proxy" => SurfaceMode::Proxy,
+                _ => {
+                    return Err(format!(
+                        "bad option: unknown surface '{name}' (one of auto, proxy)"
+                    ))
+                }
+            };
         }
         Ok(options)
     }

@@ -187,7 +187,8 @@ impl Extraction {
 ///
 /// `options`: an object with any of `method` (`isorig`, `paper`, `circularity`,
 /// `perimeter`), `solver` (`unfolding`, `dijkstra`), `levels`, `window`,
-/// `angleThresholdDeg`, `keepDebug` (default true), or undefined for the defaults.
+/// `angleThresholdDeg`, `surface` (`auto`, `proxy`), `keepDebug` (default
+/// true), or undefined for the defaults.
 /// `progress` is called with each stage's name (`load`, `surface`, `geodesic`,
 /// `isolines`, `joints`) as it starts.
 #[wasm_bindgen]
@@ -280,6 +281,7 @@ fn settings_from_js(value: &JsValue) -> Result<Settings, JsError> {
         levels: number("levels")?,
         window: number("window")?,
         angle_threshold_deg: number("angleThresholdDeg")?,
+        surface: string("surface")?,
         keep_debug: get("keepDebug").map(|v| v.is_truthy()),
     })
 }
@@ -336,9 +338,11 @@ mod tests {
             levels: Some(80.0),
             window: Some(3.0),
             angle_threshold_deg: Some(150.0),
+            surface: Some("proxy".into()),
             keep_debug: Some(false),
         };
         let o = s.to_options().unwrap();
+        assert_eq!(o.surface, pipeline::SurfaceMode::Proxy);
         assert_eq!(o.method, Method::Paper);
         assert_eq!(o.levels, 80);
         assert_eq!(o.window, 3);
@@ -364,6 +368,14 @@ mod tests {
             .to_options()
             .unwrap_err()
             .contains("levels must be a whole number"));
+        let surface = Settings {
+            surface: Some("voxels".into()),
+            ..Settings::default()
+        };
+        assert!(surface
+            .to_options()
+            .unwrap_err()
+            .contains("unknown surface 'voxels'"));
     }
 
     #[test]
