@@ -314,3 +314,47 @@ fn legs_pressed_together_keep_their_knees_and_hips() {
         );
     }
 }
+
+/// Two figures in one file: the first is rigged, and the skeleton says that
+/// half the surface was left out rather than dropping it silently.
+#[test]
+fn a_second_figure_in_the_file_is_left_out_with_a_warning() {
+    let m = mannequin::build(&Pose::named(PoseName::A), 0.02);
+    let mut both = m.mesh.clone();
+    let base = both.positions.len() as u32;
+    both.positions.extend(
+        m.mesh
+            .positions
+            .iter()
+            .map(|p| *p + Vec3::new(2.5, 0.0, 0.0)),
+    );
+    both.triangles
+        .extend(m.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
+    let result = extract(&both, &Options::default()).expect("one figure is rigged");
+    let e = errors(&m, &result, &|p| p, 1.0);
+    let (_, limbs) = worst(&e, &LIMB);
+    let (_, other) = {
+        let shifted = |p: Vec3| p + Vec3::new(2.5, 0.0, 0.0);
+        worst(&errors(&m, &result, &shifted, 1.0), &LIMB)
+    };
+    assert!(
+        limbs < 3.0 || other < 3.0,
+        "one of the two figures is rigged"
+    );
+    assert!(
+        result
+            .skeleton
+            .warnings
+            .iter()
+            .any(|w| w.contains("50 % of the surface is not connected")),
+        "{:?}",
+        result.skeleton.warnings
+    );
+    // One figure alone has no such warning.
+    let alone = extract(&m.mesh, &Options::default()).unwrap();
+    assert!(alone
+        .skeleton
+        .warnings
+        .iter()
+        .all(|w| !w.contains("not connected")));
+}

@@ -494,6 +494,27 @@ fn is_closed(mesh: &TriMesh) -> bool {
     edges.chunk_by(|a, b| a == b).all(|run| run.len() == 2)
 }
 
+/// Pieces the head's distance never reaches (a second figure in the file, a
+/// prop standing apart) are left out of the skeleton; say so when they are
+/// more than a few percent of the working surface.
+fn left_out_warning(surface: &TriMesh, from_head: &[f32]) -> Option<String> {
+    let (mut total, mut apart) = (0.0f32, 0.0f32);
+    for t in &surface.triangles {
+        let area = surface.triangle_area(*t);
+        total += area;
+        if t.iter().any(|&v| !from_head[v as usize].is_finite()) {
+            apart += area;
+        }
+    }
+    let share = apart / total.max(f32::MIN_POSITIVE);
+    (share > 0.05).then(|| {
+        format!(
+            "{:.0} % of the surface is not connected to the figure and was left out (another figure or a separate object?)",
+            100.0 * share
+        )
+    })
+}
+
 /// The limbs, in the order used inside the pipeline: two arms then two legs,
 /// same-side pairs at the same index (sides are decided at the end).
 pub struct Limb {
@@ -595,6 +616,9 @@ fn extract_loaded(
     let features = skeleton_positions.features;
     let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);
     skeleton.warnings.append(&mut skeleton_positions.warnings);
+    if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
+        skeleton.warnings.push(warning);
+    }
     lap("joints", &mut timings);
     skeleton.timings_ms = timings;
 
