@@ -141,6 +141,41 @@ fn a_shin_does_not_follow_the_other_leg() {
     }
 }
 
+/// Thighs pressed together from the hips to the knees: the solid joins them,
+/// and still the left thigh (away from the crotch, where the two sides
+/// blend) follows the left leg only.
+#[test]
+fn legs_pressed_together_do_not_follow_each_other() {
+    let mut pose = Pose::named(PoseName::A);
+    let inward = 6f32.to_radians();
+    pose.local[j("hip_l")] = Quat::from_rotation_z(-inward);
+    pose.local[j("hip_r")] = Quat::from_rotation_z(inward);
+    pose.local[j("knee_l")] = Quat::from_rotation_z(inward);
+    pose.local[j("knee_r")] = Quat::from_rotation_z(-inward);
+    let m = mannequin::build(&pose, 0.015);
+    let skin = bind(&m);
+    let (hip, knee, ankle) = (
+        m.joints[j("hip_l")],
+        m.joints[j("knee_l")],
+        m.joints[j("ankle_l")],
+    );
+    let (mut checked, mut worst) = (0, 0.0f32);
+    for (v, p) in m.mesh.positions.iter().enumerate() {
+        let near_leg = isorig_core::skin::segment_distance(*p, hip, knee)
+            .min(isorig_core::skin::segment_distance(*p, knee, ankle))
+            < 0.09;
+        if near_leg && p.x > 0.01 && p.y < hip.y - 0.15 && p.y > ankle.y + 0.05 {
+            checked += 1;
+            worst = worst.max(weight_from(&skin, v, &["hip_r", "knee_r", "ankle_r"]));
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+    assert!(
+        worst < 0.02,
+        "a left-leg vertex takes {worst} from the right leg"
+    );
+}
+
 #[test]
 fn the_chest_by_the_shoulder_does_not_follow_the_forearm() {
     let m = t_pose();

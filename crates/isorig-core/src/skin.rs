@@ -14,7 +14,9 @@
 //!    joint owns it, and tips own none) into the solid voxels along it, each
 //!    with its exact distance to the segment.
 //! 3. **Propagate** each joint's distance through the solid with Dijkstra on the
-//!    26-connected grid (steps of 1, √2, √3 voxels).
+//!    26-connected grid (steps of 1, √2, √3 voxels), never into the voxels
+//!    nearest to a limb on another branch of the skeleton (two legs pressed
+//!    together, a hand on a thigh), save for a blending band at a branch's root.
 //! 4. **Read** each vertex's distance to every joint by trilinear interpolation
 //!    of the voxel centres around it (solid ones only), so the weights vary
 //!    smoothly inside a voxel.
@@ -42,6 +44,13 @@ use crate::{Error, TriMesh};
 use glam::{Mat3, Vec3};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+
+/// A joint's field enters a voxel that belongs to another branch of the
+/// skeleton only near that branch's root (within this fraction of its first
+/// bone) and where its own bones are at most `BRANCH_MARGIN` times as far as
+/// the nearest bone (plus a voxel): the blending band between two limbs.
+const BRANCH_ROOT: f32 = 0.3;
+const BRANCH_MARGIN: f32 = 1.3;
 
 /// Influences kept per vertex (what glTF's `JOINTS_0` / `WEIGHTS_0` hold).
 pub const MAX_INFLUENCES: usize = 4;
@@ -341,7 +350,12 @@ impl Solid {
 
     /// Distance through the solid from the bones in `segments`, per solid voxel
     /// (infinite where not reached), in the mesh's units.
-    fn distance_field(&self, segments: &[(Vec3, Vec3)], offsets: &[(isize, f32)]) -> Vec<f32> {
+    fn distance_field(
+        &self,
+        segments: &[(Vec3, Vec3)],
+        offsets: &[(isize, f32)],
+        allowed: &dyn Fn(u32, f32) -> bool,
+    ) -> Vec<f32> {
         let n = self.cells.len();
         let mut dist = vec![f32::INFINITY; n];
         if segments.is_empty() || n == 0 {
@@ -384,7 +398,7 @@ impl Solid {
                 // Solid voxels never touch the grid border (the padding is
                 // outside), so every neighbour index is in range.
                 let t = self.solid_of[(g + o) as usize];
-                if t == u32::MAX {
+                if t == u32::MAX || !allowed(t, exact[t as usize]) {
                     continue;
                 }
                 let nd = d + len;
@@ -510,15 +524,84 @@ pub fn skin_weights(
         o.dedup();
         o
     };
+    // Each solid voxel belongs to the bone nearest to it in a straight line.
+    // A joint's field never enters the voxels of a joint on another branch of
+    // the skeleton (neither its ancestor nor its descendant): where two limbs
+    // touch (thighs pressed together, a hand resting on a thigh), the solid
+    // joins them, and without this the one would take weight from the other.
+    // Only near the root of a branch (the top 30 % of each thigh, by the
+    // crotch) may a field reach in where its own bones are nearly as near,
+    // so the two sides blend there instead of meeting at a hard seam.
+    struct Nearest {
+        owner: usize,
+        distance: f32,
+        /// Where along the bone, 0 at its joint.
+        along: f32,
+        /// The joint the bone's owner hangs from.
+        parent: Option<usize>,
+    }
+    let nearest: Vec<Nearest> = solid
+        .cells
+        .iter()
+        .map(|&g| {
+            let c = solid.centre(g as usize);
+            bones
+                .iter()
+                .map(|&(owner, a, b)| {
+                    let ab = b - a;
+                    let along = ((c - a).dot(ab) / ab.length_squared().max(f32::MIN_POSITIVE))
+                        .clamp(0.0, 1.0);
+                    Nearest {
+                        owner: owners.binary_search(&owner).unwrap_or(0),
+                        distance: c.distance(a + ab * along),
+                        along,
+                        parent: rig.joints[owner].parent,
+                    }
+                })
+                .min_by(|a, b| a.distance.total_cmp(&b.distance))
+                .unwrap_or(Nearest {
+                    owner: 0,
+                    distance: f32::INFINITY,
+                    along: 0.0,
+                    parent: None,
+                })
+        })
+        .collect();
+    let is_ancestor = |a: usize, mut b: usize| {
+        while let Some(p) = rig.joints[b].parent {
+            if p == a {
+                return true;
+            }
+            b = p;
+        }
+        false
+    };
+    let related: Vec<Vec<bool>> = owners
+        .iter()
+        .map(|&a| {
+            owners
+                .iter()
+                .map(|&b| a == b || is_ancestor(a, b) || is_ancestor(b, a))
+                .collect()
+        })
+        .collect();
     let fields: Vec<Vec<f32>> = owners
         .iter()
-        .map(|&j| {
+        .enumerate()
+        .map(|(k, &j)| {
             let segments: Vec<(Vec3, Vec3)> = bones
                 .iter()
                 .filter(|b| b.0 == j)
                 .map(|b| (b.1, b.2))
                 .collect();
-            solid.distance_field(&segments, &offsets)
+            let allowed = |voxel: u32, own: f32| {
+                let n = &nearest[voxel as usize];
+                related[k][n.owner]
+                    || (n.along < BRANCH_ROOT
+                        && n.parent.is_some_and(|p| p == j || is_ancestor(p, j))
+                        && own <= BRANCH_MARGIN * n.distance + solid.cell)
+            };
+            solid.distance_field(&segments, &offsets, &allowed)
         })
         .collect();
 
