@@ -8,7 +8,9 @@
 //! as one loop pinched in the middle like a figure eight. [`follow_pair`] climbs
 //! from the level where the limbs part, one isoline step at a time, splitting a
 //! pinched loop at its waist, and stops where the two limbs really join the
-//! trunk: the first level whose loop has no waist.
+//! trunk: the first level whose loop has no waist. Where the contact is so
+//! broad that its loop shows no waist either, it can look higher for the two
+//! limbs apart again and join them straight across.
 
 use crate::centreline::{section, Section};
 use crate::isolines::{self, Isoline};
@@ -17,8 +19,10 @@ use glam::Vec3;
 
 /// A loop is pinched when its narrowest chord (between points at least a
 /// quarter of the loop apart both ways) is shorter than this fraction of the
-/// diameter of a circle of the same length. Two round limbs pressed together
-/// measure 0.0–0.25; the pelvis just above a crotch, 0.45 or more.
+/// diameter of a circle of the same length (a circle measures 0.71). Two round
+/// limbs pressed together measure 0.0–0.25; just above a crotch the loop
+/// starts near 0.1 and passes 0.3 within a few levels (about 0.02 body
+/// lengths, on every bench body), as the thighs merge into the pelvis.
 pub const PINCH: f32 = 0.3;
 
 /// Points a loop is resampled to before looking for its waist.
@@ -174,10 +178,7 @@ fn look_past_contact(
     followed: &Followed,
     max_jump: f32,
 ) -> Option<([Isoline; 2], usize)> {
-    let perimeters = followed
-        .sections
-        .clone()
-        .map(|s| s.last().map(|s| s.perimeter));
+    let perimeters = [0, 1].map(|k| followed.sections[k].last().map(|s| s.perimeter));
     for skipped in 1.. {
         let above = level - skipped as f32 * step;
         if above <= 0.0 || above < highest {
