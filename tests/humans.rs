@@ -287,16 +287,9 @@ fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
 /// closed surface and on separate pieces.
 #[test]
 fn legs_pressed_together_keep_their_knees_and_hips() {
-    let idx = |name: &str| JOINT_NAMES.iter().position(|n| *n == name).unwrap();
-    let mut pose = Pose::named(PoseName::A);
-    // Each thigh turned 6° in and the shin back out: the legs touch from the
-    // thighs to the knees (at 7° the contact is so broad that the knee, inside
-    // it, is placed 6 % off; at 8° the feet merge too).
-    let inward = 6f32.to_radians();
-    pose.local[idx("hip_l")] = Quat::from_rotation_z(-inward);
-    pose.local[idx("hip_r")] = Quat::from_rotation_z(inward);
-    pose.local[idx("knee_l")] = Quat::from_rotation_z(inward);
-    pose.local[idx("knee_r")] = Quat::from_rotation_z(-inward);
+    // The legs touch from the thighs to the knees (at 7° the contact is so
+    // broad that the knee, inside it, is placed 6 % off; at 8° the feet merge too).
+    let pose = Pose::legs_pressed_together(6.0);
     for pieces in [false, true] {
         let m = if pieces {
             mannequin::build_in_pieces(&pose, 0.015)

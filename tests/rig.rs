@@ -146,13 +146,7 @@ fn a_shin_does_not_follow_the_other_leg() {
 /// blend) follows the left leg only.
 #[test]
 fn legs_pressed_together_do_not_follow_each_other() {
-    let mut pose = Pose::named(PoseName::A);
-    let inward = 6f32.to_radians();
-    pose.local[j("hip_l")] = Quat::from_rotation_z(-inward);
-    pose.local[j("hip_r")] = Quat::from_rotation_z(inward);
-    pose.local[j("knee_l")] = Quat::from_rotation_z(inward);
-    pose.local[j("knee_r")] = Quat::from_rotation_z(-inward);
-    let m = mannequin::build(&pose, 0.015);
+    let m = mannequin::build(&Pose::legs_pressed_together(6.0), 0.015);
     let skin = bind(&m);
     let (hip, knee, ankle) = (
         m.joints[j("hip_l")],

@@ -270,6 +270,22 @@ impl Pose {
     }
 }
 
+impl Pose {
+    /// The A-pose with each thigh turned in by `inward_deg` and the shin turned
+    /// back out by as much, so that the legs touch from the thighs to the knees
+    /// (about 6° on this figure; at 8° the feet merge too): the case
+    /// [`crate::fused`] and the skin's branch rule exist for.
+    pub fn legs_pressed_together(inward_deg: f32) -> Pose {
+        let mut pose = Pose::named(PoseName::A);
+        let a = inward_deg.to_radians();
+        pose.local[HIP_L] = Quat::from_rotation_z(-a);
+        pose.local[HIP_R] = Quat::from_rotation_z(a);
+        pose.local[KNEE_L] = Quat::from_rotation_z(a);
+        pose.local[KNEE_R] = Quat::from_rotation_z(-a);
+        pose
+    }
+}
+
 /// Builds a pose from world-space bone directions, parents first.
 struct PoseBuilder {
     pose: Pose,
