@@ -68,16 +68,13 @@ pub enum Criterion {
     AngleThenCircularity {
         threshold_deg: f32,
     },
-    /// Angle minimum, else the middle of the range (a straight elbow shows no mark).
-    AngleThenProportion {
-        threshold_deg: f32,
-    },
     /// Where two straight runs meet: the section that best splits the
     /// centreline from section `from` (the wrist) on into two straight runs
-    /// (the upper one 1.5 times the lower's length), by least-squares lines; used if the runs meet at less than
-    /// `threshold_deg`. Sturdier than the angle at one section where armour
-    /// plates or folds make the centreline zigzag. Else as
-    /// [`Criterion::AngleThenProportion`] with `angle_threshold_deg`.
+    /// (the upper one 1.5 times the lower's length), by least-squares lines;
+    /// used if the runs meet at less than `threshold_deg`. Sturdier than the
+    /// angle at one section where armour plates or folds make the centreline
+    /// zigzag. Else the angle minimum, if below `angle_threshold_deg`; else the
+    /// middle of the range (a straight elbow shows no mark).
     TwoLinesThenAngle {
         threshold_deg: f32,
         angle_threshold_deg: f32,
@@ -125,18 +122,6 @@ pub fn find_joint(
                 (
                     arg_min(&|i| line.sections[i].circularity),
                     Rule::CircularityMinimum,
-                )
-            }
-        }
-        Criterion::AngleThenProportion { threshold_deg } => {
-            let i = arg_min(&|i| angles[i]);
-            if angles[i] < threshold_deg {
-                (i, Rule::AngleMinimum)
-            } else {
-                let middle = 0.5 * (range.0 + range.1);
-                (
-                    arg_min(&|i| (line.sections[i].level - middle).abs()),
-                    Rule::Proportion,
                 )
             }
         }
