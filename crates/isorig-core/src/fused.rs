@@ -268,12 +268,21 @@ fn resample(l: &Isoline, n: usize) -> Vec<Vec3> {
 }
 
 /// The narrowest chord of a closed loop between points at least a quarter of
-/// the loop apart both ways: (its two sample indices, its length, the loop's
-/// length), over the loop resampled to [`SAMPLES`] points.
-fn waist(l: &Isoline) -> Option<(usize, usize, f32, Vec<Vec3>)> {
+/// the loop apart both ways, over the loop resampled to [`SAMPLES`] points.
+struct Waist {
+    /// The chord's ends, as indices of `samples`.
+    ends: (usize, usize),
+    /// Its length over the diameter of a circle as long round as the loop
+    /// (0.71 for a circle, 0 for two loops touching at a point).
+    pinch: f32,
+    samples: Vec<Vec3>,
+}
+
+fn waist(l: &Isoline) -> Option<Waist> {
     let p = resample(l, SAMPLES);
     let n = p.len();
-    if n < 8 {
+    let diameter = l.length() / std::f32::consts::PI;
+    if n < 8 || !(diameter > 0.0) {
         return None;
     }
     let mut best: Option<(usize, usize, f32)> = None;
@@ -285,28 +294,26 @@ fn waist(l: &Isoline) -> Option<(usize, usize, f32, Vec<Vec3>)> {
             }
         }
     }
-    best.map(|(i, j, d)| (i, j, d, p))
+    best.map(|(i, j, d)| Waist {
+        ends: (i, j),
+        pinch: d / diameter,
+        samples: p,
+    })
 }
 
-/// How pinched a closed loop is: its waist over the diameter of a circle of
-/// the same length (0.71 for a circle, 0 for two loops touching at a point).
+/// How pinched a closed loop is (see [`PINCH`]).
 pub fn pinch(l: &Isoline) -> Option<f32> {
-    let (_, _, width, _) = waist(l)?;
-    let diameter = l.length() / std::f32::consts::PI;
-    (diameter > 0.0).then(|| width / diameter)
+    waist(l).map(|w| w.pinch)
 }
 
 /// The two halves of a pinched loop, each closed across the waist.
 fn split_at_waist(l: &Isoline) -> Option<[Isoline; 2]> {
-    let (i, j, width, p) = waist(l)?;
-    if width >= PINCH * l.length() / std::f32::consts::PI {
-        return None;
-    }
+    let w = waist(l).filter(|w| w.pinch < PINCH)?;
+    let ((i, j), p, n) = (w.ends, &w.samples, w.samples.len());
     let half = |points: Vec<Vec3>| Isoline {
         points,
         closed: true,
     };
-    let n = p.len();
     let first = p[i..=j].to_vec();
     let second = (j..i + n + 1).map(|k| p[k % n]).collect();
     Some([half(first), half(second)])
