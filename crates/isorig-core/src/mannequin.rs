@@ -268,9 +268,7 @@ impl Pose {
         }
         b.pose
     }
-}
 
-impl Pose {
     /// The A-pose with each thigh turned in by `inward_deg` and the shin turned
     /// back out by as much, so that the legs touch from the thighs to the knees
     /// (about 6° on this figure; at 8° the feet merge too): the case
