@@ -99,13 +99,8 @@ fn parse_solver(s: &str) -> Result<GeodesicSolver, UsageError> {
 }
 
 fn parse_surface(s: &str) -> Result<SurfaceMode, UsageError> {
-    match s {
-        "auto" => Ok(SurfaceMode::Auto),
-        "proxy" => Ok(SurfaceMode::Proxy),
-        _ => Err(UsageError(format!(
-            "unknown surface '{s}' (expected auto or proxy)"
-        ))),
-    }
+    SurfaceMode::from_name(s)
+        .ok_or_else(|| UsageError(format!("unknown surface '{s}' (expected auto or proxy)")))
 }
 
 fn parse_methods(s: &str) -> Result<Vec<Method>, UsageError> {

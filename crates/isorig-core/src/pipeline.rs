@@ -91,6 +91,21 @@ pub enum SurfaceMode {
     Proxy,
 }
 
+impl SurfaceMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            SurfaceMode::Auto => "auto",
+            SurfaceMode::Proxy => "proxy",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<SurfaceMode> {
+        [SurfaceMode::Auto, SurfaceMode::Proxy]
+            .into_iter()
+            .find(|m| m.name() == name)
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Options {
     pub method: Method,

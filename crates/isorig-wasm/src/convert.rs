@@ -65,15 +65,9 @@ impl Settings {
             options.angle_threshold_deg = angle as f32;
         }
         if let Some(name) = &self.surface {
-            options.surface = match name.as_str() {
-                "auto" => SurfaceMode::Auto,
-                "proxy" => SurfaceMode::Proxy,
-                _ => {
-                    return Err(format!(
-                        "bad option: unknown surface '{name}' (one of auto, proxy)"
-                    ))
-                }
-            };
+            options.surface = SurfaceMode::from_name(name).ok_or_else(|| {
+                format!("bad option: unknown surface '{name}' (one of auto, proxy)")
+            })?;
         }
         Ok(options)
     }
