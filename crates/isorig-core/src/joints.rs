@@ -204,7 +204,7 @@ pub fn find_joint(
 /// The least-squares line through `points`: its direction and the sum of
 /// squared distances of the points from it. None for fewer than two points or
 /// points all in one place.
-fn line_fit(points: &[Vec3]) -> Option<(Vec3, f32)> {
+pub(crate) fn line_fit(points: &[Vec3]) -> Option<(Vec3, f32)> {
     if points.len() < 2 {
         return None;
     }

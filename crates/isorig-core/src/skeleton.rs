@@ -201,6 +201,33 @@ fn point_at(line: &Centreline, level: f32) -> Option<Vec3> {
     s.last().map(|l| l.centre)
 }
 
+/// The point of the upper arm's axis nearest to `guess`, or None when the
+/// arm's centreline holds too little of the upper arm to give an axis.
+///
+/// The axis is the least-squares line through the centres of the arm's
+/// sections above the elbow, from a little past it (the elbow's own bend pulls
+/// the nearest centres off the line) up to the last one. It knows the two
+/// coordinates across the arm better than the trunk's proportions do (on an
+/// arm held out, the shoulder's height and depth; on an arm hanging down, its
+/// depth and how far out it is), while the proportions still say where along
+/// the arm the shoulder lies.
+fn on_upper_arm(arm: &Limb, guess: Vec3, body_length: f32) -> Option<Vec3> {
+    let sections = &arm.centreline.sections;
+    let elbow_level = sections.get(arm.proximal.section?)?.level;
+    let start = elbow_level + UPPER_ARM_SKIP * body_length;
+    let points: Vec<Vec3> = sections
+        .iter()
+        .filter(|s| s.level >= start)
+        .map(|s| s.centre)
+        .collect();
+    let (direction, _) = crate::joints::line_fit(&points)?;
+    let centre = points.iter().copied().sum::<Vec3>() / points.len() as f32;
+    Some(centre + direction * (guess - centre).dot(direction))
+}
+
+/// How far past the elbow (body lengths) the upper arm's axis starts.
+const UPPER_ARM_SKIP: f32 = 0.025;
+
 /// Place all 22 joints and decide the character's left and right.
 ///
 /// Left and right come from the body itself: "up" runs from the pelvis to the
@@ -302,6 +329,12 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let mut shoulders = [Vec3::ZERO; 2];
     shoulders[arm_left[0]] = lateral(shoulder_base, shoulder_side, 1.0, SHOULDER_LATERAL);
     shoulders[arm_left[1]] = lateral(shoulder_base, shoulder_side, -1.0, SHOULDER_LATERAL);
+    // Then each is moved onto its upper arm's axis, where the arm gives one.
+    for (arm, shoulder) in shoulders.iter_mut().enumerate() {
+        if let Some(p) = on_upper_arm(&limbs[arm], *shoulder, parts.body_length) {
+            *shoulder = p;
+        }
+    }
     let mut hips = [Vec3::ZERO; 2];
     hips[leg_left[0] - 2] = lateral(hip_base, left, 1.0, HIP_LATERAL);
     hips[leg_left[1] - 2] = lateral(hip_base, left, -1.0, HIP_LATERAL);
