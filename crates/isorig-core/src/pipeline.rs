@@ -627,6 +627,7 @@ fn extract_loaded(
         body_length: fields.body_length,
         leg_separation: fields.leg_separation,
         arm_separation: fields.arm_separation,
+        elbows_by_proportion: options.method == Method::Isorig,
     })?;
     let features = skeleton_positions.features;
     let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);

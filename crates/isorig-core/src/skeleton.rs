@@ -2,6 +2,7 @@
 //! their parents, and the skeleton file format.
 
 use crate::centreline::Centreline;
+use crate::joints::Rule;
 use crate::pipeline::Limb;
 use crate::Error;
 use glam::Vec3;
@@ -174,6 +175,10 @@ pub struct BodyParts<'a> {
     pub leg_separation: f32,
     /// Head-field levels at which the two arms separate (the armpits).
     pub arm_separation: [f32; 2],
+    /// Weigh each elbow with the arm's proportions (see [`elbow`]); off for
+    /// the paper's method and its baselines, which place the elbow by the
+    /// centreline alone.
+    pub elbows_by_proportion: bool,
 }
 
 /// Joint positions in [`JOINT_NAMES`] order, the named extremities, and warnings.
@@ -227,6 +232,40 @@ fn on_upper_arm(arm: &Limb, guess: Vec3, body_length: f32) -> Option<Vec3> {
 
 /// How far past the elbow (body lengths) the upper arm's axis starts.
 const UPPER_ARM_SKIP: f32 = 0.025;
+
+/// The elbow, from two estimates. On every rig measured the elbow is
+/// halfway from the wrist to the shoulder (0.48–0.51 of the way), so one
+/// estimate is the point of the centreline past the wrist that is as far from
+/// the wrist as from the shoulder. The other is where the centreline bends
+/// ([`crate::joints`]). A straight arm shows no bend, and its elbow is the
+/// halfway point. A bent arm's elbow is the mean of the two, since each
+/// alone can be thrown: the bend by armour plates, which make the centreline
+/// zigzag, and the halfway point by an error in the shoulder or the wrist.
+/// Without a centreline past the wrist the bend's estimate stands alone.
+fn elbow(arm: &Limb, shoulder: Vec3) -> Vec3 {
+    let bend = arm.proximal.position;
+    let Some(halfway) = halfway_along(arm, shoulder) else {
+        return bend;
+    };
+    if arm.proximal.rule == Rule::Proportion {
+        halfway
+    } else {
+        halfway.lerp(bend, 0.5)
+    }
+}
+
+/// The point of the arm's centreline, past the wrist, as far from the wrist
+/// as from the shoulder; None if the centreline stops before it.
+fn halfway_along(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
+    let wrist = arm.distal.position;
+    let sections = &arm.centreline.sections[arm.distal.section?..];
+    // Nearer the wrist than the shoulder at the start; the first crossing.
+    let nearer_wrist_by = |p: Vec3| p.distance(shoulder) - p.distance(wrist);
+    sections.windows(2).find_map(|w| {
+        let (a, b) = (nearer_wrist_by(w[0].centre), nearer_wrist_by(w[1].centre));
+        (a >= 0.0 && b < 0.0).then(|| w[0].centre.lerp(w[1].centre, a / (a - b)))
+    })
+}
 
 /// Place all 22 joints and decide the character's left and right.
 ///
@@ -370,7 +409,12 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     for (side, (arm, leg)) in ["l", "r"].iter().zip(arm_left.iter().zip(leg_left.iter())) {
         let (a, l) = (&limbs[*arm], &limbs[*leg]);
         set(&format!("shoulder_{side}"), shoulders[*arm]);
-        set(&format!("elbow_{side}"), a.proximal.position);
+        let elbow = if parts.elbows_by_proportion {
+            elbow(a, shoulders[*arm])
+        } else {
+            a.proximal.position
+        };
+        set(&format!("elbow_{side}"), elbow);
         set(&format!("wrist_{side}"), a.distal.position);
         set(&format!("hand_tip_{side}"), tip(*arm));
         set(&format!("hip_{side}"), hips[*leg - 2]);
@@ -429,5 +473,66 @@ mod tests {
             }
         }
         assert_eq!(JOINT_PARENTS.iter().filter(|p| p.is_none()).count(), 1);
+    }
+
+    /// An arm along +X from the hand tip at 0 to the shoulder at 0.6: its
+    /// centreline has a section every 0.02, the wrist at 0.1 and a bend
+    /// found at `bend_x`.
+    fn arm(bend_x: f32, rule: Rule) -> Limb {
+        use crate::centreline::Section;
+        let sections: Vec<Section> = (1..30)
+            .map(|k| Section {
+                level: k as f32 * 0.02,
+                centre: Vec3::new(k as f32 * 0.02, 0.0, 0.0),
+                perimeter: 0.2,
+                circularity: 0.9,
+                loops: Vec::new(),
+            })
+            .collect();
+        let choice = |x: f32, rule: Rule| crate::joints::JointChoice {
+            position: Vec3::new(x, 0.0, 0.0),
+            section: Some((x / 0.02).round() as usize - 1),
+            rule,
+            angle_deg: 180.0,
+        };
+        Limb {
+            tip: 0,
+            from_tip: Vec::new(),
+            region: Vec::new(),
+            centreline: Centreline { sections },
+            root: Vec3::new(0.58, 0.0, 0.0),
+            distal: choice(0.1, Rule::CircularityRise),
+            proximal: choice(bend_x, rule),
+        }
+    }
+
+    #[test]
+    fn a_shoulder_is_moved_onto_the_upper_arms_axis() {
+        // The axis is y = z = 0; only the guess's place along it is kept.
+        let guess = Vec3::new(0.55, 0.04, -0.03);
+        let moved = on_upper_arm(&arm(0.3, Rule::TwoLines), guess, 1.0);
+        assert!(moved.is_some_and(|p| p.distance(Vec3::new(0.55, 0.0, 0.0)) < 1e-4));
+        // An upper arm with no sections past the elbow gives no axis.
+        assert!(on_upper_arm(&arm(0.58, Rule::TwoLines), guess, 1.0).is_none());
+    }
+
+    #[test]
+    fn a_straight_elbow_is_halfway_from_wrist_to_shoulder() {
+        let shoulder = Vec3::new(0.6, 0.0, 0.0);
+        let e = elbow(&arm(0.3, Rule::Proportion), shoulder);
+        assert!(e.distance(Vec3::new(0.35, 0.0, 0.0)) < 1e-4, "{e}");
+    }
+
+    #[test]
+    fn a_bent_elbow_is_the_mean_of_the_bend_and_the_halfway_point() {
+        let shoulder = Vec3::new(0.6, 0.0, 0.0);
+        let e = elbow(&arm(0.31, Rule::TwoLines), shoulder);
+        assert!(e.distance(Vec3::new(0.33, 0.0, 0.0)) < 1e-4, "{e}");
+        // A shoulder beyond the centreline's end leaves the bend alone.
+        let far = Vec3::new(2.0, 0.0, 0.0);
+        assert_eq!(
+            elbow(&arm(0.31, Rule::TwoLines), far),
+            Vec3::new(0.31, 0.0, 0.0)
+        );
     }
 }
