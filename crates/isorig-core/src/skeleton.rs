@@ -157,6 +157,7 @@ mod proportion {
     pub const SHOULDER_LATERAL: f32 = 0.34;
     pub const HIP_HEIGHT: f32 = -0.07;
     pub const HIP_LATERAL: f32 = 0.19;
+    pub const HIP_BY_THIGH: f32 = 0.3;
 }
 
 /// What the earlier stages found, for placing the named joints.
@@ -377,6 +378,20 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let mut hips = [Vec3::ZERO; 2];
     hips[leg_left[0] - 2] = lateral(hip_base, left, 1.0, HIP_LATERAL);
     hips[leg_left[1] - 2] = lateral(hip_base, left, -1.0, HIP_LATERAL);
+    // The thigh is about as long as the shank (on every rig measured the knee
+    // is 0.48-0.51 of the way from the ankle to the hip), which gives a second
+    // hip: at the shank's length from the knee, towards the first. The trunk's
+    // levels can be thrown by a skirt of armour plates or a bent trunk, the
+    // second hip by a misplaced knee or ankle; each hip moves HIP_BY_THIGH of
+    // the way to its second, the mix that is closest on the bench.
+    for (leg, hip) in hips.iter_mut().enumerate() {
+        let (knee, ankle) = (
+            limbs[leg + 2].proximal.position,
+            limbs[leg + 2].distal.position,
+        );
+        let by_thigh = knee + (*hip - knee).normalize_or_zero() * knee.distance(ankle);
+        *hip = hip.lerp(by_thigh, HIP_BY_THIGH);
+    }
 
     let mut joints = [Vec3::ZERO; 22];
     let mut set = |name: &str, p: Vec3| {
