@@ -688,8 +688,13 @@ fn trace_limbs(
         // limb (legs join each other exactly there) is not included.
         let region =
             isolines::region_beyond(neighbours, &fields.from_head, tip, separation + 0.5 * step);
+        let reach = if i < 2 && options.method == Method::Isorig {
+            arm_reach(&region, &from_tip, neighbours)
+        } else {
+            region.clone()
+        };
         limbs.push(trace_limb(
-            surface, fields, tip, from_tip, region, separation, step, options,
+            surface, fields, tip, from_tip, region, &reach, separation, step, options,
         ));
     }
     let crotch = if one_piece {
@@ -719,6 +724,55 @@ fn trace_limbs(
     Ok((limbs, crotch))
 }
 
+/// The part of the surface an arm's centreline may follow: its region, and
+/// beyond it the upper arm up towards the armpit.
+///
+/// The head's isoline where an arm leaves the trunk runs across the arm at a
+/// slant: from the armpit it climbs the arm's outer side, since the head's
+/// field comes down over the shoulder. On an arm held out this cuts little;
+/// on a raised arm, or under a shoulder pad, it leaves the region no upper
+/// arm at all, and the centreline stops at the elbow. The hand's own field
+/// cuts the arm square, so the region is grown, over vertices outside it,
+/// up to the hand's distance that lies ARM_REACH of the way from the nearest
+/// to the farthest point of its border (the armpit). Short of the armpit,
+/// since the hand's isolines there start to take in the chest.
+fn arm_reach<I: IntoIterator<Item = u32>>(
+    region: &[bool],
+    from_hand: &[f32],
+    neighbours: impl Fn(u32) -> I,
+) -> Vec<bool> {
+    let mut reach = region.to_vec();
+    let border: Vec<u32> = (0..region.len() as u32)
+        .filter(|&v| region[v as usize] && neighbours(v).into_iter().any(|w| !region[w as usize]))
+        .collect();
+    let (nearest, farthest) = border
+        .iter()
+        .map(|&v| from_hand[v as usize])
+        .filter(|d| d.is_finite())
+        .fold((f32::INFINITY, 0.0f32), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        });
+    if border.is_empty() || !nearest.is_finite() {
+        return reach;
+    }
+    let limit = nearest + ARM_REACH * (farthest - nearest);
+    let mut stack = border;
+    while let Some(v) = stack.pop() {
+        for w in neighbours(v) {
+            if !reach[w as usize] && from_hand[w as usize] <= limit {
+                reach[w as usize] = true;
+                stack.push(w);
+            }
+        }
+    }
+    reach
+}
+
+/// How far an arm's centreline may reach past its region, as a fraction of
+/// the way from its border's nearest point to the hand to its farthest.
+/// Measured on the bench and the mannequin (0.5 and 1.0 do little worse).
+const ARM_REACH: f32 = 0.7;
+
 #[allow(clippy::too_many_arguments)]
 fn trace_limb(
     surface: &TriMesh,
@@ -726,12 +780,14 @@ fn trace_limb(
     tip: u32,
     from_tip: Vec<f32>,
     region: Vec<bool>,
+    // Where the centreline may run: the region, or more (see [`arm_reach`]).
+    reach: &[bool],
     separation: f32,
     step: f32,
     options: &Options,
 ) -> Limb {
     let triangles: Vec<usize> = (0..surface.triangles.len())
-        .filter(|&t| surface.triangles[t].iter().all(|&v| region[v as usize]))
+        .filter(|&t| surface.triangles[t].iter().all(|&v| reach[v as usize]))
         .collect();
     let tip_head = fields.from_head[tip as usize];
     let centreline = match options.method {
@@ -1023,6 +1079,34 @@ fn debug_data(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_arm_cut_at_a_slant_reaches_up_its_outer_side() {
+        // A ladder: the outer side a0..a9 (vertices 0..9) and the inner side
+        // b0..b9 (10..19), rungs between them; the hand's distance is the
+        // index along. The region is cut at a slant: a0..a3 and b0..b6.
+        let neighbours = |v: u32| {
+            let (side, k) = (v / 10, v % 10);
+            let mut n = vec![(1 - side) * 10 + k];
+            if k > 0 {
+                n.push(v - 1);
+            }
+            if k < 9 {
+                n.push(v + 1);
+            }
+            n
+        };
+        let from_hand: Vec<f32> = (0..20).map(|v| (v % 10) as f32).collect();
+        let region: Vec<bool> = (0..20)
+            .map(|v| if v < 10 { v <= 3 } else { v - 10 <= 6 })
+            .collect();
+        let reach = arm_reach(&region, &from_hand, neighbours);
+        // The border runs from a3 (3) to b6 (6): the reach ends at 3 + 0.7 * 3.
+        let grown: Vec<u32> = (0..20)
+            .filter(|&v| reach[v as usize] && !region[v as usize])
+            .collect();
+        assert_eq!(grown, vec![4, 5]);
+    }
     use crate::mannequin::{self, Pose, PoseName};
 
     fn arrays(mesh: &TriMesh) -> (Vec<f32>, Vec<u32>) {
