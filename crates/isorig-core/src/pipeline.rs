@@ -688,8 +688,8 @@ fn trace_limbs(
         // limb (legs join each other exactly there) is not included.
         let region =
             isolines::region_beyond(neighbours, &fields.from_head, tip, separation + 0.5 * step);
-        let reach = if i < 2 && options.method == Method::Isorig {
-            arm_reach(&region, &from_tip, neighbours)
+        let reach = if options.method == Method::Isorig {
+            limb_reach(&region, &from_tip, neighbours)
         } else {
             region.clone()
         };
@@ -724,21 +724,23 @@ fn trace_limbs(
     Ok((limbs, crotch))
 }
 
-/// The part of the surface an arm's centreline may follow: its region, and
-/// beyond it the upper arm up towards the armpit.
+/// The part of the surface a limb's centreline may follow: its region, and
+/// beyond it the upper arm up towards the armpit, or the thigh up towards
+/// the crotch.
 ///
-/// The head's isoline where an arm leaves the trunk runs across the arm at a
+/// The head's isoline where a limb leaves the trunk runs across it at a
 /// slant: from the armpit it climbs the arm's outer side, since the head's
-/// field comes down over the shoulder. On an arm held out this cuts little;
+/// field comes down over the shoulder (and from the crotch, the outer side of
+/// a thigh that is spread or lifted). On an arm held out this cuts little;
 /// on a raised arm, or under a shoulder pad, it leaves the region no upper
-/// arm at all, and the centreline stops at the elbow. The hand's own field
-/// cuts the arm square, so the region is grown, over vertices outside it,
-/// up to the hand's distance that lies ARM_REACH of the way from the nearest
-/// to the farthest point of its border (the armpit). Short of the armpit,
-/// since the hand's isolines there start to take in the chest.
-fn arm_reach<I: IntoIterator<Item = u32>>(
+/// arm at all, and the centreline stops at the elbow. The limb's own field
+/// cuts it square, so the region is grown, over vertices outside it, up to
+/// the tip's distance that lies LIMB_REACH of the way from the nearest to the
+/// farthest point of its border (the armpit, the crotch). Short of them,
+/// since the tip's isolines there start to take in the trunk.
+fn limb_reach<I: IntoIterator<Item = u32>>(
     region: &[bool],
-    from_hand: &[f32],
+    from_tip: &[f32],
     neighbours: impl Fn(u32) -> I,
 ) -> Vec<bool> {
     let mut reach = region.to_vec();
@@ -747,7 +749,7 @@ fn arm_reach<I: IntoIterator<Item = u32>>(
         .collect();
     let (nearest, farthest) = border
         .iter()
-        .map(|&v| from_hand[v as usize])
+        .map(|&v| from_tip[v as usize])
         .filter(|d| d.is_finite())
         .fold((f32::INFINITY, 0.0f32), |(lo, hi), d| {
             (lo.min(d), hi.max(d))
@@ -755,11 +757,11 @@ fn arm_reach<I: IntoIterator<Item = u32>>(
     if border.is_empty() || !nearest.is_finite() {
         return reach;
     }
-    let limit = nearest + ARM_REACH * (farthest - nearest);
+    let limit = nearest + LIMB_REACH * (farthest - nearest);
     let mut stack = border;
     while let Some(v) = stack.pop() {
         for w in neighbours(v) {
-            if !reach[w as usize] && from_hand[w as usize] <= limit {
+            if !reach[w as usize] && from_tip[w as usize] <= limit {
                 reach[w as usize] = true;
                 stack.push(w);
             }
@@ -768,10 +770,10 @@ fn arm_reach<I: IntoIterator<Item = u32>>(
     reach
 }
 
-/// How far an arm's centreline may reach past its region, as a fraction of
-/// the way from its border's nearest point to the hand to its farthest.
-/// Measured on the bench and the mannequin (0.5 and 1.0 do little worse).
-const ARM_REACH: f32 = 0.7;
+/// How far a limb's centreline may reach past its region, as a fraction of
+/// the way from its border's nearest point to the tip to its farthest.
+/// Measured on the bench and the mannequin (0.5 and 1.0 do a little worse).
+const LIMB_REACH: f32 = 0.7;
 
 #[allow(clippy::too_many_arguments)]
 fn trace_limb(
@@ -780,15 +782,18 @@ fn trace_limb(
     tip: u32,
     from_tip: Vec<f32>,
     region: Vec<bool>,
-    // Where the centreline may run: the region, or more (see [`arm_reach`]).
+    // Where the centreline may run: the region, or more (see [`limb_reach`]).
     reach: &[bool],
     separation: f32,
     step: f32,
     options: &Options,
 ) -> Limb {
-    let triangles: Vec<usize> = (0..surface.triangles.len())
-        .filter(|&t| surface.triangles[t].iter().all(|&v| reach[v as usize]))
-        .collect();
+    let within = |inside: &[bool]| -> Vec<usize> {
+        (0..surface.triangles.len())
+            .filter(|&t| surface.triangles[t].iter().all(|&v| inside[v as usize]))
+            .collect()
+    };
+    let triangles = within(reach);
     let tip_head = fields.from_head[tip as usize];
     let centreline = match options.method {
         // Yu 2008 cuts the limbs with the head's isolines.
@@ -809,7 +814,7 @@ fn trace_limb(
         surface,
         &fields.from_head,
         separation + step,
-        triangles.iter().copied(),
+        within(&region),
     );
     let root = root_loops
         .iter()
@@ -1100,7 +1105,7 @@ mod tests {
         let region: Vec<bool> = (0..20)
             .map(|v| if v < 10 { v <= 3 } else { v - 10 <= 6 })
             .collect();
-        let reach = arm_reach(&region, &from_hand, neighbours);
+        let reach = limb_reach(&region, &from_hand, neighbours);
         // The border runs from a3 (3) to b6 (6): the reach ends at 3 + 0.7 * 3.
         let grown: Vec<u32> = (0..20)
             .filter(|&v| reach[v as usize] && !region[v as usize])
