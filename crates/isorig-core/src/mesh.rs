@@ -634,12 +634,14 @@ pub fn proximity_bridges(
     bridges
 }
 
-/// The bridges that join the pieces as a tree: pairs of pieces are taken in
-/// order of how many bridges join them (the longest seams first), and a pair
-/// whose pieces are already joined through others is dropped. A body's pieces
-/// join like its bones, in a tree; a hand resting on the head or on a hip
-/// adds a loop, usually with a shorter seam than the wrist's or the
-/// shoulder's, and this cuts it.
+/// The bridges that join the pieces as a tree, grown out from the largest
+/// piece: pairs of pieces are taken in order of how near the largest piece
+/// the nearer of the two is (in seams), the longest seams first among equals,
+/// and a pair whose pieces are already joined through others is dropped. A
+/// body's pieces join like its bones, in a tree out from the trunk; a hand
+/// resting on the head, or two hands clasped together, adds a loop that closes
+/// far out from the trunk, and this cuts it there (a seam between two hands
+/// can be longer than either wrist's, so seam length alone would keep it).
 pub fn tree_of_pieces(bridges: &[(u32, u32)], component: &[u32]) -> Vec<(u32, u32)> {
     let mut by_pair: FastMap<(u32, u32), Vec<(u32, u32)>> = FastMap::default();
     for &(a, b) in bridges {
@@ -650,13 +652,40 @@ pub fn tree_of_pieces(bridges: &[(u32, u32)], component: &[u32]) -> Vec<(u32, u3
             .push((a, b));
     }
     let mut pairs: Vec<_> = by_pair.into_iter().collect();
-    // Ties broken by the pieces' labels, so the result does not depend on hashing.
-    pairs.sort_by(|x, y| y.1.len().cmp(&x.1.len()).then(x.0.cmp(&y.0)));
     let pieces = component
         .iter()
         .copied()
         .max()
         .map_or(0, |m| m as usize + 1);
+    // How many seams from the largest piece (the trunk, on a body) each piece is.
+    let mut next_to: Vec<Vec<u32>> = vec![Vec::new(); pieces];
+    for ((a, b), _) in &pairs {
+        next_to[*a as usize].push(*b);
+        next_to[*b as usize].push(*a);
+    }
+    let mut hops = vec![u32::MAX; pieces];
+    let mut queue = std::collections::VecDeque::new();
+    if pieces > 0 {
+        hops[0] = 0;
+        queue.push_back(0u32);
+    }
+    while let Some(p) = queue.pop_front() {
+        for &q in &next_to[p as usize] {
+            if hops[q as usize] == u32::MAX {
+                hops[q as usize] = hops[p as usize] + 1;
+                queue.push_back(q);
+            }
+        }
+    }
+    let nearer_hops =
+        |((a, b), _): &((u32, u32), Vec<(u32, u32)>)| hops[*a as usize].min(hops[*b as usize]);
+    pairs.sort_by(|x, y| {
+        nearer_hops(x)
+            .cmp(&nearer_hops(y))
+            .then(y.1.len().cmp(&x.1.len()))
+            // Ties broken by the pieces' labels, so the result does not depend on hashing.
+            .then(x.0.cmp(&y.0))
+    });
     let mut parent: Vec<u32> = (0..pieces as u32).collect();
     let mut kept = Vec::new();
     for ((ca, cb), edges) in pairs {
@@ -796,6 +825,25 @@ mod tests {
         // Without a loop nothing is dropped.
         let chain: Vec<(u32, u32)> = [seam(0, 1, 5), seam(1, 2, 1)].concat();
         assert_eq!(tree_of_pieces(&chain, &component).len(), 6);
+    }
+
+    #[test]
+    fn hands_clasped_together_are_parted_however_long_their_seam() {
+        // Pieces 0 (torso), 1 and 2 (arms), 3 and 4 (their hands); the hands
+        // hold each other over a seam longer than either wrist's.
+        let component: Vec<u32> = (0..10).map(|v| v / 2).collect();
+        let seam = |a: u32, b: u32, n: usize| vec![(2 * a, 2 * b); n];
+        let bridges: Vec<(u32, u32)> = [
+            seam(0, 1, 5),
+            seam(0, 2, 5),
+            seam(1, 3, 3),
+            seam(2, 4, 3),
+            seam(3, 4, 8),
+        ]
+        .concat();
+        let tree = tree_of_pieces(&bridges, &component);
+        assert_eq!(tree.len(), 16, "both wrists kept");
+        assert!(!tree.contains(&(6, 8)), "the hands' seam is cut");
     }
 
     const CUBE_WITH_SEAMS: &str =

@@ -349,7 +349,7 @@ pub enum SurfaceKind {
     /// All pieces of the input, joined by short bridges where they touch.
     Bridged,
     /// The same, with the bridges that close a loop between pieces (a hand
-    /// resting on the head) cut: see [`mesh::tree_of_pieces`].
+    /// resting on the head, hands clasped) cut: see [`mesh::tree_of_pieces`].
     BridgedTree,
     /// The solid proxy, closing gaps up to twice this many voxels; `fine`
     /// voxels are [`FINE_PROXY`] times the usual size, which keeps a hand
