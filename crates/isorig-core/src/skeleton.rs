@@ -158,6 +158,7 @@ mod proportion {
     pub const HIP_HEIGHT: f32 = -0.07;
     pub const HIP_LATERAL: f32 = 0.19;
     pub const HIP_BY_THIGH: f32 = 0.3;
+    pub const SHOULDER_MOVE_MAX: f32 = 0.25;
 }
 
 /// What the earlier stages found, for placing the named joints.
@@ -369,10 +370,15 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let mut shoulders = [Vec3::ZERO; 2];
     shoulders[arm_left[0]] = lateral(shoulder_base, shoulder_side, 1.0, SHOULDER_LATERAL);
     shoulders[arm_left[1]] = lateral(shoulder_base, shoulder_side, -1.0, SHOULDER_LATERAL);
-    // Then each is moved onto its upper arm's axis, where the arm gives one.
+    // Then each is moved onto its upper arm's axis, where the arm gives one
+    // (see [`on_upper_arm`]).
     for (arm, shoulder) in shoulders.iter_mut().enumerate() {
         if let Some(p) = on_upper_arm(&limbs[arm], *shoulder, parts.body_length) {
-            *shoulder = p;
+            // At most a quarter of the trunk's length: an axis that would move
+            // it farther is more likely thrown (by a shoulder pad, or a bend
+            // near the armpit) than right.
+            let step = (p - *shoulder).clamp_length_max(SHOULDER_MOVE_MAX * torso_length);
+            *shoulder += step;
         }
     }
     let mut hips = [Vec3::ZERO; 2];
