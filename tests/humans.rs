@@ -109,6 +109,30 @@ fn walking_stride() {
     check_pose(PoseName::Stride, 3.0, 5.0);
 }
 
+/// Shoulders are moved from the trunk's proportions onto the upper arm's
+/// axis: over the seven poses their mean error is 1.1 % of height (1.5 %
+/// from the proportions alone).
+#[test]
+fn shoulders_lie_on_the_upper_arms() {
+    let mut sum = 0.0;
+    let mut count = 0.0;
+    for pose in PoseName::ALL {
+        let m = mannequin::build(&Pose::named(pose), 0.02);
+        let result = extract(&m.mesh, &Options::default()).unwrap();
+        for (name, e) in errors(&m, &result, &|p| p, 1.0) {
+            if name.starts_with("shoulder") {
+                sum += e;
+                count += 1.0;
+            }
+        }
+    }
+    let mean = sum / count;
+    assert!(
+        mean < 1.3,
+        "shoulders are {mean:.2} % of height off on average"
+    );
+}
+
 #[test]
 fn left_and_right_are_the_characters_own() {
     for pose in PoseName::ALL {
