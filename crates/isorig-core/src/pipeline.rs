@@ -565,7 +565,11 @@ fn extract_loaded(
     // Find the extremities on the first surface that shows a human.
     let attempts = surface_attempts(loaded, options);
     let mut found = None;
-    for (i, &kind) in attempts.iter().enumerate() {
+    // If no surface shows a human, the reason given is the first one's: it is
+    // found on the surface nearest the input (the later ones are fallbacks,
+    // and a proxy's reason, such as a hand fused into the body, says less).
+    let mut first_refusal = None;
+    for &kind in &attempts {
         progress("surface");
         let WorkingSurface {
             mesh: surface,
@@ -591,12 +595,16 @@ fn extract_loaded(
                 found = Some((surface, note, fields, limbs));
                 break;
             }
-            Err(Error::NotHuman(_)) if i + 1 < attempts.len() => continue,
+            Err(Error::NotHuman(reason)) => {
+                first_refusal.get_or_insert(reason);
+            }
             Err(e) => return Err(e),
         }
     }
     let Some((surface, surface_note, fields, limbs)) = found else {
-        return Err(Error::NotHuman("no extremities were found".into()));
+        return Err(Error::NotHuman(
+            first_refusal.unwrap_or_else(|| "no extremities were found".into()),
+        ));
     };
     let step = fields.body_length / options.levels as f32;
     let e = fields.extremities;
