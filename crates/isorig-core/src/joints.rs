@@ -68,6 +68,13 @@ pub enum Criterion {
     AngleThenCircularity {
         threshold_deg: f32,
     },
+    /// The same, but the sharpest angle in the range counts as a bend only if
+    /// it is sharper than its neighbours on both sides (those just outside the
+    /// range included): a slope that runs on out of the range is the edge of
+    /// a bend elsewhere (a knee pad at the top of the shin), not a joint.
+    BendThenCircularity {
+        threshold_deg: f32,
+    },
     /// Where two straight runs meet: the section that best splits the
     /// centreline from section `from` (the wrist) on into two straight runs
     /// (the upper one 1.5 times the lower's length), by least-squares lines;
@@ -114,9 +121,19 @@ pub fn find_joint(
             .unwrap_or(first)
     };
     let (index, rule) = match criterion {
-        Criterion::AngleThenCircularity { threshold_deg } => {
+        Criterion::AngleThenCircularity { threshold_deg }
+        | Criterion::BendThenCircularity { threshold_deg } => {
             let i = arg_min(&|i| angles[i]);
-            if angles[i] < threshold_deg {
+            let local_minimum = |i: usize| {
+                let before = i.checked_sub(1).map_or(f32::INFINITY, |j| angles[j]);
+                let after = angles.get(i + 1).copied().unwrap_or(f32::INFINITY);
+                before >= angles[i] && after >= angles[i]
+            };
+            let bend = match criterion {
+                Criterion::BendThenCircularity { .. } => local_minimum(i),
+                _ => true,
+            };
+            if angles[i] < threshold_deg && bend {
                 (i, Rule::AngleMinimum)
             } else {
                 (
@@ -325,6 +342,42 @@ mod tests {
             criterion,
         );
         assert_eq!((joint.rule, joint.section), (Rule::Proportion, Some(10)));
+    }
+
+    #[test]
+    fn a_bend_outside_the_range_is_not_taken_at_the_ranges_edge() {
+        // Bent at 5 (outside the range 7..12), straight from there on; the
+        // angle falls towards 5 across the range's lower edge.
+        let points: Vec<Vec3> = (0..=20)
+            .map(|i| {
+                if i <= 5 {
+                    Vec3::new(i as f32, 0.0, 0.0)
+                } else {
+                    Vec3::new(5.0 + (i - 5) as f32 * 0.8, (i - 5) as f32 * 0.6, 0.0)
+                }
+            })
+            .collect();
+        let mut circularity = [0.9f32; 21];
+        circularity[10] = 0.6;
+        let line = line_through(&points, &circularity);
+        let angles = angles_deg(&line, 3);
+        assert!(
+            angles[7] < 175.0,
+            "the slope reaches into the range: {}",
+            angles[7]
+        );
+        let paper = Criterion::AngleThenCircularity {
+            threshold_deg: 175.0,
+        };
+        assert_eq!(find_joint(&line, (7.0, 12.0), 3, paper).section, Some(7));
+        let bend = Criterion::BendThenCircularity {
+            threshold_deg: 175.0,
+        };
+        let joint = find_joint(&line, (7.0, 12.0), 3, bend);
+        assert_eq!(
+            (joint.section, joint.rule),
+            (Some(10), Rule::CircularityMinimum)
+        );
     }
 
     #[test]

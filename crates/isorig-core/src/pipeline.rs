@@ -951,7 +951,7 @@ fn joint_rules(options: &Options, is_arm: bool) -> (JointRule, JointRule) {
             // upper arm's straight runs meet (armour plates make the angle at
             // one section zigzag), and a straight elbow shows nothing
             // reliable; a straight knee is least round. Ankles are always bent.
-            let bent = Criterion::AngleThenCircularity {
+            let bent = Criterion::BendThenCircularity {
                 threshold_deg: threshold_deg.max(170.0),
             };
             if is_arm {
