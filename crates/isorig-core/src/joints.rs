@@ -71,7 +71,9 @@ pub enum Criterion {
     /// The same, but the sharpest angle in the range counts as a bend only if
     /// it is sharper than its neighbours on both sides (those just outside the
     /// range included): a slope that runs on out of the range is the edge of
-    /// a bend elsewhere (a knee pad at the top of the shin), not a joint.
+    /// a bend elsewhere (a knee pad at the top of the shin), not a joint,
+    /// unless the slope ends within a window's length past the range in a
+    /// bend sharper than 130°.
     BendThenCircularity {
         threshold_deg: f32,
     },
@@ -98,6 +100,10 @@ pub enum Criterion {
         threshold: f32,
     },
 }
+
+/// An angle at which a limb is unmistakably bent at a joint (see
+/// [`Criterion::BendThenCircularity`]).
+const SHARP_BEND_DEG: f32 = 130.0;
 
 /// Find a joint among the sections whose level lies in `range` (distance from the tip).
 pub fn find_joint(
@@ -133,7 +139,26 @@ pub fn find_joint(
                 Criterion::BendThenCircularity { .. } => local_minimum(i),
                 _ => true,
             };
-            if angles[i] < threshold_deg && bend {
+            // A slope that runs out of the range may end, within a window's
+            // length, in a bend too sharp to be anything but the joint (the
+            // range, measured in body lengths, falls short when a deep crouch
+            // fuses the folded leg and shortens the body's geodesic length).
+            let sharp_past_range = (!bend).then(|| {
+                let mut j = i;
+                for _ in 0..window {
+                    if j + 1 < angles.len() && angles[j + 1] < angles[j] {
+                        j += 1;
+                    } else if j > 0 && angles[j - 1] < angles[j] {
+                        j -= 1;
+                    }
+                }
+                j
+            });
+            if let Some(j) =
+                sharp_past_range.filter(|&j| local_minimum(j) && angles[j] < SHARP_BEND_DEG)
+            {
+                (j, Rule::AngleMinimum)
+            } else if angles[i] < threshold_deg && bend {
                 (i, Rule::AngleMinimum)
             } else {
                 (
@@ -378,6 +403,19 @@ mod tests {
             (joint.section, joint.rule),
             (Some(10), Rule::CircularityMinimum)
         );
+        // A right angle just past the range is the joint all the same.
+        let elbow: Vec<Vec3> = (0..=20)
+            .map(|i| {
+                if i <= 13 {
+                    Vec3::new(i as f32, 0.0, 0.0)
+                } else {
+                    Vec3::new(13.0, (i - 13) as f32, 0.0)
+                }
+            })
+            .collect();
+        let line = line_through(&elbow, &circularity);
+        let joint = find_joint(&line, (7.0, 12.0), 3, bend);
+        assert_eq!((joint.section, joint.rule), (Some(13), Rule::AngleMinimum));
     }
 
     #[test]
