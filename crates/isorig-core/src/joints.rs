@@ -305,18 +305,21 @@ mod tests {
         }
     }
 
+    /// 21 points a unit apart: along x up to index `at`, then along `then`
+    /// (a unit vector).
+    fn turning_at(at: usize, then: Vec3) -> Vec<Vec3> {
+        (0..=20)
+            .map(|i| {
+                let corner = Vec3::new(i.min(at) as f32, 0.0, 0.0);
+                corner + then * i.saturating_sub(at) as f32
+            })
+            .collect()
+    }
+
     #[test]
     fn a_right_angle_is_found_by_its_angle() {
         // Along x to (10, 0), then along y: the bend is at index 10.
-        let points: Vec<Vec3> = (0..=20)
-            .map(|i| {
-                if i <= 10 {
-                    Vec3::new(i as f32, 0.0, 0.0)
-                } else {
-                    Vec3::new(10.0, (i - 10) as f32, 0.0)
-                }
-            })
-            .collect();
+        let points = turning_at(10, Vec3::Y);
         let line = line_through(&points, &[1.0; 21]);
         let angles = angles_deg(&line, 3);
         assert!((angles[10] - 90.0).abs() < 1e-3);
@@ -373,15 +376,7 @@ mod tests {
     fn a_bend_outside_the_range_is_not_taken_at_the_ranges_edge() {
         // Bent at 5 (outside the range 7..12), straight from there on; the
         // angle falls towards 5 across the range's lower edge.
-        let points: Vec<Vec3> = (0..=20)
-            .map(|i| {
-                if i <= 5 {
-                    Vec3::new(i as f32, 0.0, 0.0)
-                } else {
-                    Vec3::new(5.0 + (i - 5) as f32 * 0.8, (i - 5) as f32 * 0.6, 0.0)
-                }
-            })
-            .collect();
+        let points = turning_at(5, Vec3::new(0.8, 0.6, 0.0));
         let mut circularity = [0.9f32; 21];
         circularity[10] = 0.6;
         let line = line_through(&points, &circularity);
@@ -404,16 +399,7 @@ mod tests {
             (Some(10), Rule::CircularityMinimum)
         );
         // A right angle just past the range is the joint all the same.
-        let elbow: Vec<Vec3> = (0..=20)
-            .map(|i| {
-                if i <= 13 {
-                    Vec3::new(i as f32, 0.0, 0.0)
-                } else {
-                    Vec3::new(13.0, (i - 13) as f32, 0.0)
-                }
-            })
-            .collect();
-        let line = line_through(&elbow, &circularity);
+        let line = line_through(&turning_at(13, Vec3::Y), &circularity);
         let joint = find_joint(&line, (7.0, 12.0), 3, bend);
         assert_eq!((joint.section, joint.rule), (Some(13), Rule::AngleMinimum));
     }

@@ -1093,6 +1093,8 @@ fn debug_data(
 mod tests {
     use super::*;
 
+    use crate::mannequin::{self, Pose, PoseName};
+
     #[test]
     fn an_arm_cut_at_a_slant_reaches_up_its_outer_side() {
         // A ladder: the outer side a0..a9 (vertices 0..9) and the inner side
@@ -1120,7 +1122,6 @@ mod tests {
             .collect();
         assert_eq!(grown, vec![4, 5]);
     }
-    use crate::mannequin::{self, Pose, PoseName};
 
     fn arrays(mesh: &TriMesh) -> (Vec<f32>, Vec<u32>) {
         (
