@@ -279,12 +279,8 @@ fn report() {
 /// never name a hand as the head or swap limbs.
 #[test]
 fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
-    let idx = |name: &str| JOINT_NAMES.iter().position(|n| *n == name).unwrap();
     for extra_deg in [30.0f32, 38.0, 44.0] {
-        let mut pose = Pose::named(PoseName::A);
-        let (l, r) = (idx("shoulder_l"), idx("shoulder_r"));
-        pose.local[l] = Quat::from_rotation_z(-extra_deg.to_radians()) * pose.local[l];
-        pose.local[r] = Quat::from_rotation_z(extra_deg.to_radians()) * pose.local[r];
+        let pose = Pose::arms_lowered(extra_deg);
         for pieces in [false, true] {
             let m = if pieces {
                 mannequin::build_in_pieces(&pose, 0.02)

@@ -49,7 +49,6 @@ fn write_bench(out: &Path) -> Result<(), String> {
 
 /// The seven named poses, and the contact cases.
 fn poses() -> Vec<(String, Pose)> {
-    let idx = |name: &str| joint_index(name).unwrap_or(0);
     let mut poses: Vec<(String, Pose)> = PoseName::ALL
         .iter()
         .map(|p| (p.name().to_string(), Pose::named(*p)))
@@ -63,11 +62,10 @@ fn poses() -> Vec<(String, Pose)> {
     }
     // Arms lowered from the A pose towards (and, at 38°, onto) the thighs.
     for extra_deg in [20.0f32, 30.0, 38.0] {
-        let mut pose = Pose::named(PoseName::A);
-        let (l, r) = (idx("shoulder_l"), idx("shoulder_r"));
-        pose.local[l] = Quat::from_rotation_z(-extra_deg.to_radians()) * pose.local[l];
-        pose.local[r] = Quat::from_rotation_z(extra_deg.to_radians()) * pose.local[r];
-        poses.push((format!("arms_down_{extra_deg}"), pose));
+        poses.push((
+            format!("arms_down_{extra_deg}"),
+            Pose::arms_lowered(extra_deg),
+        ));
     }
     // The whole body turned: nothing may assume which way is up.
     for (name, turn) in [
@@ -83,8 +81,10 @@ fn poses() -> Vec<(String, Pose)> {
             PoseName::Bent
         };
         let mut pose = Pose::named(base);
-        let pelvis = idx("pelvis");
-        pose.local[pelvis] = turn * pose.local[pelvis];
+        // Turning the pelvis turns the whole body.
+        if let Some(pelvis) = joint_index("pelvis") {
+            pose.local[pelvis] = turn * pose.local[pelvis];
+        }
         poses.push((name.into(), pose));
     }
     poses

@@ -269,6 +269,16 @@ impl Pose {
         b.pose
     }
 
+    /// The A-pose with both arms lowered by `extra_deg` more, towards the
+    /// thighs (the hands reach them at about 38°, and are fused into them by 44°).
+    pub fn arms_lowered(extra_deg: f32) -> Pose {
+        let mut pose = Pose::named(PoseName::A);
+        let a = extra_deg.to_radians();
+        pose.local[SHOULDER_L] = Quat::from_rotation_z(-a) * pose.local[SHOULDER_L];
+        pose.local[SHOULDER_R] = Quat::from_rotation_z(a) * pose.local[SHOULDER_R];
+        pose
+    }
+
     /// The A-pose with each thigh turned in by `inward_deg` and the shin turned
     /// back out by as much, so that the legs touch from the thighs to the knees
     /// (about 6° on this figure; at 8° the feet merge too): the case

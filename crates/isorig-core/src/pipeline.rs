@@ -1092,7 +1092,6 @@ fn debug_data(
 #[cfg(test)]
 mod tests {
     use super::*;
-
     use crate::mannequin::{self, Pose, PoseName};
 
     #[test]
