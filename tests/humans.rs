@@ -256,6 +256,86 @@ fn shapes_that_are_not_human_are_refused() {
     }
 }
 
+/// A torus has a loop through it, as a body with a hand on its hip does, and
+/// no limbs: the refusal says what it saw.
+#[test]
+fn a_refused_shape_with_loops_through_it_is_told_so() {
+    let torus = isorig_core::volume::mesh_implicit(
+        &|p: Vec3| (glam::Vec2::new(p.x, p.z).length() - 1.0).hypot(p.y) - 0.35,
+        Vec3::splat(-1.5),
+        Vec3::splat(1.5),
+        0.05,
+    );
+    match extract(&torus, &Options::default()) {
+        Err(Error::NotHuman(reason)) => {
+            assert!(reason.contains("1 loop through the body"), "{reason}")
+        }
+        other => panic!(
+            "a torus should be refused, got {:?}",
+            other.map(|r| r.skeleton.joints.len())
+        ),
+    }
+}
+
+/// Hands on the hips sink into them, and each arm closes a loop through the
+/// body. The loops are cut open next to the hands (see `contacts`), and the
+/// arms are rigged from there, with a warning; turned and scaled, the same.
+#[test]
+fn hands_on_the_hips_are_rigged() {
+    let rotation = Mat3::from_quat(Quat::from_rotation_y(2.4) * Quat::from_rotation_x(0.5));
+    let (scale, offset) = (40.0, Vec3::new(5.0, -2.0, 9.0));
+    let transform = |p: Vec3| rotation * p * scale + offset;
+    for both in [true, false] {
+        let m = mannequin::build(&Pose::hands_on_hips(both), 0.02);
+        let moved = TriMesh {
+            positions: m.mesh.positions.iter().map(|p| transform(*p)).collect(),
+            triangles: m.mesh.triangles.clone(),
+        };
+        for (mesh, turned) in [(&m.mesh, false), (&moved, true)] {
+            let what = format!("both {both}, turned {turned}");
+            let result =
+                extract(mesh, &Options::default()).unwrap_or_else(|e| panic!("{what}: {e}"));
+            let t = |p: Vec3| if turned { transform(p) } else { p };
+            let e = errors(&m, &result, &t, if turned { scale } else { 1.0 });
+            let mean = |prefix: &str| {
+                let v: Vec<f32> = e
+                    .iter()
+                    .filter(|(n, _)| n.starts_with(prefix))
+                    .map(|x| x.1)
+                    .collect();
+                v.iter().sum::<f32>() / v.len() as f32
+            };
+            println!(
+                "{what}: elbows {:.2}, wrists {:.2}, shoulders {:.2}, hand tips {:.2}",
+                mean("elbow"),
+                mean("wrist"),
+                mean("shoulder"),
+                mean("hand_tip")
+            );
+            let (name, limb) = worst(&e, &LIMB);
+            assert!(limb < 4.0, "{what}: {name} is {limb:.2} % of height off");
+            let (name, root) = worst(&e, &ROOTS);
+            assert!(root < 3.0, "{what}: {name} is {root:.2} % of height off");
+            assert!(
+                mean("elbow") < 2.0,
+                "{what}: elbows {:.2} % off",
+                mean("elbow")
+            );
+            let (name, tip) = worst(&e, &["hand_tip"]);
+            assert!(tip < 6.0, "{what}: {name} is {tip:.2} % of height off");
+            assert!(
+                result
+                    .skeleton
+                    .warnings
+                    .iter()
+                    .any(|w| w.contains("rest on the body") || w.contains("rests on the body")),
+                "{what}: no warning about the cut in {:?}",
+                result.skeleton.warnings
+            );
+        }
+    }
+}
+
 /// `cargo test --release --test humans report -- --ignored --nocapture` prints
 /// every joint's error for every pose: the numbers behind the limits above.
 #[test]

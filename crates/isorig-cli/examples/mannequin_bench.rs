@@ -1,7 +1,7 @@
 //! Write a bench folder of procedural mannequins, for `isorig eval`: the
 //! project's own check, independent of `../shared/bench`, on poses and
 //! surfaces the bench does not have (legs pressed together, hands resting on
-//! the thighs, the body in pieces).
+//! the thighs or the hips, the body in pieces).
 //!
 //! `cargo run --release -p isorig-cli --example mannequin_bench -- OUT_DIR`
 //! writes `OUT_DIR/<resolution>_<whole|pieces>/<pose>.obj` with a `.json`
@@ -60,13 +60,16 @@ fn poses() -> Vec<(String, Pose)> {
             Pose::legs_pressed_together(deg),
         ));
     }
-    // Arms lowered from the A pose towards (and, at 38°, onto) the thighs.
-    for extra_deg in [20.0f32, 30.0, 38.0] {
+    // Arms lowered from the A pose towards (at 38°, onto; at 46°, into) the thighs.
+    for extra_deg in [20.0f32, 30.0, 38.0, 46.0] {
         poses.push((
             format!("arms_down_{extra_deg}"),
             Pose::arms_lowered(extra_deg),
         ));
     }
+    // Hands on the hips: each arm closes a loop through the body.
+    poses.push(("hands_on_hips".into(), Pose::hands_on_hips(true)));
+    poses.push(("hand_on_hip".into(), Pose::hands_on_hips(false)));
     // The whole body turned: nothing may assume which way is up.
     for (name, turn) in [
         ("stride_on_side", Quat::from_rotation_z(90f32.to_radians())),

@@ -34,6 +34,65 @@ pub struct Extremities {
 /// middle: the tips of the five longest protrusions. Also returns the
 /// persistence of the first six, for the "is this a human" check.
 fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), Error> {
+    let peaks = ranked_peaks(geodesic)?;
+    if peaks.len() < 5 {
+        return Err(Error::NotHuman(format!(
+            "it has {} extremities, not five",
+            peaks.len()
+        )));
+    }
+    let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
+    let persistence: Vec<f32> = peaks.iter().take(6).map(|p| p.1).collect();
+    Ok((points, persistence))
+}
+
+/// A guess at the head top where the five extremities cannot all be told
+/// (a hand resting on a hip hides one): of the ends that stand out, the one with
+/// the smallest sum of distances to the others (the hands are near it, the
+/// feet not much farther from it than from each other); of only three, the
+/// one apart from the feet.
+pub fn likely_head(geodesic: &Geodesic) -> Option<u32> {
+    let peaks = ranked_peaks(geodesic).ok()?;
+    // Ends that stand out: a fifth of the second strongest at least (the first
+    // is the farthest point, of unbounded persistence).
+    let strong = 0.2 * peaks.get(1).map_or(0.0, |p| p.1);
+    let ends: Vec<u32> = peaks
+        .iter()
+        .take(5)
+        .filter(|p| p.1 >= strong)
+        .map(|p| p.0)
+        .collect();
+    if ends.len() < 3 {
+        return None;
+    }
+    let fields: Vec<Vec<f32>> = ends
+        .iter()
+        .map(|&p| geodesic.distances(&[p], GeodesicSolver::Dijkstra))
+        .collect();
+    let apart = |i: usize, j: usize| fields[i][ends[j] as usize];
+    let pick = if ends.len() == 3 {
+        // The feet are the pair nearest in space for how far apart they are
+        // over the body (the legs fold back between them): the pair that
+        // leaves out k.
+        let folded = |k: usize| {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let straight = geodesic
+                .position(ends[i])
+                .distance(geodesic.position(ends[j]));
+            straight / apart(i, j).max(f32::MIN_POSITIVE)
+        };
+        (0..3).min_by(|&a, &b| folded(a).total_cmp(&folded(b)))
+    } else {
+        (0..ends.len()).min_by(|&a, &b| {
+            let sum = |k: usize| (0..ends.len()).map(|j| apart(k, j)).sum::<f32>();
+            sum(a).total_cmp(&sum(b))
+        })
+    };
+    pick.map(|k| ends[k])
+}
+
+/// Persistent maxima of the distance from the body's middle, strongest first.
+fn ranked_peaks(geodesic: &Geodesic) -> Result<Vec<(u32, f32)>, Error> {
     // Three far-apart points, each with its own distance field: the farthest
     // point from an arbitrary start, the farthest from that, and the farthest
     // from both.
@@ -82,15 +141,7 @@ fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), E
             peaks = again;
         }
     }
-    if peaks.len() < 5 {
-        return Err(Error::NotHuman(format!(
-            "it has {} extremities, not five",
-            peaks.len()
-        )));
-    }
-    let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
-    let persistence: Vec<f32> = peaks.iter().take(6).map(|p| p.1).collect();
-    Ok((points, persistence))
+    Ok(peaks)
 }
 
 /// Persistent maxima of the distance from the vertex whose largest distance

@@ -110,6 +110,11 @@ impl Geodesic {
         }
     }
 
+    /// Where vertex `v` is.
+    pub fn position(&self, v: u32) -> Vec3 {
+        self.positions[v as usize]
+    }
+
     pub fn vertex_count(&self) -> usize {
         self.positions.len()
     }

@@ -30,6 +30,9 @@ pub enum Rule {
     /// Placed at the middle of its range: the limb is straight there, or its
     /// centreline does not reach the range.
     Proportion,
+    /// At the end of a limb cut open where its hand or foot rests on the body
+    /// (see [`crate::contacts`]).
+    AtCut,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

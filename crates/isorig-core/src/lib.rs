@@ -2,7 +2,8 @@
 //!
 //! The pipeline reads as the module list, in the order it runs:
 //! [`mesh`] (load, weld, clean) → [`volume`] (a watertight working surface for
-//! many-piece inputs) → [`geodesic`] → [`features`] (five extremities, left and
+//! many-piece inputs; [`contacts`] cuts open the loops a hand resting on the
+//! body makes) → [`geodesic`] → [`features`] (five extremities, left and
 //! right) → [`isolines`] → [`centreline`] (with [`fused`] for legs pressed
 //! together) → [`joints`] → [`skeleton`]; [`pipeline`]
 //! runs them in order and times each stage. [`mannequin`] builds procedural test
@@ -12,6 +13,7 @@
 //! returns plain data.
 
 pub mod centreline;
+pub mod contacts;
 pub mod error;
 pub mod features;
 pub mod fused;

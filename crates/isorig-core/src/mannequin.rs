@@ -279,6 +279,22 @@ impl Pose {
         pose
     }
 
+    /// Hands on the hips, elbows out: each upper arm 50° below the
+    /// horizontal, each forearm bent 80° further down and in, so the hands sink
+    /// into the hips and each arm closes a loop with the body. With `both`
+    /// false only the left arm does; the right one hangs as in the A-pose.
+    pub fn hands_on_hips(both: bool) -> Pose {
+        let mut pose = Pose::named(PoseName::A);
+        let (upper, fore) = (50f32.to_radians(), 80f32.to_radians());
+        pose.local[SHOULDER_L] = Quat::from_rotation_z(-upper);
+        pose.local[ELBOW_L] = Quat::from_rotation_z(-fore);
+        if both {
+            pose.local[SHOULDER_R] = Quat::from_rotation_z(upper);
+            pose.local[ELBOW_R] = Quat::from_rotation_z(fore);
+        }
+        pose
+    }
+
     /// The A-pose with each thigh turned in by `inward_deg` and the shin turned
     /// back out by as much, so that the legs touch from the thighs to the knees
     /// (about 6° on this figure; at 8° the feet merge too): the case

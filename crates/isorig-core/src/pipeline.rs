@@ -6,11 +6,15 @@
 //!    anything else (armour shells, separate limb segments, open scans, very
 //!    large meshes) is replaced by a watertight proxy of its solid ([`volume`]),
 //!    built in the mesh's principal frame so that it turns with the input.
+//!    Where a closed surface shows no human because a hand rests on the body
+//!    (the arm closes a loop through it), the loop is cut open ([`contacts`])
+//!    and the surface tried again.
 //! 3. **geodesic**: the five extremities and their distance fields ([`features`]).
 //! 4. **isolines**: limb regions and centrelines ([`isolines`], [`centreline`]).
 //! 5. **joints**: limb joints ([`joints`]), then the whole named skeleton ([`skeleton`]).
 
 use crate::centreline::{self, Centreline};
+use crate::contacts;
 use crate::features::{self, FeatureFields};
 use crate::fused;
 use crate::geodesic::Geodesic;
@@ -534,6 +538,9 @@ fn left_out_warning(surface: &TriMesh, from_head: &[f32]) -> Option<String> {
 /// same-side pairs at the same index (sides are decided at the end).
 pub struct Limb {
     pub tip: u32,
+    /// Where the limb's end is: the tip vertex, or, on a limb cut open where
+    /// its hand or foot rests on the body, an estimate past the cut.
+    pub tip_point: Vec3,
     /// Distance from the limb's tip.
     pub from_tip: Vec<f32>,
     /// Vertices of the limb: beyond its separation level in the head's field.
@@ -569,34 +576,56 @@ fn extract_loaded(
     // found on the surface nearest the input (the later ones are fallbacks,
     // and a proxy's reason, such as a hand fused into the body, says less).
     let mut first_refusal = None;
+    let mut loops_cut = 0;
     for &kind in &attempts {
         progress("surface");
         let WorkingSurface {
-            mesh: surface,
+            mesh: mut surface,
             bridges,
-            note,
+            mut note,
         } = working_surface(loaded, kind, options)?;
         lap("surface", &mut timings);
         progress("geodesic");
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
-        let result = features::find(&geodesic, options.solver);
-        lap("geodesic", &mut timings);
-        let result = result.and_then(|mut fields| {
-            progress("isolines");
-            let one_piece = bridges.is_empty();
-            let (limbs, crotch) = trace_limbs(&surface, &geodesic, &fields, one_piece, options)?;
-            // Legs pressed together part lower than they join the trunk; from
-            // here on the trunk ends where they join it.
-            fields.leg_separation = crotch;
-            Ok((fields, limbs))
-        });
+        let mut result = find_and_trace(
+            &surface,
+            &geodesic,
+            &bridges,
+            false,
+            options,
+            &mut |stage| {
+                lap(stage, &mut timings);
+                progress("isolines");
+            },
+        );
+        // A hand resting on the body closes a loop through it: cut the loop
+        // open where the head's paths round it meet, and look again.
+        if matches!(result, Err(Error::NotHuman(_))) && bridges.is_empty() {
+            let cut = features::likely_head(&geodesic)
+                .and_then(|head| contacts::cut_loops(&surface, head));
+            lap("surface", &mut timings);
+            if let Some((cut, loops)) = cut {
+                let cut_geodesic = Geodesic::new(&cut);
+                let again = find_and_trace(&cut, &cut_geodesic, &[], true, options, &mut |stage| {
+                    lap(stage, &mut timings)
+                });
+                if again.is_ok() {
+                    surface = cut;
+                    let plural = if loops == 1 { "" } else { "s" };
+                    note = format!("{note}, {loops} loop{plural} through the body cut open");
+                    loops_cut = loops;
+                    result = again;
+                }
+            }
+        }
+        lap("isolines", &mut timings);
         match result {
             Ok((fields, limbs)) => {
                 found = Some((surface, note, fields, limbs));
                 break;
             }
             Err(Error::NotHuman(reason)) => {
-                first_refusal.get_or_insert(reason);
+                first_refusal.get_or_insert_with(|| say_why_loops(reason, &surface, &bridges));
             }
             Err(e) => return Err(e),
         }
@@ -640,6 +669,16 @@ fn extract_loaded(
     let features = skeleton_positions.features;
     let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);
     skeleton.warnings.append(&mut skeleton_positions.warnings);
+    if loops_cut > 0 {
+        let (what, plural) = if loops_cut == 1 {
+            ("a hand or foot rests", "")
+        } else {
+            ("hands or feet rest", "s")
+        };
+        skeleton.warnings.push(format!(
+            "{what} on the body, closing {loops_cut} loop{plural} through it: cut open there, each such limb ends just short of its hand or foot, and its wrist or ankle and its tip are estimates"
+        ));
+    }
     if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
         skeleton.warnings.push(warning);
     }
@@ -658,6 +697,99 @@ fn extract_loaded(
         )
     });
     Ok(Extraction { skeleton, debug })
+}
+
+/// The five extremities on one surface, then the four limbs. `geodesic_done`
+/// is told "geodesic" once the extremities are found. `loops_cut`: the
+/// surface was cut open where a hand or foot rests on the body.
+fn find_and_trace(
+    surface: &TriMesh,
+    geodesic: &Geodesic,
+    bridges: &[(u32, u32)],
+    loops_cut: bool,
+    options: &Options,
+    geodesic_done: &mut dyn FnMut(&str),
+) -> Result<(FeatureFields, Vec<Limb>), Error> {
+    let result = features::find(geodesic, options.solver);
+    geodesic_done("geodesic");
+    let mut fields = result?;
+    let one_piece = bridges.is_empty();
+    let (mut limbs, crotch) = trace_limbs(surface, geodesic, &fields, one_piece, options)?;
+    if loops_cut {
+        end_cut_limbs(surface, &fields, &mut limbs, options);
+    }
+    // Legs pressed together part lower than they join the trunk; from here on
+    // the trunk ends where they join it.
+    fields.leg_separation = crotch;
+    Ok((fields, limbs))
+}
+
+/// A hand (or foot) resting on the body is cut off just short of it (see
+/// [`contacts`]), and its limb ends at the cut. Its distances from the tip
+/// then lack the hand's length, and its joints would be searched too near
+/// the end: count them from where the hand's end would be, put the wrist at
+/// the cut, and the hand's end a hand's length past it, along the forearm.
+fn end_cut_limbs(surface: &TriMesh, fields: &FeatureFields, limbs: &mut [Limb], options: &Options) {
+    let on_cut = surface.border_vertices();
+    for (i, limb) in limbs.iter_mut().enumerate() {
+        let is_arm = i < 2;
+        // The vertices of a cut near this limb's tip: its end.
+        let near = CUT_NEAR_TIP * fields.body_length;
+        let cut: Vec<Vec3> = (0..surface.positions.len())
+            .filter(|&v| on_cut[v] && limb.from_tip[v] < near)
+            .map(|v| surface.positions[v])
+            .collect();
+        if cut.is_empty() {
+            continue;
+        }
+        let end = cut.iter().sum::<Vec3>() / cut.len() as f32;
+        let missing = if is_arm { CUT_HAND } else { CUT_FOOT } * fields.body_length;
+        for section in &mut limb.centreline.sections {
+            section.level += missing;
+        }
+        place_joints(limb, is_arm, fields.body_length, options);
+        limb.distal = JointChoice {
+            position: end,
+            section: None,
+            rule: joints::Rule::AtCut,
+            angle_deg: 180.0,
+        };
+        // Along the last stretch before the cut.
+        let back = limb
+            .centreline
+            .sections
+            .iter()
+            .find(|s| s.level >= missing + CUT_DIRECTION * fields.body_length)
+            .map_or(limb.proximal.position, |s| s.centre);
+        let along = (end - back).normalize_or_zero();
+        limb.tip_point = end + along * missing;
+    }
+}
+
+/// How near a limb's tip (body lengths) a cut must be to be its end.
+const CUT_NEAR_TIP: f32 = 0.05;
+/// Tip to wrist and toe to ankle, in body lengths (the middle of the ranges
+/// measured on artist rigs, see [`joint_rules`]).
+const CUT_HAND: f32 = 0.12;
+const CUT_FOOT: f32 = 0.13;
+/// How far back from the cut the direction of the limb's end is taken.
+const CUT_DIRECTION: f32 = 0.06;
+
+/// A refusal on a closed surface that loops through itself says so: a hand
+/// resting on a hip, or two hands joined, closes a loop through the body, and
+/// the limb it belongs to then joins the trunk at its tip. That is the likely
+/// reason, and the user can do something about it.
+fn say_why_loops(reason: String, surface: &TriMesh, bridges: &[(u32, u32)]) -> String {
+    if !bridges.is_empty() || !is_closed(surface) {
+        return reason;
+    }
+    match surface.handles() {
+        0 => reason,
+        loops => format!(
+            "{reason}; its surface closes {loops} loop{} through the body, as a hand resting on a hip or hands joined together do: pose the hands apart from the body",
+            if loops == 1 { "" } else { "s" }
+        ),
+    }
 }
 
 /// The four limbs' regions, centrelines and joints, arms first. Refuses (as
@@ -838,6 +970,7 @@ fn trace_limb(
     };
     Limb {
         tip,
+        tip_point: surface.positions[tip as usize],
         from_tip,
         region,
         centreline,

@@ -283,7 +283,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     if limbs.len() != 4 {
         return Err(Error::NotHuman("it does not have four limbs".into()));
     }
-    let tip = |i: usize| parts.positions[limbs[i].tip as usize];
+    let tip = |i: usize| limbs[i].tip_point;
     let [first_armpit, second_armpit] = {
         let [a, b] = parts.arm_separation;
         [a.min(b), a.max(b)]
@@ -465,7 +465,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             ("ankle", "knee")
         };
         for (choice, joint) in [(&limb.distal, distal), (&limb.proximal, proximal)] {
-            if choice.section.is_none() {
+            if choice.section.is_none() && choice.rule != Rule::AtCut {
                 let side = if name.ends_with('l') { "left" } else { "right" };
                 warnings.push(format!(
                     "the {side} {joint} was placed by proportion: the isolines along that limb stop short of it"
@@ -518,6 +518,7 @@ mod tests {
         };
         Limb {
             tip: 0,
+            tip_point: Vec3::ZERO,
             from_tip: Vec::new(),
             region: Vec::new(),
             centreline: Centreline { sections },
