@@ -600,7 +600,8 @@ fn extract_loaded(
         );
         // A hand resting on the body closes a loop through it: cut the loop
         // open where the head's paths round it meet, and look again.
-        if matches!(result, Err(Error::NotHuman(_))) && bridges.is_empty() {
+        if matches!(result, Err(Error::NotHuman(_))) && bridges.is_empty() && surface.handles() > 0
+        {
             let cut = features::likely_head(&geodesic)
                 .and_then(|head| contacts::cut_loops(&surface, head));
             lap("surface", &mut timings);
