@@ -576,7 +576,6 @@ fn extract_loaded(
     // found on the surface nearest the input (the later ones are fallbacks,
     // and a proxy's reason, such as a hand fused into the body, says less).
     let mut first_refusal = None;
-    let mut loops_cut = 0;
     for &kind in &attempts {
         progress("surface");
         let WorkingSurface {
@@ -587,34 +586,29 @@ fn extract_loaded(
         lap("surface", &mut timings);
         progress("geodesic");
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
-        let mut result = find_and_trace(
-            &surface,
-            &geodesic,
-            &bridges,
-            false,
-            options,
-            &mut |stage| {
+        let mut result =
+            find_and_trace(&surface, &geodesic, &bridges, None, options, &mut |stage| {
                 lap(stage, &mut timings);
                 progress("isolines");
-            },
-        );
+            });
         // A hand resting on the body closes a loop through it: cut the loop
         // open where the head's paths round it meet, and look again.
-        if matches!(result, Err(Error::NotHuman(_))) && bridges.is_empty() && surface.handles() > 0
-        {
-            let cut = features::likely_head(&geodesic)
-                .and_then(|head| contacts::cut_loops(&surface, head));
+        if matches!(result, Err(Error::NotHuman(_))) {
+            let cut = cut_at_contacts(&surface, &bridges, &geodesic);
             lap("surface", &mut timings);
-            if let Some((cut, loops)) = cut {
-                let cut_geodesic = Geodesic::new(&cut);
-                let again = find_and_trace(&cut, &cut_geodesic, &[], true, options, &mut |stage| {
-                    lap(stage, &mut timings)
-                });
+            if let Some(cut) = cut {
+                let cut_geodesic = Geodesic::new(&cut.mesh);
+                let again = find_and_trace(
+                    &cut.mesh,
+                    &cut_geodesic,
+                    &[],
+                    Some(&cut.cuts),
+                    options,
+                    &mut |stage| lap(stage, &mut timings),
+                );
                 if again.is_ok() {
-                    surface = cut;
-                    let plural = if loops == 1 { "" } else { "s" };
-                    note = format!("{note}, {loops} loop{plural} through the body cut open");
-                    loops_cut = loops;
+                    surface = cut.mesh;
+                    note.push_str(&cut.note);
                     result = again;
                 }
             }
@@ -670,16 +664,6 @@ fn extract_loaded(
     let features = skeleton_positions.features;
     let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);
     skeleton.warnings.append(&mut skeleton_positions.warnings);
-    if loops_cut > 0 {
-        let (what, plural) = if loops_cut == 1 {
-            ("a hand or foot rests", "")
-        } else {
-            ("hands or feet rest", "s")
-        };
-        skeleton.warnings.push(format!(
-            "{what} on the body, closing {loops_cut} loop{plural} through it: cut open there, each such limb ends just short of its hand or foot, and its wrist or ankle and its tip are estimates"
-        ));
-    }
     if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
         skeleton.warnings.push(warning);
     }
@@ -701,13 +685,13 @@ fn extract_loaded(
 }
 
 /// The five extremities on one surface, then the four limbs. `geodesic_done`
-/// is told "geodesic" once the extremities are found. `loops_cut`: the
-/// surface was cut open where a hand or foot rests on the body.
+/// is told "geodesic" once the extremities are found. `cuts`: the vertices
+/// where the surface was cut open, where a hand or foot rests on the body.
 fn find_and_trace(
     surface: &TriMesh,
     geodesic: &Geodesic,
     bridges: &[(u32, u32)],
-    loops_cut: bool,
+    cuts: Option<&[bool]>,
     options: &Options,
     geodesic_done: &mut dyn FnMut(&str),
 ) -> Result<(FeatureFields, Vec<Limb>), Error> {
@@ -716,8 +700,8 @@ fn find_and_trace(
     let mut fields = result?;
     let one_piece = bridges.is_empty();
     let (mut limbs, crotch) = trace_limbs(surface, geodesic, &fields, one_piece, options)?;
-    if loops_cut {
-        end_cut_limbs(surface, &fields, &mut limbs, options);
+    if let Some(cuts) = cuts {
+        end_cut_limbs(surface, &fields, &mut limbs, cuts, options);
     }
     // Legs pressed together part lower than they join the trunk; from here on
     // the trunk ends where they join it.
@@ -730,8 +714,13 @@ fn find_and_trace(
 /// then lack the hand's length, and its joints would be searched too near
 /// the end: count them from where the hand's end would be, put the wrist at
 /// the cut, and the hand's end a hand's length past it, along the forearm.
-fn end_cut_limbs(surface: &TriMesh, fields: &FeatureFields, limbs: &mut [Limb], options: &Options) {
-    let on_cut = surface.border_vertices();
+fn end_cut_limbs(
+    surface: &TriMesh,
+    fields: &FeatureFields,
+    limbs: &mut [Limb],
+    on_cut: &[bool],
+    options: &Options,
+) {
     for (i, limb) in limbs.iter_mut().enumerate() {
         let is_arm = i < 2;
         // The vertices of a cut near this limb's tip: its end.
@@ -765,6 +754,38 @@ fn end_cut_limbs(surface: &TriMesh, fields: &FeatureFields, limbs: &mut [Limb], 
         let along = (end - back).normalize_or_zero();
         limb.tip_point = end + along * missing;
     }
+}
+
+/// A closed surface cut open where a hand or foot rests on the body (see
+/// [`contacts`]), and its border: the cuts.
+struct CutSurface {
+    mesh: TriMesh,
+    cuts: Vec<bool>,
+    /// Said of the surface, after its own note.
+    note: String,
+}
+
+/// The surface a refused closed one becomes with the loops that hands or
+/// feet resting on the body close through it cut open; `None` where there is
+/// nothing to cut. (Pieces joined by bridges are not cut: the tree of pieces,
+/// [`SurfaceKind::BridgedTree`], drops the seams that close loops.)
+fn cut_at_contacts(
+    surface: &TriMesh,
+    bridges: &[(u32, u32)],
+    geodesic: &Geodesic,
+) -> Option<CutSurface> {
+    if !bridges.is_empty() || surface.handles() == 0 {
+        return None;
+    }
+    let head = features::likely_head(geodesic)?;
+    let (mesh, loops) = contacts::cut_loops(surface, head)?;
+    let cuts = mesh.border_vertices();
+    let plural = if loops == 1 { "" } else { "s" };
+    Some(CutSurface {
+        mesh,
+        cuts,
+        note: format!(", {loops} loop{plural} through the body cut open"),
+    })
 }
 
 /// How near a limb's tip (body lengths) a cut must be to be its end.

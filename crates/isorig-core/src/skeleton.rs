@@ -459,14 +459,19 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     // by proportion alone: say so. (A straight elbow placed by proportion, on a
     // full centreline, is the rule working as meant.)
     for (limb, name) in limbs.iter().zip(limb_names) {
-        let (distal, proximal) = if name.starts_with("arm") {
-            ("wrist", "elbow")
+        let side = if name.ends_with('l') { "left" } else { "right" };
+        let (limb_name, end, distal, proximal) = if name.starts_with("arm") {
+            ("arm", "hand", "wrist", "elbow")
         } else {
-            ("ankle", "knee")
+            ("leg", "foot", "ankle", "knee")
         };
+        if limb.distal.rule == Rule::AtCut {
+            warnings.push(format!(
+                "the {side} {end} rests on the body: the {limb_name} was cut free just short of it, and its {distal} and {end} tip are estimates"
+            ));
+        }
         for (choice, joint) in [(&limb.distal, distal), (&limb.proximal, proximal)] {
             if choice.section.is_none() && choice.rule != Rule::AtCut {
-                let side = if name.ends_with('l') { "left" } else { "right" };
                 warnings.push(format!(
                     "the {side} {joint} was placed by proportion: the isolines along that limb stop short of it"
                 ));
