@@ -541,6 +541,8 @@ pub struct Limb {
     /// Where the limb's end is: the tip vertex, or, on a limb cut open where
     /// its hand or foot rests on the body, an estimate past the cut.
     pub tip_point: Vec3,
+    /// The limb was cut free where its hand or foot rests on the body.
+    pub ends_at_cut: bool,
     /// Distance from the limb's tip.
     pub from_tip: Vec<f32>,
     /// Vertices of the limb: beyond its separation level in the head's field.
@@ -721,39 +723,70 @@ fn end_cut_limbs(
     on_cut: &[bool],
     options: &Options,
 ) {
+    let length = fields.body_length;
+    // Where each limb ends at a cut: the centre of the cut's vertices near its tip.
+    let ends: Vec<Option<Vec3>> = limbs
+        .iter()
+        .map(|limb| {
+            let cut: Vec<Vec3> = (0..surface.positions.len())
+                .filter(|&v| on_cut[v] && limb.from_tip[v] < CUT_NEAR_TIP * length)
+                .map(|v| surface.positions[v])
+                .collect();
+            (!cut.is_empty()).then(|| cut.iter().sum::<Vec3>() / cut.len() as f32)
+        })
+        .collect();
+    let spans: Vec<f32> = limbs.iter().map(limb_span).collect();
     for (i, limb) in limbs.iter_mut().enumerate() {
-        let is_arm = i < 2;
-        // The vertices of a cut near this limb's tip: its end.
-        let near = CUT_NEAR_TIP * fields.body_length;
-        let cut: Vec<Vec3> = (0..surface.positions.len())
-            .filter(|&v| on_cut[v] && limb.from_tip[v] < near)
-            .map(|v| surface.positions[v])
-            .collect();
-        if cut.is_empty() {
+        let Some(end) = ends[i] else {
             continue;
-        }
-        let end = cut.iter().sum::<Vec3>() / cut.len() as f32;
-        let missing = if is_arm { CUT_HAND } else { CUT_FOOT } * fields.body_length;
+        };
+        let is_arm = i < 2;
+        let whole = if is_arm { CUT_HAND } else { CUT_FOOT } * length;
+        // How much the cut took off: the limb on the other side tells, if it
+        // is whole; for an arm, else the legs do. A hand on a hip loses about
+        // all of itself; two hands joined are cut between them, and keep most.
+        let other = i ^ 1;
+        let legs_whole = ends[2].is_none() && ends[3].is_none();
+        let reference = if ends[other].is_none() {
+            Some(spans[other])
+        } else if is_arm && legs_whole {
+            Some(ARM_TO_LEG * 0.5 * (spans[2] + spans[3]))
+        } else {
+            None
+        };
+        let missing = reference.map_or(whole, |r| (r - spans[i]).clamp(0.0, whole));
         for section in &mut limb.centreline.sections {
             section.level += missing;
         }
-        place_joints(limb, is_arm, fields.body_length, options);
-        limb.distal = JointChoice {
-            position: end,
-            section: None,
-            rule: joints::Rule::AtCut,
-            angle_deg: 180.0,
-        };
-        // Along the last stretch before the cut.
+        place_joints(limb, is_arm, length, options);
+        if missing > 0.5 * whole {
+            limb.distal = JointChoice {
+                position: end,
+                section: None,
+                rule: joints::Rule::AtCut,
+                angle_deg: 180.0,
+            };
+        }
+        // The end goes on along the last stretch before the cut.
         let back = limb
             .centreline
             .sections
             .iter()
-            .find(|s| s.level >= missing + CUT_DIRECTION * fields.body_length)
+            .find(|s| s.level >= missing + CUT_DIRECTION * length)
             .map_or(limb.proximal.position, |s| s.centre);
         let along = (end - back).normalize_or_zero();
         limb.tip_point = end + along * missing;
+        limb.ends_at_cut = true;
     }
+}
+
+/// A limb's length: the farthest its own region reaches from its tip.
+fn limb_span(limb: &Limb) -> f32 {
+    limb.region
+        .iter()
+        .zip(&limb.from_tip)
+        .filter(|(inside, d)| **inside && d.is_finite())
+        .fold(0.0f32, |m, (_, d)| m.max(*d))
 }
 
 /// A closed surface cut open where a hand or foot rests on the body (see
@@ -794,6 +827,9 @@ const CUT_NEAR_TIP: f32 = 0.05;
 /// measured on artist rigs, see [`joint_rules`]).
 const CUT_HAND: f32 = 0.12;
 const CUT_FOOT: f32 = 0.13;
+/// An arm's length over a leg's, as [`limb_span`] measures them (bench rigs
+/// and the mannequin standing: 0.61–0.79).
+const ARM_TO_LEG: f32 = 0.7;
 /// How far back from the cut the direction of the limb's end is taken.
 const CUT_DIRECTION: f32 = 0.06;
 
@@ -867,16 +903,8 @@ fn trace_limbs(
     for (i, limb) in limbs.iter_mut().enumerate() {
         place_joints(limb, i < 2, fields.body_length, options);
     }
-    // A limb's length: the farthest its own region reaches from its tip.
-    let span = |l: &Limb| {
-        l.region
-            .iter()
-            .zip(&l.from_tip)
-            .filter(|(inside, d)| **inside && d.is_finite())
-            .fold(0.0f32, |m, (_, d)| m.max(*d))
-    };
     for (pair, name) in [([0, 1], "arms"), ([2, 3], "legs")] {
-        let (a, b) = (span(&limbs[pair[0]]), span(&limbs[pair[1]]));
+        let (a, b) = (limb_span(&limbs[pair[0]]), limb_span(&limbs[pair[1]]));
         if a.max(b) > 1.8 * a.min(b) {
             return Err(Error::NotHuman(format!(
                 "its two {name} differ too much in length (a hand or foot may rest against the body)"
@@ -993,6 +1021,7 @@ fn trace_limb(
     Limb {
         tip,
         tip_point: surface.positions[tip as usize],
+        ends_at_cut: false,
         from_tip,
         region,
         centreline,

@@ -465,9 +465,9 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         } else {
             ("leg", "foot", "ankle", "knee")
         };
-        if limb.distal.rule == Rule::AtCut {
+        if limb.ends_at_cut {
             warnings.push(format!(
-                "the {side} {end} rests on the body: the {limb_name} was cut free just short of it, and its {distal} and {end} tip are estimates"
+                "the {side} {end} rests on the body: the {limb_name} was cut free there, and its {end} tip is an estimate"
             ));
         }
         for (choice, joint) in [(&limb.distal, distal), (&limb.proximal, proximal)] {
@@ -524,6 +524,7 @@ mod tests {
         Limb {
             tip: 0,
             tip_point: Vec3::ZERO,
+            ends_at_cut: false,
             from_tip: Vec::new(),
             region: Vec::new(),
             centreline: Centreline { sections },
