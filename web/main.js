@@ -529,9 +529,9 @@ $('rebind').addEventListener('click', rebind);
 
 // ---- the demo mannequin ---------------------------------------------------------
 
-const POSES = ['a', 't', 'arms_raised', 'bent', 'sitting', 'crouching', 'stride'];
+const POSES = ['a', 't', 'arms_raised', 'bent', 'sitting', 'crouching', 'stride', 'hands_on_hips'];
 $('pose').replaceChildren(...POSES.map((p) => {
-  const o = el('option', p.replace('_', ' '));
+  const o = el('option', p.replaceAll('_', ' '));
   o.value = p;
   return o;
 }));

@@ -125,6 +125,26 @@ test('a picked OBJ gets a new skeleton; x-ray and overlays draw', async ({ page,
   expect(foreign).toEqual([]);
 });
 
+test('the hands-on-hips demo is rigged, with the hands said to rest on the body', async ({ page }) => {
+  const errors = await openApp(page);
+  await page.locator('#pose').selectOption('hands_on_hips');
+  await expect(page.locator('body')).toHaveAttribute('data-runs', '2');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  await expect(page.locator('body')).toHaveAttribute('data-joints', '22');
+  await expect(page.locator('#warnings')).toContainText('left hand rests on the body');
+  await expect(page.locator('#warnings')).toContainText('right hand rests on the body');
+  // Each elbow sits out to its side of the shoulders, as the arms bend out.
+  const at = await page.evaluate(() => {
+    const { names, joints } = window.isorig.lastResult;
+    const x = (n) => joints[3 * names.indexOf(n)];
+    return { el: x('elbow_l'), sl: x('shoulder_l'), er: x('elbow_r'), sr: x('shoulder_r') };
+  });
+  expect(Math.sign(at.el - at.sl)).toBe(Math.sign(at.sl - at.sr));
+  expect(Math.sign(at.er - at.sr)).toBe(Math.sign(at.sr - at.sl));
+  await page.screenshot({ path: shot('hands-on-hips.png') });
+  expect(errors).toEqual([]);
+});
+
 test('an STL in another frame and scale is rigged and framed', async ({ page }) => {
   const errors = await openApp(page);
   await page.locator('#file').setInputFiles({ name: 'bent.stl', mimeType: 'model/stl', buffer: bentStl });

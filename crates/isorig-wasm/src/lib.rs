@@ -63,10 +63,26 @@ pub fn joint_names() -> Vec<String> {
     JOINT_NAMES.iter().map(|n| n.to_string()).collect()
 }
 
-/// The names of the procedural mannequin's poses.
+/// The names of the procedural mannequin's poses: the named test poses, then
+/// hands on the hips (each arm closes a loop through the body, see
+/// `isorig_core::contacts`).
 #[wasm_bindgen]
 pub fn pose_names() -> Vec<String> {
-    PoseName::ALL.iter().map(|p| p.name().to_string()).collect()
+    PoseName::ALL
+        .iter()
+        .map(|p| p.name())
+        .chain([HANDS_ON_HIPS])
+        .map(String::from)
+        .collect()
+}
+
+const HANDS_ON_HIPS: &str = "hands_on_hips";
+
+fn pose_by_name(name: &str) -> Option<Pose> {
+    if name == HANDS_ON_HIPS {
+        return Some(Pose::hands_on_hips(true));
+    }
+    PoseName::from_name(name).map(Pose::named)
 }
 
 /// A triangle mesh copied out of wasm.
@@ -100,7 +116,7 @@ impl MeshArrays {
 }
 
 /// The procedural human in a named pose (`t`, `a`, `arms_raised`, `bent`,
-/// `sitting`, `crouching`, `stride`), meshed with cells of `cell` metres
+/// `sitting`, `crouching`, `stride`, `hands_on_hips`), meshed with cells of `cell` metres
 /// (0.02 gives a few thousand vertices). Y is up, metres.
 #[wasm_bindgen]
 pub fn mannequin(pose: &str, cell: f32) -> Result<MeshArrays, JsError> {
@@ -108,11 +124,9 @@ pub fn mannequin(pose: &str, cell: f32) -> Result<MeshArrays, JsError> {
 }
 
 fn build_mannequin(pose: &str, cell: f32) -> Result<MeshArrays, String> {
-    let name = PoseName::from_name(pose).ok_or_else(|| {
-        let known: Vec<_> = PoseName::ALL.iter().map(|p| p.name()).collect();
-        format!("unknown pose '{pose}' (one of {})", known.join(", "))
-    })?;
-    let built = mannequin::build(&Pose::named(name), cell);
+    let named = pose_by_name(pose)
+        .ok_or_else(|| format!("unknown pose '{pose}' (one of {})", pose_names().join(", ")))?;
+    let built = mannequin::build(&named, cell);
     let (positions, indices) = convert::mesh_arrays(&built.mesh);
     Ok(MeshArrays {
         positions,
@@ -312,6 +326,13 @@ mod tests {
         let n = (m.positions.len() / 3) as u32;
         assert!(m.indices.iter().all(|&i| i < n));
         assert_eq!(m.joints.len(), 66);
+    }
+
+    #[test]
+    fn hands_on_the_hips_are_a_demo_pose() {
+        assert!(pose_names().iter().any(|p| p == "hands_on_hips"));
+        let m = build_mannequin("hands_on_hips", 0.03).unwrap();
+        assert!(!m.indices.is_empty());
     }
 
     #[test]
