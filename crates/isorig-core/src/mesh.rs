@@ -137,14 +137,21 @@ impl TriMesh {
 
     /// Unique undirected edges, each as (lower, higher) vertex index.
     pub fn edges(&self) -> Vec<(u32, u32)> {
-        let mut edges: Vec<(u32, u32)> = self
+        let mut edges = self.sides();
+        edges.dedup();
+        edges
+    }
+
+    /// The three sides of every triangle as (lower, higher) vertex index,
+    /// sorted: an edge appears once per triangle on it.
+    pub fn sides(&self) -> Vec<(u32, u32)> {
+        let mut sides: Vec<(u32, u32)> = self
             .triangles
             .iter()
             .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
             .collect();
-        edges.sort_unstable();
-        edges.dedup();
-        edges
+        sides.sort_unstable();
+        sides
     }
 
     /// Connected components by shared vertices: component index per vertex and the count.
@@ -184,12 +191,7 @@ impl TriMesh {
 
     /// Which vertices lie on the surface's border: on an edge of one triangle only.
     pub fn border_vertices(&self) -> Vec<bool> {
-        let mut sides: Vec<(u32, u32)> = self
-            .triangles
-            .iter()
-            .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
-            .collect();
-        sides.sort_unstable();
+        let sides = self.sides();
         let mut border = vec![false; self.positions.len()];
         for run in sides.chunk_by(|a, b| a == b).filter(|run| run.len() == 1) {
             border[run[0].0 as usize] = true;

@@ -504,13 +504,9 @@ fn frame_extent(mesh: &TriMesh) -> Vec3 {
 
 /// Every edge is shared by exactly two triangles.
 fn is_closed(mesh: &TriMesh) -> bool {
-    let mut edges: Vec<(u32, u32)> = mesh
-        .triangles
-        .iter()
-        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
-        .collect();
-    edges.sort_unstable();
-    edges.chunk_by(|a, b| a == b).all(|run| run.len() == 2)
+    mesh.sides()
+        .chunk_by(|a, b| a == b)
+        .all(|run| run.len() == 2)
 }
 
 /// Pieces the head's distance never reaches (a second figure in the file, a
