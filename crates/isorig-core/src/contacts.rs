@@ -28,11 +28,12 @@ use crate::pipeline::GeodesicSolver;
 use crate::TriMesh;
 
 /// The surface with its loops through the body cut open, and how many were
-/// cut; `None` when none could be (or the surface has more handles than this
-/// handles, 32: not a body with its hands on it). `head` is a vertex at the
-/// top of the head: the loops are cut where they are farthest from it.
+/// cut; `None` when none could be, or when it has more than 32 (not a body
+/// with its hands on it). `head` is a vertex at the top of the head: the
+/// loops are cut where they are farthest from it.
 pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
-    let handles = Topology::new(mesh).count(|_| true).handles;
+    let topology = Topology::new(mesh);
+    let handles = topology.count(|_| true).handles;
     if handles == 0 || handles > 32 || head as usize >= mesh.positions.len() {
         return None;
     }
@@ -54,7 +55,6 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
     }
     let mut stretches: Vec<(u64, Vec<(u32, u32)>)> = classes.into_iter().collect();
     stretches.sort_by_key(|(class, edges)| (edges.len(), *class));
-    let topology = Topology::new(mesh);
     let mut removed = vec![false; mesh.triangles.len()];
     let mut best: Option<(Vec<bool>, usize)> = None;
     for (_, edges) in stretches {
@@ -96,7 +96,6 @@ fn edge(a: u32, b: u32) -> (u32, u32) {
     (a.min(b), a.max(b))
 }
 
-/// The edges off the tree whose loops go through a handle.
 /// The edges off the tree whose loops go through a handle, each with its loop's
 /// class: which left-over loops it crosses, one bit each.
 fn edges_through_handles(mesh: &TriMesh, tree: &PathTree) -> Option<Vec<((u32, u32), u64)>> {
