@@ -39,6 +39,12 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
     }
     let geodesic = Geodesic::new(mesh);
     let distance = geodesic.distances(&[head], GeodesicSolver::Dijkstra);
+    // The farthest any point is from the head: about the body's length.
+    let reach = distance
+        .iter()
+        .copied()
+        .filter(|d| d.is_finite())
+        .fold(0.0f32, f32::max);
     let tree = PathTree::new(&geodesic, &distance, head);
     let through = edges_through_handles(mesh, &tree)?;
 
@@ -66,7 +72,10 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
             }
         }
         let shape = topology.count(|t| !trial[t]);
-        if shape.pieces != 1 {
+        // A cut across an arm or between two hands leaves rings about as
+        // long as a limb is round; a slit along the rim of the gap between
+        // arm and body leaves one about twice as long as the arm.
+        if shape.pieces != 1 || shape.longest_hole > LONGEST_RING * reach {
             continue;
         }
         removed = trial;
@@ -91,6 +100,12 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
     .filter_vertices(|_| true);
     Some((cut, handles - left))
 }
+
+/// The longest border loop a cut may leave, in the farthest distance from
+/// the head (the body's length, about): a forearm is about 0.1 round, two
+/// joined hands about 0.2, the rim of the gap between a bent arm and the
+/// body 0.6 or more, and a slit along it twice that.
+const LONGEST_RING: f32 = 0.35;
 
 fn edge(a: u32, b: u32) -> (u32, u32) {
     (a.min(b), a.max(b))
@@ -233,12 +248,7 @@ mod tests {
     fn hands_on_the_hips_are_cut_free_at_the_wrists() {
         let m = mannequin::build(&Pose::hands_on_hips(true), 0.02);
         let [head_top, wrist_l, wrist_r] = [5, 8, 12].map(|j| m.joints[j]);
-        let head = (0..m.mesh.positions.len() as u32)
-            .min_by(|&a, &b| {
-                let d = |v: u32| m.mesh.positions[v as usize].distance(head_top);
-                d(a).total_cmp(&d(b))
-            })
-            .unwrap();
+        let head = nearest(&m.mesh, head_top);
         assert_eq!(m.mesh.handles(), 2, "each arm closes a loop");
         let (cut, loops) = cut_loops(&m.mesh, head).expect("the loops are cut");
         assert_eq!((loops, cut.handles(), cut.components().1), (2, 0, 1));
@@ -257,6 +267,49 @@ mod tests {
         );
         // A surface without loops is left alone.
         let t = mannequin::build(&Pose::named(mannequin::PoseName::T), 0.02);
-        assert!(cut_loops(&t.mesh, head.min(t.mesh.positions.len() as u32 - 1)).is_none());
+        assert!(cut_loops(&t.mesh, 0).is_none());
+    }
+
+    #[test]
+    fn joined_hands_are_cut_across_or_not_at_all() {
+        // Round two joined hands the rim of the gap between the arms and the
+        // body also takes a handle away when cut; a slit along it is no use.
+        for front in [true, false] {
+            let m = mannequin::build(&Pose::hands_joined(front), 0.015);
+            assert_eq!(m.mesh.handles(), 1, "front {front}: one loop");
+            let head_top = m.joints[5];
+            let guess = crate::features::likely_head(&Geodesic::new(&m.mesh));
+            let near_head = guess.map(|g| m.mesh.positions[g as usize].distance(head_top));
+            assert!(
+                near_head.is_some_and(|d| d < 0.05 * m.height),
+                "front {front}: the head is guessed {near_head:?} from the head top"
+            );
+            // From the head the paths meet between the hands; from a wrong
+            // root, the joined hands, they meet on the rim, which must not be
+            // cut: short rings, or nothing.
+            let hands = (m.joints[9] + m.joints[13]) * 0.5;
+            for (root, what) in [
+                (nearest(&m.mesh, head_top), "head"),
+                (nearest(&m.mesh, hands), "hands"),
+            ] {
+                if let Some((cut, _)) = cut_loops(&m.mesh, root) {
+                    let longest = Topology::new(&cut).count(|_| true).longest_hole / m.height;
+                    println!("front {front}, from the {what}: longest cut {longest:.2} of height");
+                    assert!(
+                        longest < 0.4,
+                        "front {front}, from the {what}: a cut {longest:.2} of height long"
+                    );
+                }
+            }
+        }
+    }
+
+    fn nearest(mesh: &TriMesh, p: Vec3) -> u32 {
+        (0..mesh.positions.len() as u32)
+            .min_by(|&a, &b| {
+                let d = |v: u32| mesh.positions[v as usize].distance(p);
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap_or(0)
     }
 }

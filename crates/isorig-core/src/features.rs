@@ -46,11 +46,13 @@ fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), E
     Ok((points, persistence))
 }
 
-/// A guess at the head top where the five extremities cannot all be told
-/// (a hand resting on a hip hides one): of the ends that stand out, the one with
-/// the smallest sum of distances to the others (the hands are near it, the
-/// feet not much farther from it than from each other); of only three, the
-/// one apart from the feet.
+/// A guess at the head top where the five extremities cannot all be told (a
+/// hand resting on a hip hides one, two joined hands make one end of two).
+/// Of the ends that stand out, the feet are the pair nearest in space for how
+/// far apart they are over the body (the legs fold back between them), and
+/// the head is the other end most nearly in a straight line with them: the
+/// way over the body from a foot to a hand, free or joined to the other,
+/// runs up to the shoulder and back down the arm.
 pub fn likely_head(geodesic: &Geodesic) -> Option<u32> {
     let peaks = ranked_peaks(geodesic).ok()?;
     // Ends that stand out: a fifth of the second strongest at least (the first
@@ -70,25 +72,19 @@ pub fn likely_head(geodesic: &Geodesic) -> Option<u32> {
         .map(|&p| geodesic.distances(&[p], GeodesicSolver::Dijkstra))
         .collect();
     let apart = |i: usize, j: usize| fields[i][ends[j] as usize];
-    let pick = if ends.len() == 3 {
-        // The feet are the pair nearest in space for how far apart they are
-        // over the body (the legs fold back between them): the pair that
-        // leaves out k.
-        let folded = |k: usize| {
-            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-            let straight = geodesic
-                .position(ends[i])
-                .distance(geodesic.position(ends[j]));
-            straight / apart(i, j).max(f32::MIN_POSITIVE)
-        };
-        (0..3).min_by(|&a, &b| folded(a).total_cmp(&folded(b)))
-    } else {
-        (0..ends.len()).min_by(|&a, &b| {
-            let sum = |k: usize| (0..ends.len()).map(|j| apart(k, j)).sum::<f32>();
-            sum(a).total_cmp(&sum(b))
-        })
+    let folded = |(i, j): (usize, usize)| {
+        let straight = geodesic
+            .position(ends[i])
+            .distance(geodesic.position(ends[j]));
+        straight / apart(i, j).max(f32::MIN_POSITIVE)
     };
-    pick.map(|k| ends[k])
+    let pairs = (0..ends.len()).flat_map(|i| (i + 1..ends.len()).map(move |j| (i, j)));
+    let (a, b) = pairs.min_by(|&x, &y| folded(x).total_cmp(&folded(y)))?;
+    let straight_to_feet = |k: usize| folded((k, a)) + folded((k, b));
+    (0..ends.len())
+        .filter(|&k| k != a && k != b)
+        .max_by(|&x, &y| straight_to_feet(x).total_cmp(&straight_to_feet(y)))
+        .map(|k| ends[k])
 }
 
 /// Persistent maxima of the distance from the body's middle, strongest first.

@@ -295,6 +295,28 @@ impl Pose {
         pose
     }
 
+    /// Hands joined, in front of the belly (`front`) or behind the back: the
+    /// upper arms down and forward (or back), the forearms in towards each
+    /// other, the hands crossing. The arms and the chest close a loop.
+    pub fn hands_joined(front: bool) -> Pose {
+        let mut pose = Pose::named(PoseName::A);
+        let (upper, fore) = if front {
+            (Vec3::new(0.1, -0.85, 0.5), Vec3::new(-0.75, -0.45, 0.35))
+        } else {
+            (Vec3::new(0.3, -0.8, -0.2), Vec3::new(-0.6, -0.1, -0.5))
+        };
+        let mirror = Vec3::new(-1.0, 1.0, 1.0);
+        for (shoulder, side) in [(SHOULDER_L, Vec3::ONE), (SHOULDER_R, mirror)] {
+            // From the T-pose's arm direction, world and local agree at the chest.
+            let rest = Vec3::X * side;
+            let q = Quat::from_rotation_arc(rest, (upper * side).normalize());
+            pose.local[shoulder] = q;
+            pose.local[shoulder + 1] =
+                q.inverse() * Quat::from_rotation_arc(rest, (fore * side).normalize());
+        }
+        pose
+    }
+
     /// The A-pose with each thigh turned in by `inward_deg` and the shin turned
     /// back out by as much, so that the legs touch from the thighs to the knees
     /// (about 6° on this figure; at 8° the feet merge too): the case

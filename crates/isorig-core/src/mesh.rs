@@ -297,17 +297,19 @@ impl TriMesh {
 /// one remaining triangle only). Vertices no remaining triangle uses do not
 /// count.
 pub struct Topology {
-    vertices: usize,
+    positions: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
     /// (edge, triangle) for each side of each triangle, sorted by edge.
     sides: Vec<((u32, u32), u32)>,
 }
 
 /// What [`Topology::count`] finds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shape {
     pub handles: usize,
     pub pieces: usize,
+    /// Length of the longest loop of border edges (0 on a closed surface).
+    pub longest_hole: f32,
 }
 
 impl Topology {
@@ -325,7 +327,7 @@ impl Topology {
             .collect();
         sides.sort_unstable();
         Topology {
-            vertices: mesh.positions.len(),
+            positions: mesh.positions.clone(),
             triangles: mesh.triangles.clone(),
             sides,
         }
@@ -333,7 +335,7 @@ impl Topology {
 
     /// Handles and pieces of the triangles for which `kept` holds.
     pub fn count(&self, kept: impl Fn(usize) -> bool) -> Shape {
-        let n = self.vertices;
+        let n = self.positions.len();
         let mut used = vec![false; n];
         let mut piece_of: Vec<u32> = (0..n as u32).collect();
         let mut faces = 0i64;
@@ -354,6 +356,7 @@ impl Topology {
         let mut edges = 0i64;
         let mut loop_of: Vec<u32> = (0..n as u32).collect();
         let mut on_border = vec![false; n];
+        let mut border = Vec::new();
         for run in self.sides.chunk_by(|a, b| a.0 == b.0) {
             let on = run.iter().filter(|(_, t)| kept(*t as usize)).count();
             if on == 0 {
@@ -366,7 +369,14 @@ impl Topology {
                 on_border[b as usize] = true;
                 let (ra, rb) = (find_root(&mut loop_of, a), find_root(&mut loop_of, b));
                 loop_of[ra as usize] = rb;
+                border.push((a, b));
             }
+        }
+        let mut hole_length = vec![0.0f32; n];
+        for (a, b) in border {
+            let root = find_root(&mut loop_of, a);
+            hole_length[root as usize] +=
+                self.positions[a as usize].distance(self.positions[b as usize]);
         }
         let mut vertices = 0i64;
         let (mut pieces, mut holes) = (0i64, 0i64);
@@ -382,6 +392,7 @@ impl Topology {
         Shape {
             handles: ((2 * pieces - holes - euler) / 2).max(0) as usize,
             pieces: pieces as usize,
+            longest_hole: hole_length.iter().copied().fold(0.0, f32::max),
         }
     }
 }
