@@ -1,7 +1,7 @@
 //! Write a bench folder of procedural mannequins, for `isorig eval`: the
 //! project's own check, independent of `../shared/bench`, on poses and
 //! surfaces the bench does not have (legs pressed together, hands resting on
-//! the thighs or the hips, the body in pieces).
+//! the thighs or the hips, hands joined, the body in pieces).
 //!
 //! `cargo run --release -p isorig-cli --example mannequin_bench -- OUT_DIR`
 //! writes `OUT_DIR/<resolution>_<whole|pieces>/<pose>.obj` with a `.json`
@@ -70,6 +70,9 @@ fn poses() -> Vec<(String, Pose)> {
     // Hands on the hips: each arm closes a loop through the body.
     poses.push(("hands_on_hips".into(), Pose::hands_on_hips(true)));
     poses.push(("hand_on_hip".into(), Pose::hands_on_hips(false)));
+    // Hands joined in front and behind the back: the arms and chest close a loop.
+    poses.push(("hands_joined_front".into(), Pose::hands_joined(true)));
+    poses.push(("hands_joined_back".into(), Pose::hands_joined(false)));
     // The whole body turned: nothing may assume which way is up.
     for (name, turn) in [
         ("stride_on_side", Quat::from_rotation_z(90f32.to_radians())),
