@@ -336,6 +336,35 @@ fn hands_on_the_hips_are_rigged() {
     }
 }
 
+/// A closed input too large to be tried first goes to the proxy, whose
+/// loops cannot be counted; hands on the hips are then cut open on the input
+/// itself, as a last resort. Here the limit is lowered to make the mannequin
+/// "large".
+#[test]
+fn hands_on_the_hips_of_a_large_input_are_cut_on_the_input() {
+    let m = mannequin::build(&Pose::hands_on_hips(true), 0.02);
+    let options = Options {
+        max_direct_vertices: m.mesh.positions.len() / 3,
+        ..Options::default()
+    };
+    let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{e}"));
+    let e = errors(&m, &result, &|p| p, 1.0);
+    let (name, limb) = worst(&e, &LIMB);
+    assert!(limb < 4.0, "{name} is {limb:.2} % of height off");
+    // Too large even for that: refused, saying why.
+    let options = Options {
+        max_direct_vertices: m.mesh.positions.len() / 5,
+        ..Options::default()
+    };
+    match extract(&m.mesh, &options) {
+        Err(Error::NotHuman(reason)) => assert!(reason.contains("loop"), "{reason}"),
+        other => panic!(
+            "expected a refusal, got {:?}",
+            other.map(|r| r.skeleton.joints.len())
+        ),
+    }
+}
+
 /// `cargo test --release --test humans report -- --ignored --nocapture` prints
 /// every joint's error for every pose: the numbers behind the limits above.
 #[test]

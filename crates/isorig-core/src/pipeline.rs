@@ -359,7 +359,16 @@ pub enum SurfaceKind {
     /// voxels are [`FINE_PROXY`] times the usual size, which keeps a hand
     /// that almost touches the body apart from it.
     Proxy { close_voxels: usize, fine: bool },
+    /// The input's main piece, too large to be the first surface tried, cut
+    /// open where hands or feet resting on it close loops (see
+    /// [`contacts`]): the last resort of a closed input the proxy cannot
+    /// rig, since the proxy's loops cannot be counted.
+    InputCut,
 }
+
+/// An input up to this many times [`Options::max_direct_vertices`] may still
+/// be cut and rigged at full resolution ([`SurfaceKind::InputCut`]).
+const MAX_CUT_INPUT: usize = 4;
 
 /// Voxel size of the fine proxy, relative to [`Options::proxy_cell`].
 pub const FINE_PROXY: f32 = 0.73;
@@ -372,9 +381,7 @@ pub const FINE_PROXY: f32 = 0.73;
 /// still), then, if that does not show a human (a scan with holes leaks), one
 /// that closes small gaps.
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
-    let total_area: f32 = loaded.component_area.iter().sum();
-    let main_share =
-        loaded.component_area.first().copied().unwrap_or(0.0) / total_area.max(f32::MIN_POSITIVE);
+    let main_share = main_share(loaded);
     let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
     let direct = options.surface == SurfaceMode::Auto
         && main_share > 0.97
@@ -406,7 +413,20 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
             fine: false,
         });
     }
+    // Whether the input is closed is left to the attempt, which is rarely reached.
+    let cut = options.surface == SurfaceMode::Auto
+        && main_share > 0.97
+        && main_vertices <= MAX_CUT_INPUT * options.max_direct_vertices;
+    if cut {
+        attempts.push(SurfaceKind::InputCut);
+    }
     attempts
+}
+
+/// The main piece's share of the input's area.
+fn main_share(loaded: &LoadedMesh) -> f32 {
+    let total_area: f32 = loaded.component_area.iter().sum();
+    loaded.component_area.first().copied().unwrap_or(0.0) / total_area.max(f32::MIN_POSITIVE)
 }
 
 fn main_piece(loaded: &LoadedMesh) -> TriMesh {
@@ -430,7 +450,7 @@ pub fn working_surface(
 ) -> Result<WorkingSurface, Error> {
     let mesh = &loaded.mesh;
     let (close_voxels, fine) = match kind {
-        SurfaceKind::Input => {
+        SurfaceKind::Input | SurfaceKind::InputCut => {
             let main = main_piece(loaded);
             let note = format!("input surface ({} vertices)", main.positions.len());
             return Ok(WorkingSurface {
@@ -574,6 +594,7 @@ fn extract_loaded(
     // found on the surface nearest the input (the later ones are fallbacks,
     // and a proxy's reason, such as a hand fused into the body, says less).
     let mut first_refusal = None;
+    let mut loops_told = false;
     for &kind in &attempts {
         progress("surface");
         let WorkingSurface {
@@ -584,11 +605,16 @@ fn extract_loaded(
         lap("surface", &mut timings);
         progress("geodesic");
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
-        let mut result =
+        let mut result = if kind == SurfaceKind::InputCut {
+            // Only worth its time cut open; a refusal of its own would say
+            // no more than the proxy's.
+            Err(Error::NotHuman("no loop could be cut".into()))
+        } else {
             find_and_trace(&surface, &geodesic, &bridges, None, options, &mut |stage| {
                 lap(stage, &mut timings);
                 progress("isolines");
-            });
+            })
+        };
         // A hand resting on the body closes a loop through it: cut the loop
         // open where the head's paths round it meet, and look again.
         if matches!(result, Err(Error::NotHuman(_))) {
@@ -618,15 +644,24 @@ fn extract_loaded(
                 break;
             }
             Err(Error::NotHuman(reason)) => {
-                first_refusal.get_or_insert_with(|| say_why_loops(reason, &surface, &bridges));
+                if first_refusal.is_none() {
+                    let (said, told) = say_why_loops(reason, &surface, &bridges);
+                    first_refusal = Some(said);
+                    loops_told = told;
+                }
             }
             Err(e) => return Err(e),
         }
     }
     let Some((surface, surface_note, fields, limbs)) = found else {
-        return Err(Error::NotHuman(
-            first_refusal.unwrap_or_else(|| "no extremities were found".into()),
-        ));
+        let mut reason = first_refusal.unwrap_or_else(|| "no extremities were found".into());
+        // A proxy's loops cannot be counted; the input's, when it is one
+        // closed piece, can.
+        if !loops_told && main_share(loaded) > 0.97 {
+            let main = main_piece(loaded);
+            reason = say_why_loops(reason, &main, &[]).0;
+        }
+        return Err(Error::NotHuman(reason));
     };
     let step = fields.body_length / options.levels as f32;
     let e = fields.extremities;
@@ -796,14 +831,14 @@ struct CutSurface {
 
 /// The surface a refused closed one becomes with the loops that hands or
 /// feet resting on the body close through it cut open; `None` where there is
-/// nothing to cut. (Pieces joined by bridges are not cut: the tree of pieces,
+/// nothing to cut, or the surface is not closed. (Pieces joined by bridges are not cut: the tree of pieces,
 /// [`SurfaceKind::BridgedTree`], drops the seams that close loops.)
 fn cut_at_contacts(
     surface: &TriMesh,
     bridges: &[(u32, u32)],
     geodesic: &Geodesic,
 ) -> Option<CutSurface> {
-    if !bridges.is_empty() || surface.handles() == 0 {
+    if !bridges.is_empty() || !is_closed(surface) || surface.handles() == 0 {
         return None;
     }
     let head = features::likely_head(geodesic)?;
@@ -833,15 +868,19 @@ const CUT_DIRECTION: f32 = 0.06;
 /// resting on a hip, or two hands joined, closes a loop through the body, and
 /// the limb it belongs to then joins the trunk at its tip. That is the likely
 /// reason, and the user can do something about it.
-fn say_why_loops(reason: String, surface: &TriMesh, bridges: &[(u32, u32)]) -> String {
+/// Also says whether it did.
+fn say_why_loops(reason: String, surface: &TriMesh, bridges: &[(u32, u32)]) -> (String, bool) {
     if !bridges.is_empty() || !is_closed(surface) {
-        return reason;
+        return (reason, false);
     }
     match surface.handles() {
-        0 => reason,
-        loops => format!(
-            "{reason}; its surface closes {loops} loop{} through the body, as a hand resting on a hip or hands joined together do: pose the hands apart from the body",
-            if loops == 1 { "" } else { "s" }
+        0 => (reason, false),
+        loops => (
+            format!(
+                "{reason}; its surface closes {loops} loop{} through the body, as a hand resting on a hip or hands joined together do: pose the hands apart from the body",
+                if loops == 1 { "" } else { "s" }
+            ),
+            true,
         ),
     }
 }
