@@ -379,7 +379,8 @@ pub const FINE_PROXY: f32 = 0.73;
 /// a loop). Then the proxy: first one that keeps gaps of a voxel open (a hand
 /// resting near a thigh stays apart), then a finer one (for a hand nearer
 /// still), then, if that does not show a human (a scan with holes leaks), one
-/// that closes small gaps.
+/// that closes small gaps. Last, an input of one piece too large to be tried
+/// first is tried itself, cut open where hands rest on it (if it is closed).
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let main_share = main_share(loaded);
     let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
