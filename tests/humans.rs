@@ -275,6 +275,28 @@ fn a_refused_shape_with_loops_through_it_is_told_so() {
             other.map(|r| r.skeleton.joints.len())
         ),
     }
+    // A plate with nine holes is no body with its hands on it.
+    let plate = isorig_core::volume::mesh_implicit(
+        &|p: Vec3| {
+            let slab = (p.z.abs() - 0.1).max(p.x.abs() - 1.0).max(p.y.abs() - 1.0);
+            let cell = 2.0 / 3.0;
+            let q = ((glam::Vec2::new(p.x, p.y) + 1.0) / cell).fract() * cell - cell / 2.0;
+            slab.max(0.3 * cell - q.length())
+        },
+        Vec3::splat(-1.2),
+        Vec3::splat(1.2),
+        0.04,
+    );
+    assert_eq!(plate.handles(), 9);
+    match extract(&plate, &Options::default()) {
+        Err(Error::NotHuman(reason)) => {
+            assert!(reason.contains("9 loops through itself"), "{reason}")
+        }
+        other => panic!(
+            "a plate with holes should be refused, got {:?}",
+            other.map(|r| r.skeleton.joints.len())
+        ),
+    }
 }
 
 /// Hands on the hips sink into them, and each arm closes a loop through the

@@ -821,6 +821,9 @@ fn limb_span(limb: &Limb) -> f32 {
         .fold(0.0f32, |m, (_, d)| m.max(*d))
 }
 
+/// See [`say_why_loops`].
+const MAX_BODY_LOOPS: usize = 5;
+
 /// A closed surface cut open where a hand or foot rests on the body (see
 /// [`contacts`]), and its border: the cuts.
 struct CutSurface {
@@ -870,12 +873,19 @@ const CUT_DIRECTION: f32 = 0.06;
 /// the limb it belongs to then joins the trunk at its tip. That is the likely
 /// reason, and the user can do something about it.
 /// Also says whether it did.
+///
+/// Hands and feet resting on a body close a few loops, one or two each; more
+/// than [`MAX_BODY_LOOPS`], and the message does not blame the pose.
 fn say_why_loops(reason: String, surface: &TriMesh, bridges: &[(u32, u32)]) -> (String, bool) {
     if !bridges.is_empty() || !is_closed(surface) {
         return (reason, false);
     }
     match surface.handles() {
         0 => (reason, false),
+        loops if loops > MAX_BODY_LOOPS => (
+            format!("{reason}; its surface closes {loops} loops through itself, more than hands and feet resting on a body could"),
+            true,
+        ),
         loops => (
             format!(
                 "{reason}; its surface closes {loops} loop{} through the body, as a hand resting on a hip or hands joined together do: pose the hands apart from the body",
