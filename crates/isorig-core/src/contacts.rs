@@ -46,7 +46,7 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
         .filter(|d| d.is_finite())
         .fold(0.0f32, f32::max);
     let tree = PathTree::new(&geodesic, &distance, head);
-    let through = edges_through_handles(mesh, &tree)?;
+    let through = edges_through_handles(&topology, mesh.triangles.len(), &tree)?;
 
     // Edges of one class meet along one curve, or a stretch of one. Round a
     // handle there are two: a ring across the arm (where the paths by the
@@ -55,21 +55,19 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
     // the shorter, and where it crosses the rim its edges change class. Cut
     // the stretches shortest first, keeping each unless it splits the
     // surface, until no handle is left: the rings close before the rims do.
-    let mut classes: FastMap<u64, Vec<(u32, u32)>> = FastMap::default();
-    for (e, class) in through {
-        classes.entry(class).or_default().push(e);
+    let mut classes: FastMap<u64, Vec<[u32; 2]>> = FastMap::default();
+    for (sides, class) in through {
+        classes.entry(class).or_default().push(sides);
     }
-    let mut stretches: Vec<(u64, Vec<(u32, u32)>)> = classes.into_iter().collect();
+    let mut stretches: Vec<(u64, Vec<[u32; 2]>)> = classes.into_iter().collect();
     stretches.sort_by_key(|(class, edges)| (edges.len(), *class));
     let mut removed = vec![false; mesh.triangles.len()];
     let mut best: Option<(Vec<bool>, usize)> = None;
     for (_, edges) in stretches {
-        let band: FastSet<(u32, u32)> = edges.into_iter().collect();
+        // Cut out the triangles on the stretch's edges.
         let mut trial = removed.clone();
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            if (0..3).any(|k| band.contains(&edge(tri[k], tri[(k + 1) % 3]))) {
-                trial[t] = true;
-            }
+        for t in edges.into_iter().flatten() {
+            trial[t as usize] = true;
         }
         let shape = topology.count(|t| !trial[t]);
         // A cut across an arm or between two hands leaves rings about as
@@ -107,37 +105,21 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
 /// body 0.6 or more, and a slit along it twice that.
 const LONGEST_RING: f32 = 0.35;
 
-fn edge(a: u32, b: u32) -> (u32, u32) {
-    (a.min(b), a.max(b))
-}
-
-/// The edges off the tree whose loops go through a handle, each with its loop's
-/// class: which left-over loops it crosses, one bit each.
-fn edges_through_handles(mesh: &TriMesh, tree: &PathTree) -> Option<Vec<((u32, u32), u64)>> {
-    // The two triangles on each edge (a closed surface has exactly two).
-    let mut sides: FastMap<(u32, u32), Vec<u32>> = FastMap::default();
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            sides
-                .entry(edge(tri[k], tri[(k + 1) % 3]))
-                .or_default()
-                .push(t as u32);
-        }
-    }
+/// The edges off the tree whose loops go through a handle, as the two
+/// triangles on each, with its loop's class: which left-over loops it
+/// crosses, one bit each.
+fn edges_through_handles(
+    topology: &Topology,
+    triangles: usize,
+    tree: &PathTree,
+) -> Option<Vec<([u32; 2], u64)>> {
     // A spanning tree of the triangles across edges off the path tree.
-    let triangles = mesh.triangles.len();
     let mut across: Vec<Vec<((u32, u32), u32)>> = vec![Vec::new(); triangles];
-    for (&e, ts) in &sides {
-        if let [t, u] = ts[..] {
-            if !tree.is_edge(e.0, e.1) {
-                across[t as usize].push((e, u));
-                across[u as usize].push((e, t));
-            }
+    for (e, [t, u]) in topology.two_sided_edges() {
+        if !tree.is_edge(e.0, e.1) {
+            across[t as usize].push((e, u));
+            across[u as usize].push((e, t));
         }
-    }
-    for list in &mut across {
-        // Hash order must not decide the result.
-        list.sort_unstable();
     }
     let mut up: Vec<Option<(u32, u32)>> = vec![None; triangles];
     let mut seen = vec![false; triangles];
@@ -169,10 +151,10 @@ fn edges_through_handles(mesh: &TriMesh, tree: &PathTree) -> Option<Vec<((u32, u
         return None;
     }
     // Left over: off both trees, two per handle.
-    let left_over: Vec<[u32; 2]> = sides
-        .iter()
-        .filter(|(e, ts)| ts.len() == 2 && !tree.is_edge(e.0, e.1) && !cotree.contains(*e))
-        .map(|(_, ts)| [ts[0], ts[1]])
+    let left_over: Vec<[u32; 2]> = topology
+        .two_sided_edges()
+        .filter(|(e, _)| !tree.is_edge(e.0, e.1) && !cotree.contains(e))
+        .map(|(_, sides)| sides)
         .collect();
     if left_over.is_empty() || left_over.len() > 64 {
         return None;
@@ -181,8 +163,7 @@ fn edges_through_handles(mesh: &TriMesh, tree: &PathTree) -> Option<Vec<((u32, u
         enter[root as usize] <= enter[t as usize] && enter[t as usize] <= leave[root as usize]
     };
     let mut through = Vec::new();
-    for (&e, ts) in &sides {
-        let [a, b] = ts[..] else { continue };
+    for (e, [a, b]) in topology.two_sided_edges() {
         if tree.is_edge(e.0, e.1) {
             continue;
         }
@@ -201,7 +182,7 @@ fn edges_through_handles(mesh: &TriMesh, tree: &PathTree) -> Option<Vec<((u32, u
             }
         };
         if class != 0 {
-            through.push((e, class));
+            through.push(([a, b], class));
         }
     }
     Some(through)

@@ -148,7 +148,7 @@ impl TriMesh {
         let mut sides: Vec<(u32, u32)> = self
             .triangles
             .iter()
-            .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+            .flat_map(|t| (0..3).map(move |k| edge(t[k], t[(k + 1) % 3])))
             .collect();
         sides.sort_unstable();
         sides
@@ -288,6 +288,11 @@ impl TriMesh {
     }
 }
 
+/// An undirected edge as (lower, higher) vertex index.
+pub(crate) fn edge(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
+
 /// A surface's edges with the triangles on each, for counting the handles
 /// and pieces of the surface, or of what is left of it when some triangles
 /// are taken away, without copying it.
@@ -318,12 +323,7 @@ impl Topology {
             .triangles
             .iter()
             .enumerate()
-            .flat_map(|(i, t)| {
-                (0..3).map(move |k| {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    ((a.min(b), a.max(b)), i as u32)
-                })
-            })
+            .flat_map(|(i, t)| (0..3).map(move |k| (edge(t[k], t[(k + 1) % 3]), i as u32)))
             .collect();
         sides.sort_unstable();
         Topology {
@@ -331,6 +331,16 @@ impl Topology {
             triangles: mesh.triangles.clone(),
             sides,
         }
+    }
+
+    /// Each edge with two triangles on it, and the two, in order of the edge.
+    pub fn two_sided_edges(&self) -> impl Iterator<Item = ((u32, u32), [u32; 2])> + '_ {
+        self.sides
+            .chunk_by(|a, b| a.0 == b.0)
+            .filter_map(|run| match run {
+                [(e, t), (_, u)] => Some((*e, [*t, *u])),
+                _ => None,
+            })
     }
 
     /// Handles and pieces of the triangles for which `kept` holds.
