@@ -618,8 +618,12 @@ fn extract_loaded(
         };
         // A hand resting on the body closes a loop through it: cut the loop
         // open where the head's paths round it meet, and look again.
-        if matches!(result, Err(Error::NotHuman(_))) {
-            let cut = cut_at_contacts(&surface, &bridges, &geodesic);
+        let loops = match result {
+            Err(Error::NotHuman(_)) => loops_through(&surface, &bridges),
+            _ => 0,
+        };
+        if loops > 0 {
+            let cut = cut_at_contacts(&surface, &geodesic);
             lap("surface", &mut timings);
             if let Some(cut) = cut {
                 let cut_geodesic = Geodesic::new(&cut.mesh);
@@ -646,9 +650,8 @@ fn extract_loaded(
             }
             Err(Error::NotHuman(reason)) => {
                 if first_refusal.is_none() {
-                    let (said, told) = say_why_loops(reason, &surface, &bridges);
-                    first_refusal = Some(said);
-                    loops_told = told;
+                    first_refusal = Some(say_why_loops(reason, loops));
+                    loops_told = loops > 0;
                 }
             }
             Err(e) => return Err(e),
@@ -659,8 +662,7 @@ fn extract_loaded(
         // A proxy's loops cannot be counted; the input's, when it is one
         // closed piece, can.
         if !loops_told && main_share(loaded) > 0.97 {
-            let main = main_piece(loaded);
-            reason = say_why_loops(reason, &main, &[]).0;
+            reason = say_why_loops(reason, loops_through(&main_piece(loaded), &[]));
         }
         return Err(Error::NotHuman(reason));
     };
@@ -821,9 +823,6 @@ fn limb_span(limb: &Limb) -> f32 {
         .fold(0.0f32, |m, (_, d)| m.max(*d))
 }
 
-/// See [`say_why_loops`].
-const MAX_BODY_LOOPS: usize = 5;
-
 /// A closed surface cut open where a hand or foot rests on the body (see
 /// [`contacts`]), and its border: the cuts.
 struct CutSurface {
@@ -834,17 +833,10 @@ struct CutSurface {
 }
 
 /// The surface a refused closed one becomes with the loops that hands or
-/// feet resting on the body close through it cut open; `None` where there is
-/// nothing to cut, or the surface is not closed. (Pieces joined by bridges are not cut: the tree of pieces,
+/// feet resting on the body close through it cut open; `None` where they
+/// cannot be cut. (Pieces joined by bridges are not cut: the tree of pieces,
 /// [`SurfaceKind::BridgedTree`], drops the seams that close loops.)
-fn cut_at_contacts(
-    surface: &TriMesh,
-    bridges: &[(u32, u32)],
-    geodesic: &Geodesic,
-) -> Option<CutSurface> {
-    if !bridges.is_empty() || !is_closed(surface) || surface.handles() == 0 {
-        return None;
-    }
+fn cut_at_contacts(surface: &TriMesh, geodesic: &Geodesic) -> Option<CutSurface> {
     let head = features::likely_head(geodesic)?;
     let (mesh, loops) = contacts::cut_loops(surface, head)?;
     let cuts = mesh.border_vertices();
@@ -854,6 +846,17 @@ fn cut_at_contacts(
         cuts,
         note: format!(", {loops} loop{plural} through the body cut open"),
     })
+}
+
+/// How many loops a surface closes through itself, as far as it can tell:
+/// one closed surface can, pieces joined by bridges and a proxy (see
+/// [`contacts`]) cannot, and count none.
+fn loops_through(surface: &TriMesh, bridges: &[(u32, u32)]) -> usize {
+    if bridges.is_empty() && is_closed(surface) {
+        surface.handles()
+    } else {
+        0
+    }
 }
 
 /// How near a limb's tip (body lengths) a cut must be to be its end.
@@ -868,33 +871,27 @@ const ARM_TO_LEG: f32 = 0.7;
 /// How far back from the cut the direction of the limb's end is taken.
 const CUT_DIRECTION: f32 = 0.06;
 
-/// A refusal on a closed surface that loops through itself says so: a hand
+/// A refusal of a surface that closes `loops` through itself says so: a hand
 /// resting on a hip, or two hands joined, closes a loop through the body, and
 /// the limb it belongs to then joins the trunk at its tip. That is the likely
-/// reason, and the user can do something about it.
-/// Also says whether it did.
-///
-/// Hands and feet resting on a body close a few loops, one or two each; more
-/// than [`MAX_BODY_LOOPS`], and the message does not blame the pose.
-fn say_why_loops(reason: String, surface: &TriMesh, bridges: &[(u32, u32)]) -> (String, bool) {
-    if !bridges.is_empty() || !is_closed(surface) {
-        return (reason, false);
-    }
-    match surface.handles() {
-        0 => (reason, false),
-        loops if loops > MAX_BODY_LOOPS => (
-            format!("{reason}; its surface closes {loops} loops through itself, more than hands and feet resting on a body could"),
-            true,
+/// reason, and the user can do something about it. Hands and feet resting on
+/// a body close a few loops, one or two each; past [`MAX_BODY_LOOPS`], the
+/// message does not blame the pose.
+fn say_why_loops(reason: String, loops: usize) -> String {
+    match loops {
+        0 => reason,
+        loops if loops > MAX_BODY_LOOPS => format!(
+            "{reason}; its surface closes {loops} loops through itself, more than hands and feet resting on a body could"
         ),
-        loops => (
-            format!(
-                "{reason}; its surface closes {loops} loop{} through the body, as a hand resting on a hip or hands joined together do: pose the hands apart from the body",
-                if loops == 1 { "" } else { "s" }
-            ),
-            true,
+        loops => format!(
+            "{reason}; its surface closes {loops} loop{} through the body, as a hand resting on a hip or hands joined together do: pose the hands apart from the body",
+            if loops == 1 { "" } else { "s" }
         ),
     }
 }
+
+/// See [`say_why_loops`].
+const MAX_BODY_LOOPS: usize = 5;
 
 /// The four limbs' regions, centrelines and joints, arms first. Refuses (as
 /// not a human) a body whose two arms or two legs differ in length by more than
