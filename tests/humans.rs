@@ -246,13 +246,18 @@ fn shapes_that_are_not_human_are_refused() {
         0.05,
     );
     for (name, mesh) in [("sphere", ball), ("cube", cube)] {
-        match extract(&mesh, &Options::default()) {
-            Err(Error::NotHuman(_)) => {}
-            other => panic!(
-                "a {name} should be refused as not human, got {:?}",
-                other.map(|r| r.skeleton.joints.len())
-            ),
-        }
+        refusal(&mesh, &Options::default(), name);
+    }
+}
+
+/// Why `mesh` was refused as not human; a test failure if it was not.
+fn refusal(mesh: &TriMesh, options: &Options, what: &str) -> String {
+    match extract(mesh, options) {
+        Err(Error::NotHuman(reason)) => reason,
+        other => panic!(
+            "{what} should be refused as not human, got {:?}",
+            other.map(|r| r.skeleton.joints.len())
+        ),
     }
 }
 
@@ -266,15 +271,8 @@ fn a_refused_shape_with_loops_through_it_is_told_so() {
         Vec3::splat(1.5),
         0.05,
     );
-    match extract(&torus, &Options::default()) {
-        Err(Error::NotHuman(reason)) => {
-            assert!(reason.contains("1 loop through the body"), "{reason}")
-        }
-        other => panic!(
-            "a torus should be refused, got {:?}",
-            other.map(|r| r.skeleton.joints.len())
-        ),
-    }
+    let reason = refusal(&torus, &Options::default(), "a torus");
+    assert!(reason.contains("1 loop through the body"), "{reason}");
     // A plate with nine holes is no body with its hands on it.
     let plate = isorig_core::volume::mesh_implicit(
         &|p: Vec3| {
@@ -288,15 +286,8 @@ fn a_refused_shape_with_loops_through_it_is_told_so() {
         0.04,
     );
     assert_eq!(plate.handles(), 9);
-    match extract(&plate, &Options::default()) {
-        Err(Error::NotHuman(reason)) => {
-            assert!(reason.contains("9 loops through itself"), "{reason}")
-        }
-        other => panic!(
-            "a plate with holes should be refused, got {:?}",
-            other.map(|r| r.skeleton.joints.len())
-        ),
-    }
+    let reason = refusal(&plate, &Options::default(), "a plate with holes");
+    assert!(reason.contains("9 loops through itself"), "{reason}");
 }
 
 /// Hands on the hips sink into them, and each arm closes a loop through the
@@ -378,13 +369,8 @@ fn hands_on_the_hips_of_a_large_input_are_cut_on_the_input() {
         max_direct_vertices: m.mesh.positions.len() / 5,
         ..Options::default()
     };
-    match extract(&m.mesh, &options) {
-        Err(Error::NotHuman(reason)) => assert!(reason.contains("loop"), "{reason}"),
-        other => panic!(
-            "expected a refusal, got {:?}",
-            other.map(|r| r.skeleton.joints.len())
-        ),
-    }
+    let reason = refusal(&m.mesh, &options, "a figure over four times the limit");
+    assert!(reason.contains("loop"), "{reason}");
 }
 
 /// `cargo test --release --test humans report -- --ignored --nocapture` prints
