@@ -30,14 +30,13 @@ use crate::TriMesh;
 /// The surface with its loops through the body cut open, and how many were
 /// cut; `None` when none could be, or when it has more than 32 (not a body
 /// with its hands on it). `head` is a vertex at the top of the head: the
-/// loops are cut where they are farthest from it.
-pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
+/// loops are cut where they are farthest from it. `geodesic` is set up on `mesh`.
+pub fn cut_loops(mesh: &TriMesh, geodesic: &Geodesic, head: u32) -> Option<(TriMesh, usize)> {
     let topology = Topology::new(mesh);
     let handles = topology.count(|_| true).handles;
     if handles == 0 || handles > 32 || head as usize >= mesh.positions.len() {
         return None;
     }
-    let geodesic = Geodesic::new(mesh);
     let distance = geodesic.distances(&[head], GeodesicSolver::Dijkstra);
     // The farthest any point is from the head: about the body's length.
     let reach = distance
@@ -45,7 +44,7 @@ pub fn cut_loops(mesh: &TriMesh, head: u32) -> Option<(TriMesh, usize)> {
         .copied()
         .filter(|d| d.is_finite())
         .fold(0.0f32, f32::max);
-    let tree = PathTree::new(&geodesic, &distance, head);
+    let tree = PathTree::new(geodesic, &distance, head);
     let through = edges_through_handles(&topology, mesh.triangles.len(), &tree)?;
 
     // Edges of one class meet along one curve, or a stretch of one. Round a
@@ -231,7 +230,8 @@ mod tests {
         let [head_top, wrist_l, wrist_r] = [5, 8, 12].map(|j| m.joints[j]);
         let head = nearest(&m.mesh, head_top);
         assert_eq!(m.mesh.handles(), 2, "each arm closes a loop");
-        let (cut, loops) = cut_loops(&m.mesh, head).expect("the loops are cut");
+        let (cut, loops) =
+            cut_loops(&m.mesh, &Geodesic::new(&m.mesh), head).expect("the loops are cut");
         assert_eq!((loops, cut.handles(), cut.components().1), (2, 0, 1));
         // The cuts are rings round the arms next to the hands, not slits
         // along the body: every border vertex is near a wrist.
@@ -248,7 +248,7 @@ mod tests {
         );
         // A surface without loops is left alone.
         let t = mannequin::build(&Pose::named(mannequin::PoseName::T), 0.02);
-        assert!(cut_loops(&t.mesh, 0).is_none());
+        assert!(cut_loops(&t.mesh, &Geodesic::new(&t.mesh), 0).is_none());
     }
 
     #[test]
@@ -259,7 +259,8 @@ mod tests {
             let m = mannequin::build(&Pose::hands_joined(front), 0.015);
             assert_eq!(m.mesh.handles(), 1, "front {front}: one loop");
             let head_top = m.joints[5];
-            let guess = crate::features::likely_head(&Geodesic::new(&m.mesh));
+            let geodesic = Geodesic::new(&m.mesh);
+            let guess = crate::features::likely_head(&geodesic);
             let near_head = guess.map(|g| m.mesh.positions[g as usize].distance(head_top));
             assert!(
                 near_head.is_some_and(|d| d < 0.05 * m.height),
@@ -273,7 +274,7 @@ mod tests {
                 (nearest(&m.mesh, head_top), "head"),
                 (nearest(&m.mesh, hands), "hands"),
             ] {
-                if let Some((cut, _)) = cut_loops(&m.mesh, root) {
+                if let Some((cut, _)) = cut_loops(&m.mesh, &geodesic, root) {
                     let longest = Topology::new(&cut).count(|_| true).longest_hole / m.height;
                     println!("front {front}, from the {what}: longest cut {longest:.2} of height");
                     assert!(

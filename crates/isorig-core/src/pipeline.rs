@@ -838,7 +838,7 @@ struct CutSurface {
 /// [`SurfaceKind::BridgedTree`], drops the seams that close loops.)
 fn cut_at_contacts(surface: &TriMesh, geodesic: &Geodesic) -> Option<CutSurface> {
     let head = features::likely_head(geodesic)?;
-    let (mesh, loops) = contacts::cut_loops(surface, head)?;
+    let (mesh, loops) = contacts::cut_loops(surface, geodesic, head)?;
     let cuts = mesh.border_vertices();
     let plural = if loops == 1 { "" } else { "s" };
     Some(CutSurface {
