@@ -37,17 +37,6 @@ fn weight_from(skin: &SkinWeights, v: usize, names: &[&str]) -> f32 {
     names.iter().map(|n| skin.weight(v, j(n))).sum()
 }
 
-fn obj_text(mesh: &TriMesh) -> String {
-    let mut s = String::new();
-    for p in &mesh.positions {
-        s += &format!("v {} {} {}\n", p.x, p.y, p.z);
-    }
-    for t in &mesh.triangles {
-        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
-    }
-    s
-}
-
 /// The mesh with cylindrical texture coordinates around the vertical axis,
 /// per corner, so that triangles across the seam at the back carry u > 1 on
 /// some corners: the vertices there are split in the GLB.
@@ -393,7 +382,7 @@ fn glb_round_trip() {
             names,
             ..RigOptions::default()
         };
-        let rigged = rig_obj(obj_text(&m.mesh).as_bytes(), &options).unwrap();
+        let rigged = rig_obj(m.mesh.to_obj().as_bytes(), &options).unwrap();
         let (json, bin) = parse_glb(&rigged.glb).unwrap();
         let n = m.mesh.positions.len();
         let prim = &json["meshes"][0]["primitives"][0];
@@ -524,7 +513,7 @@ fn isorig_rig_writes_a_valid_glb_beside_the_input() {
     let dir = scratch("cli");
     let m = t_pose();
     let input = dir.join("man.obj");
-    fs::write(&input, obj_text(&m.mesh)).unwrap();
+    fs::write(&input, m.mesh.to_obj()).unwrap();
     let out = isorig(&["rig".as_ref(), input.as_os_str()]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
@@ -608,7 +597,7 @@ fn isorig_rig_refuses_bad_input_in_one_line_and_writes_nothing() {
 fn the_exported_rig_uses_the_extracted_skeleton() {
     // The GLB's joints are the skeleton the pipeline found, under the chosen names.
     let m = t_pose();
-    let rigged = rig_obj(obj_text(&m.mesh).as_bytes(), &RigOptions::default()).unwrap();
+    let rigged = rig_obj(m.mesh.to_obj().as_bytes(), &RigOptions::default()).unwrap();
     let rig = gltf::named_rig(&rigged.skeleton, BoneNames::Canonical).unwrap();
     assert_eq!(rig, rigged.rig);
     let error = m.joints[j("elbow_l")].distance(rig.joints[j("elbow_l")].position);

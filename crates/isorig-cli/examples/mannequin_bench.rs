@@ -11,7 +11,6 @@
 use glam::{Quat, Vec3};
 use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
 use isorig_core::skeleton::{joint_index, JOINT_NAMES};
-use std::fmt::Write as _;
 use std::path::Path;
 
 fn main() {
@@ -101,14 +100,7 @@ fn write_pose(dir: &Path, name: &str, model: &str, m: &Mannequin) -> Result<(), 
         let path = dir.join(file);
         std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
     };
-    let mut obj = String::new();
-    for p in &m.mesh.positions {
-        let _ = writeln!(obj, "v {} {} {}", p.x, p.y, p.z);
-    }
-    for t in &m.mesh.triangles {
-        let _ = writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
-    }
-    write(format!("{name}.obj"), obj)?;
+    write(format!("{name}.obj"), m.mesh.to_obj())?;
     let canonical: serde_json::Map<String, serde_json::Value> = JOINT_NAMES
         .iter()
         .zip(&m.joints)

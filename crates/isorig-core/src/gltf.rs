@@ -1108,13 +1108,7 @@ mod tests {
         let (json, _) = parse_glb(&bound.glb).unwrap();
         assert_eq!(json["skins"][0]["joints"].as_array().unwrap().len(), 25);
         // The OBJ path with the same joints gives the same weights.
-        let mut obj = String::new();
-        for p in &m.mesh.positions {
-            obj.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
-        }
-        for t in &m.mesh.triangles {
-            obj.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
-        }
+        let obj = m.mesh.to_obj();
         let from_obj = rig_obj_with_joints(
             obj.as_bytes(),
             &m.joints,

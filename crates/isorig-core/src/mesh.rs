@@ -189,6 +189,19 @@ impl TriMesh {
         Topology::new(self).count(|_| true).handles
     }
 
+    /// The mesh as OBJ text: its vertices, then its triangles (1-based).
+    pub fn to_obj(&self) -> String {
+        use std::fmt::Write as _;
+        let mut obj = String::new();
+        for p in &self.positions {
+            let _ = writeln!(obj, "v {} {} {}", p.x, p.y, p.z);
+        }
+        for t in &self.triangles {
+            let _ = writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+        }
+        obj
+    }
+
     /// Which vertices lie on the surface's border: on an edge of one triangle only.
     pub fn border_vertices(&self) -> Vec<bool> {
         let sides = self.sides();
