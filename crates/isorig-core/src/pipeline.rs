@@ -350,11 +350,12 @@ fn native_clock() -> impl Fn() -> f64 {
 pub enum SurfaceKind {
     /// The input's main piece (small inner parts such as eyes dropped).
     Input,
-    /// All pieces of the input, joined by short bridges where they touch.
-    Bridged,
+    /// All pieces of the input, joined by short bridges where they touch,
+    /// within `1 + wider` times [`Options::bridge_radius`].
+    Bridged { wider: u8 },
     /// The same, with the bridges that close a loop between pieces (a hand
     /// resting on the head, hands clasped) cut: see [`mesh::tree_of_pieces`].
-    BridgedTree,
+    BridgedTree { wider: u8 },
     /// The solid proxy, closing gaps up to twice this many voxels; `fine`
     /// voxels are [`FINE_PROXY`] times the usual size, which keeps a hand
     /// that almost touches the body apart from it.
@@ -370,13 +371,20 @@ pub enum SurfaceKind {
 /// be cut and rigged at full resolution ([`SurfaceKind::InputCut`]).
 const MAX_CUT_INPUT: usize = 4;
 
+/// After the tree of pieces, bridges are tried this many times again, each
+/// time reaching one [`Options::bridge_radius`] farther.
+const WIDER_BRIDGES: u8 = 3;
+
 /// Voxel size of the fine proxy, relative to [`Options::proxy_cell`].
 pub const FINE_PROXY: f32 = 0.73;
 
 /// Surfaces to try, in order. A mesh that is one clean closed piece is used as
 /// it is. A mesh of several pieces is tried with its pieces bridged, then with
 /// the bridges cut down to a tree of pieces (a hand resting on the head closes
-/// a loop). Then the proxy: first one that keeps gaps of a voxel open (a hand
+/// a loop), then with bridges reaching farther, up to [`WIDER_BRIDGES`] times
+/// more (an animated character's armour plates drift off the body, and plates
+/// joined at one far point make false extremities and long detours), and the
+/// tree of pieces at the farthest. Then the proxy: first one that keeps gaps of a voxel open (a hand
 /// resting near a thigh stays apart), then a finer one (for a hand nearer
 /// still), then, if that does not show a human (a scan with holes leaks), one
 /// that closes small gaps. Last, an input of one piece too large to be tried
@@ -397,11 +405,18 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
     let bridged = options.surface == SurfaceMode::Auto
         && pieces > 1
         && loaded.mesh.positions.len() <= options.max_direct_vertices;
-    let mut attempts = if bridged {
-        vec![SurfaceKind::Bridged, SurfaceKind::BridgedTree]
-    } else {
-        Vec::new()
-    };
+    let mut attempts = Vec::new();
+    if bridged {
+        attempts.push(SurfaceKind::Bridged { wider: 0 });
+        attempts.push(SurfaceKind::BridgedTree { wider: 0 });
+        attempts.extend((1..=WIDER_BRIDGES).map(|wider| SurfaceKind::Bridged { wider }));
+        // The tree again only at the farthest reach: at twice the reach, the
+        // tree of a mannequin in pieces with its hands against its thighs
+        // kept the seam of a hand to its thigh and dropped its wrist's.
+        attempts.push(SurfaceKind::BridgedTree {
+            wider: WIDER_BRIDGES,
+        });
+    }
     for fine in [false, true] {
         attempts.push(SurfaceKind::Proxy {
             close_voxels: 0,
@@ -460,21 +475,18 @@ pub fn working_surface(
                 note,
             });
         }
-        SurfaceKind::Bridged | SurfaceKind::BridgedTree => {
-            let radius = frame_extent(mesh).length() * options.bridge_radius;
+        SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider } => {
+            let tree = matches!(kind, SurfaceKind::BridgedTree { .. });
+            let radius = frame_extent(mesh).length() * options.bridge_radius * f32::from(1 + wider);
             let mut bridges =
                 mesh::proximity_bridges(mesh, &loaded.component, radius, 8.0 * radius);
-            if kind == SurfaceKind::BridgedTree {
+            if tree {
                 bridges = mesh::tree_of_pieces(&bridges, &loaded.component);
             }
             let note = format!(
                 "input surface, {} pieces joined {}by {} bridges ({} vertices)",
                 loaded.component_area.len(),
-                if kind == SurfaceKind::BridgedTree {
-                    "as a tree "
-                } else {
-                    ""
-                },
+                if tree { "as a tree " } else { "" },
                 bridges.len(),
                 mesh.positions.len()
             );
