@@ -384,18 +384,12 @@ pub const FINE_PROXY: f32 = 0.73;
 /// a loop), then with bridges reaching farther, up to [`WIDER_BRIDGES`] times
 /// more (an animated character's armour plates drift off the body, and plates
 /// joined at one far point make false extremities and long detours), and the
-/// tree of pieces at the farthest; where the seams at one reach do not hold
-/// the pieces together ([`held_together`]), bridging starts at twice the
-/// reach. Then the proxy: first one that keeps gaps of a voxel open (a hand
+/// tree of pieces at the farthest. Then the proxy: first one that keeps gaps of a voxel open (a hand
 /// resting near a thigh stays apart), then a finer one (for a hand nearer
 /// still), then, if that does not show a human (a scan with holes leaks), one
 /// that closes small gaps. Last, an input of one piece too large to be tried
 /// first is tried itself, cut open where hands rest on it (if it is closed).
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
-    plan_surfaces(loaded, options, &mut Seams::default())
-}
-
-fn plan_surfaces(loaded: &LoadedMesh, options: &Options, seams: &mut Seams) -> Vec<SurfaceKind> {
     let main_share = main_share(loaded);
     let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
     let direct = options.surface == SurfaceMode::Auto
@@ -413,16 +407,12 @@ fn plan_surfaces(loaded: &LoadedMesh, options: &Options, seams: &mut Seams) -> V
         && loaded.mesh.positions.len() <= options.max_direct_vertices;
     let mut attempts = Vec::new();
     if bridged {
-        let first = u8::from(!held_together(loaded, options, seams));
-        attempts.push(SurfaceKind::Bridged { wider: first });
-        // The tree of pieces at one reach and at the farthest only: at twice
-        // the reach, the tree of a mannequin in pieces with its hands against
-        // its thighs kept the seam of a hand to its thigh and dropped its
-        // wrist's.
-        if first == 0 {
-            attempts.push(SurfaceKind::BridgedTree { wider: 0 });
-        }
-        attempts.extend((first + 1..=WIDER_BRIDGES).map(|wider| SurfaceKind::Bridged { wider }));
+        attempts.push(SurfaceKind::Bridged { wider: 0 });
+        attempts.push(SurfaceKind::BridgedTree { wider: 0 });
+        attempts.extend((1..=WIDER_BRIDGES).map(|wider| SurfaceKind::Bridged { wider }));
+        // The tree again only at the farthest reach: at twice the reach, the
+        // tree of a mannequin in pieces with its hands against its thighs
+        // kept the seam of a hand to its thigh and dropped its wrist's.
         attempts.push(SurfaceKind::BridgedTree {
             wider: WIDER_BRIDGES,
         });
@@ -449,50 +439,6 @@ fn plan_surfaces(loaded: &LoadedMesh, options: &Options, seams: &mut Seams) -> V
     attempts
 }
 
-/// Whether seams within [`Options::bridge_radius`] alone hold
-/// [`HELD_TOGETHER`] of the area in one group of pieces. Every limb of a
-/// clean character joins its neighbours there; an animated one's pieces can
-/// drift apart, and linking what is left one bridge at a time (to the nearest
-/// point of the nearest group) makes detours and false extremities, so its
-/// bridges first reach twice as far. In the soldier's frames the seams hold
-/// a third of the area at one radius, half or all of it at two, and all of it
-/// at three; starting at three took arms hanging by the body into the trunk
-/// (elbows 13 % off).
-fn held_together(loaded: &LoadedMesh, options: &Options, seams: &mut Seams) -> bool {
-    let seams = seams.at(loaded, options, 0);
-    mesh::largest_group_share(&loaded.component, &loaded.component_area, seams) >= HELD_TOGETHER
-}
-
-/// The seams between the input's pieces at each reach, each found once: the
-/// check where bridging starts, and the bridged surfaces with and without
-/// the tree of pieces, share them.
-#[derive(Default)]
-struct Seams {
-    by_reach: Vec<(u8, Vec<(u32, u32)>)>,
-}
-
-impl Seams {
-    fn radius(loaded: &LoadedMesh, options: &Options, wider: u8) -> f32 {
-        frame_extent(&loaded.mesh).length() * options.bridge_radius * f32::from(1 + wider)
-    }
-
-    fn at(&mut self, loaded: &LoadedMesh, options: &Options, wider: u8) -> &[(u32, u32)] {
-        let i = match self.by_reach.iter().position(|(w, _)| *w == wider) {
-            Some(i) => i,
-            None => {
-                let radius = Seams::radius(loaded, options, wider);
-                let found = mesh::seams(&loaded.mesh, &loaded.component, radius);
-                self.by_reach.push((wider, found));
-                self.by_reach.len() - 1
-            }
-        };
-        &self.by_reach[i].1
-    }
-}
-
-/// See [`held_together`].
-const HELD_TOGETHER: f32 = 0.98;
-
 /// The main piece's share of the input's area.
 fn main_share(loaded: &LoadedMesh) -> f32 {
     let total_area: f32 = loaded.component_area.iter().sum();
@@ -518,15 +464,6 @@ pub fn working_surface(
     kind: SurfaceKind,
     options: &Options,
 ) -> Result<WorkingSurface, Error> {
-    build_surface(loaded, kind, options, &mut Seams::default())
-}
-
-fn build_surface(
-    loaded: &LoadedMesh,
-    kind: SurfaceKind,
-    options: &Options,
-    seams: &mut Seams,
-) -> Result<WorkingSurface, Error> {
     let mesh = &loaded.mesh;
     let (close_voxels, fine) = match kind {
         SurfaceKind::Input | SurfaceKind::InputCut => {
@@ -540,10 +477,9 @@ fn build_surface(
         }
         SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider } => {
             let tree = matches!(kind, SurfaceKind::BridgedTree { .. });
-            let radius = Seams::radius(loaded, options, wider);
-            let found = seams.at(loaded, options, wider).to_vec();
+            let radius = frame_extent(mesh).length() * options.bridge_radius * f32::from(1 + wider);
             let mut bridges =
-                mesh::link_apart(mesh, &loaded.component, found, radius, 8.0 * radius);
+                mesh::proximity_bridges(mesh, &loaded.component, radius, 8.0 * radius);
             if tree {
                 bridges = mesh::tree_of_pieces(&bridges, &loaded.component);
             }
@@ -665,8 +601,7 @@ fn extract_loaded(
     };
 
     // Find the extremities on the first surface that shows a human.
-    let mut seams = Seams::default();
-    let attempts = plan_surfaces(loaded, options, &mut seams);
+    let attempts = surface_attempts(loaded, options);
     let mut found = None;
     // If no surface shows a human, the reason given is the first one's: it is
     // found on the surface nearest the input (the later ones are fallbacks,
@@ -679,7 +614,7 @@ fn extract_loaded(
             mesh: mut surface,
             bridges,
             mut note,
-        } = build_surface(loaded, kind, options, &mut seams)?;
+        } = working_surface(loaded, kind, options)?;
         lap("surface", &mut timings);
         progress("geodesic");
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
