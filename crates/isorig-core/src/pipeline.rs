@@ -371,8 +371,8 @@ pub enum SurfaceKind {
 /// be cut and rigged at full resolution ([`SurfaceKind::InputCut`]).
 const MAX_CUT_INPUT: usize = 4;
 
-/// After the tree of pieces, bridges are tried this many times again, each
-/// time reaching one [`Options::bridge_radius`] farther.
+/// After the proxy, bridges are tried this many times again, each time
+/// reaching one [`Options::bridge_radius`] farther.
 const WIDER_BRIDGES: u8 = 3;
 
 /// Voxel size of the fine proxy, relative to [`Options::proxy_cell`].
@@ -381,14 +381,16 @@ pub const FINE_PROXY: f32 = 0.73;
 /// Surfaces to try, in order. A mesh that is one clean closed piece is used as
 /// it is. A mesh of several pieces is tried with its pieces bridged, then with
 /// the bridges cut down to a tree of pieces (a hand resting on the head closes
-/// a loop), then with bridges reaching farther, up to [`WIDER_BRIDGES`] times
-/// more (an animated character's armour plates drift off the body, and plates
-/// joined at one far point make false extremities and long detours), and the
-/// tree of pieces at the farthest. Then the proxy: first one that keeps gaps of a voxel open (a hand
+/// a loop). Then the proxy: first one that keeps gaps of a voxel open (a hand
 /// resting near a thigh stays apart), then a finer one (for a hand nearer
-/// still), then, if that does not show a human (a scan with holes leaks), one
-/// that closes small gaps. Last, an input of one piece too large to be tried
-/// first is tried itself, cut open where hands rest on it (if it is closed).
+/// still). Then bridges reaching farther, up to [`WIDER_BRIDGES`] times more,
+/// and the tree of pieces at the farthest: an animated character's armour
+/// plates drift off the body, plates joined at one far point make false
+/// extremities and long detours, and the proxy fuses an arm hanging by the
+/// body into the hip. Then, if nothing showed a human (a scan with holes
+/// leaks), a proxy that closes small gaps. Last, an input of one piece too
+/// large to be tried first is tried itself, cut open where hands rest on it
+/// (if it is closed).
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let main_share = main_share(loaded);
     let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
@@ -409,18 +411,22 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
     if bridged {
         attempts.push(SurfaceKind::Bridged { wider: 0 });
         attempts.push(SurfaceKind::BridgedTree { wider: 0 });
+    }
+    for fine in [false, true] {
+        attempts.push(SurfaceKind::Proxy {
+            close_voxels: 0,
+            fine,
+        });
+    }
+    // Bridges reaching farther come after the proxy, which rigs most bodies
+    // it is tried on, and before the proxy that closes gaps.
+    if bridged {
         attempts.extend((1..=WIDER_BRIDGES).map(|wider| SurfaceKind::Bridged { wider }));
         // The tree again only at the farthest reach: at twice the reach, the
         // tree of a mannequin in pieces with its hands against its thighs
         // kept the seam of a hand to its thigh and dropped its wrist's.
         attempts.push(SurfaceKind::BridgedTree {
             wider: WIDER_BRIDGES,
-        });
-    }
-    for fine in [false, true] {
-        attempts.push(SurfaceKind::Proxy {
-            close_voxels: 0,
-            fine,
         });
     }
     if options.proxy_close_voxels > 0 {
