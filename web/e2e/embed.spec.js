@@ -211,10 +211,12 @@ test('extractSkeleton (built lib/isorig.js): OBJ bytes, Blob, arrays, a bad file
     const failure = await extractSkeleton(new TextEncoder().encode('hello, this is not a mesh\n'))
       .then(() => null, (e) => ({ isError: e instanceof Error, message: e.message }));
     const badInput = await extractSkeleton(42).then(() => null, (e) => e.message);
+    // Aborted mid-run: at a progress report, not after a delay, which a
+    // quick extraction on a busy machine can outrun.
     const controller = new AbortController();
-    const pending = extractSkeleton(bytes, { signal: controller.signal });
-    setTimeout(() => controller.abort(), 20);
-    const aborted = await pending.then(() => null, (e) => ({ name: e.name, isError: e instanceof Error }));
+    const abortMidway = (stage) => { if (stage === 'geodesic') controller.abort(); };
+    const aborted = await extractSkeleton(bytes, { signal: controller.signal, onProgress: abortMidway })
+      .then(() => null, (e) => ({ name: e.name, isError: e instanceof Error }));
     const early = await extractSkeleton(bytes, { signal: AbortSignal.abort() }).then(() => null, (e) => e.name);
     // Still works after the abort (a fresh worker).
     const again = await extractSkeleton(bytes);
