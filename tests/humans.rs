@@ -250,6 +250,57 @@ fn shapes_that_are_not_human_are_refused() {
     }
 }
 
+/// Forty balls a few centimetres apart: the links between pieces apart
+/// string them into a tree whose ends can pass for limbs (an OBJ of these
+/// balls was rigged as a human), but nothing touches, and the refusal says so.
+#[test]
+fn pieces_lying_apart_are_not_a_figure() {
+    let mut balls = TriMesh::default();
+    for i in 0..8 {
+        for j in 0..5 {
+            let centre = Vec3::new(0.25 * i as f32, 0.25 * j as f32, 0.0);
+            let ball = uv_sphere(centre, 0.1, 50, 29);
+            let base = balls.positions.len() as u32;
+            balls.positions.extend(&ball.positions);
+            balls
+                .triangles
+                .extend(ball.triangles.iter().map(|t| t.map(|v| v + base)));
+        }
+    }
+    let reason = refusal(&balls, &Options::default(), "forty balls apart");
+    assert!(reason.contains("40 pieces lie apart"), "{reason}");
+}
+
+/// A sphere of `around` × `rings` quads between two poles.
+fn uv_sphere(centre: Vec3, radius: f32, around: u32, rings: u32) -> TriMesh {
+    use std::f32::consts::PI;
+    let mut mesh = TriMesh::default();
+    mesh.positions.push(centre + Vec3::Z * radius);
+    for i in 1..rings {
+        let (sin_t, cos_t) = (PI * i as f32 / rings as f32).sin_cos();
+        for j in 0..around {
+            let (sin_p, cos_p) = (2.0 * PI * j as f32 / around as f32).sin_cos();
+            mesh.positions
+                .push(centre + radius * Vec3::new(sin_t * cos_p, sin_t * sin_p, cos_t));
+        }
+    }
+    mesh.positions.push(centre - Vec3::Z * radius);
+    let ring = |i: u32, j: u32| 1 + i * around + j % around;
+    let bottom = mesh.positions.len() as u32 - 1;
+    for j in 0..around {
+        mesh.triangles.push([0, ring(0, j), ring(0, j + 1)]);
+        mesh.triangles
+            .push([ring(rings - 2, j), bottom, ring(rings - 2, j + 1)]);
+        for i in 0..rings - 2 {
+            let (a, b) = (ring(i, j), ring(i, j + 1));
+            let (c, d) = (ring(i + 1, j), ring(i + 1, j + 1));
+            mesh.triangles.push([a, c, b]);
+            mesh.triangles.push([b, c, d]);
+        }
+    }
+    mesh
+}
+
 /// Why `mesh` was refused as not human; a test failure if it was not.
 fn refusal(mesh: &TriMesh, options: &Options, what: &str) -> String {
     match extract(mesh, options) {

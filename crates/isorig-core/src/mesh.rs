@@ -709,51 +709,26 @@ pub fn proximity_bridges(
     radius: f32,
     far_radius: f32,
 ) -> Vec<(u32, u32)> {
-    if !(radius > 0.0) {
-        return Vec::new();
-    }
-    let near = pairs_within(mesh, component, radius, true, &|_| true);
-    let pieces = component
-        .iter()
-        .copied()
-        .max()
-        .map_or(0, |m| m as usize + 1);
-    // Two pieces are joined where they overlap along a seam (a joint ring in a
-    // limb, armour on a body), not where they merely touch at a few points (a
-    // hand resting on a thigh or on the head): keep a pair of pieces only when
-    // enough of the smaller one lies within reach of the other.
-    let mut piece_size = vec![0usize; pieces];
-    for &c in component {
-        piece_size[c as usize] += 1;
-    }
-    let mut contact: FastMap<(u32, u32), FastSet<u32>> = FastMap::default();
-    for &(a, b) in &near {
-        let (ca, cb) = (component[a as usize], component[b as usize]);
-        let key = (ca.min(cb), ca.max(cb));
-        let entry = contact.entry(key).or_default();
-        entry.insert(a);
-        entry.insert(b);
-    }
-    let joined = |ca: u32, cb: u32| {
-        let key = (ca.min(cb), ca.max(cb));
-        let smaller = piece_size[ca as usize].min(piece_size[cb as usize]);
-        contact
-            .get(&key)
-            .is_some_and(|v| v.len() >= 4.max(smaller / 20))
-    };
-    let mut bridges: Vec<(u32, u32)> = near
-        .iter()
-        .copied()
-        .filter(|&(a, b)| joined(component[a as usize], component[b as usize]))
-        .collect();
-    let mut parent: Vec<u32> = (0..pieces as u32).collect();
-    for &(a, b) in &bridges {
-        let (ra, rb) = (
-            find_root(&mut parent, component[a as usize]),
-            find_root(&mut parent, component[b as usize]),
-        );
-        parent[ra as usize] = rb;
-    }
+    link_apart(
+        mesh,
+        component,
+        seams(mesh, component, radius),
+        radius,
+        far_radius,
+    )
+}
+
+/// The second part of [`proximity_bridges`]: `bridges` (the [`seams`] within
+/// `radius`), and links from the pieces they leave apart from the largest group.
+pub fn link_apart(
+    mesh: &TriMesh,
+    component: &[u32],
+    mut bridges: Vec<(u32, u32)>,
+    radius: f32,
+    far_radius: f32,
+) -> Vec<(u32, u32)> {
+    let pieces = piece_count(component);
+    let mut parent = groups(component, &bridges);
     // Pieces not yet in the largest group look farther for a partner.
     let mut group_size = vec![0usize; pieces];
     for &c in component {
@@ -764,7 +739,7 @@ pub fn proximity_bridges(
         .map(|c| find_root(&mut parent, c))
         .collect();
     let apart = |v: u32| group[component[v as usize] as usize] != largest;
-    if far_radius > radius && (0..mesh.positions.len() as u32).any(apart) {
+    if radius > 0.0 && far_radius > radius && (0..mesh.positions.len() as u32).any(apart) {
         let mut candidates: Vec<(f32, u32, u32)> =
             pairs_within(mesh, component, far_radius, false, &apart)
                 .into_iter()
@@ -789,6 +764,76 @@ pub fn proximity_bridges(
         }
     }
     bridges
+}
+
+/// The bridges along seams, the first part of [`proximity_bridges`]: where
+/// two pieces are within `radius` of each other over enough of the smaller
+/// one, an edge from each vertex there to the nearest vertex of the other.
+pub fn seams(mesh: &TriMesh, component: &[u32], radius: f32) -> Vec<(u32, u32)> {
+    if !(radius > 0.0) {
+        return Vec::new();
+    }
+    let near = pairs_within(mesh, component, radius, true, &|_| true);
+    let pieces = piece_count(component);
+    // Two pieces are joined where they overlap along a seam (a joint ring in a
+    // limb, armour on a body), not where they merely touch at a few points (a
+    // hand resting on a thigh or on the head): keep a pair of pieces only when
+    // enough of the smaller one lies within reach of the other.
+    let mut piece_size = vec![0usize; pieces];
+    for &c in component {
+        piece_size[c as usize] += 1;
+    }
+    let mut contact: FastMap<(u32, u32), FastSet<u32>> = FastMap::default();
+    for &(a, b) in &near {
+        let (ca, cb) = (component[a as usize], component[b as usize]);
+        let key = (ca.min(cb), ca.max(cb));
+        let entry = contact.entry(key).or_default();
+        entry.insert(a);
+        entry.insert(b);
+    }
+    let joined = |ca: u32, cb: u32| {
+        let key = (ca.min(cb), ca.max(cb));
+        let smaller = piece_size[ca as usize].min(piece_size[cb as usize]);
+        contact
+            .get(&key)
+            .is_some_and(|v| v.len() >= 4.max(smaller / 20))
+    };
+    near.into_iter()
+        .filter(|&(a, b)| joined(component[a as usize], component[b as usize]))
+        .collect()
+}
+
+/// The largest share of the area (`piece_area`: each piece's) that `bridges`
+/// join into one group of pieces.
+pub fn largest_group_share(component: &[u32], piece_area: &[f32], bridges: &[(u32, u32)]) -> f32 {
+    let mut parent = groups(component, bridges);
+    let mut area = vec![0.0f32; parent.len()];
+    for (piece, &a) in piece_area.iter().enumerate().take(parent.len()) {
+        area[find_root(&mut parent, piece as u32) as usize] += a;
+    }
+    let total: f32 = piece_area.iter().sum();
+    area.iter().copied().fold(0.0, f32::max) / total.max(f32::MIN_POSITIVE)
+}
+
+fn piece_count(component: &[u32]) -> usize {
+    component
+        .iter()
+        .copied()
+        .max()
+        .map_or(0, |m| m as usize + 1)
+}
+
+/// The groups of pieces that `bridges` join: a union-find forest over the pieces.
+fn groups(component: &[u32], bridges: &[(u32, u32)]) -> Vec<u32> {
+    let mut parent: Vec<u32> = (0..piece_count(component) as u32).collect();
+    for &(a, b) in bridges {
+        let (ra, rb) = (
+            find_root(&mut parent, component[a as usize]),
+            find_root(&mut parent, component[b as usize]),
+        );
+        parent[ra as usize] = rb;
+    }
+    parent
 }
 
 /// The bridges that join the pieces as a tree, grown out from the largest
@@ -966,6 +1011,50 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn seams_join_pieces_only_within_their_reach() {
+        // Three balls of radius 1 in a row: the first two overlap, the third
+        // has drifted 0.3 off the second.
+        let ball = |c: f32| move |p: Vec3| (p - Vec3::new(c, 0.0, 0.0)).length() - 1.0;
+        let mut mesh = TriMesh::default();
+        for c in [0.0, 1.8, 4.1] {
+            let piece = crate::volume::mesh_implicit(
+                &ball(c),
+                Vec3::new(c - 1.5, -1.5, -1.5),
+                Vec3::new(c + 1.5, 1.5, 1.5),
+                0.1,
+            );
+            let base = mesh.positions.len() as u32;
+            mesh.positions.extend(&piece.positions);
+            mesh.triangles
+                .extend(piece.triangles.iter().map(|t| t.map(|v| v + base)));
+        }
+        let (component, pieces) = mesh.components();
+        assert_eq!(pieces, 3);
+        let mut area = vec![0.0f32; pieces];
+        for t in &mesh.triangles {
+            area[component[t[0] as usize] as usize] += mesh.triangle_area(*t);
+        }
+        let share = |radius: f32| {
+            let seams = seams(&mesh, &component, radius);
+            largest_group_share(&component, &area, &seams)
+        };
+        assert!((share(0.1) - 2.0 / 3.0).abs() < 0.01, "{}", share(0.1));
+        // Reaching past the gap over enough of the ball (a twentieth of it).
+        assert!((share(0.6) - 1.0).abs() < 1e-6, "{}", share(0.6));
+        // The far links join the drifted ball at its one nearest point.
+        let bridges = proximity_bridges(&mesh, &component, 0.1, 0.8);
+        let to_third = bridges
+            .iter()
+            .filter(|&&(a, b)| component[a as usize] != component[b as usize])
+            .filter(|&&(a, b)| {
+                component[a as usize].max(component[b as usize])
+                    == component[mesh.positions.len() - 1]
+            })
+            .count();
+        assert_eq!(to_third, 1);
+    }
 
     #[test]
     fn handles_are_counted_per_loop_through_the_solid() {

@@ -462,6 +462,8 @@ pub struct WorkingSurface {
     pub mesh: TriMesh,
     pub bridges: Vec<(u32, u32)>,
     pub note: String,
+    /// Why the surface cannot be one figure, when its pieces lie apart.
+    pub apart: Option<String>,
 }
 
 /// Build one working surface.
@@ -479,13 +481,27 @@ pub fn working_surface(
                 mesh: main,
                 bridges: Vec::new(),
                 note,
+                apart: None,
             });
         }
         SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider } => {
             let tree = matches!(kind, SurfaceKind::BridgedTree { .. });
-            let radius = frame_extent(mesh).length() * options.bridge_radius * f32::from(1 + wider);
-            let mut bridges =
-                mesh::proximity_bridges(mesh, &loaded.component, radius, 8.0 * radius);
+            let first_radius = frame_extent(mesh).length() * options.bridge_radius;
+            let radius = first_radius * f32::from(1 + wider);
+            let seams = mesh::seams(mesh, &loaded.component, radius);
+            let held = mesh::largest_group_share(&loaded.component, &loaded.component_area, &seams);
+            let apart = (held < MIN_HELD).then(|| {
+                format!(
+                    "its {} pieces lie apart: the largest group of them that touch holds {:.0} % of its surface",
+                    loaded.component_area.len(),
+                    100.0 * held
+                )
+            });
+            // Links to pieces apart reach as far at every reach: the search
+            // grows with the cube of it (four times as far took 5 s on 56k
+            // vertices of balls).
+            let far = (FAR_LINKS * first_radius).max(2.0 * radius);
+            let mut bridges = mesh::link_apart(mesh, &loaded.component, seams, radius, far);
             if tree {
                 bridges = mesh::tree_of_pieces(&bridges, &loaded.component);
             }
@@ -500,6 +516,7 @@ pub fn working_surface(
                 mesh: mesh.clone(),
                 bridges,
                 note,
+                apart,
             });
         }
         SurfaceKind::Proxy { close_voxels, fine } => (close_voxels, fine),
@@ -524,8 +541,21 @@ pub fn working_surface(
         mesh: proxy,
         bridges: Vec::new(),
         note,
+        apart: None,
     })
 }
+
+/// How far, in [`Options::bridge_radius`], a piece still apart after the
+/// seams looks for a partner (see [`mesh::link_apart`]).
+const FAR_LINKS: f32 = 8.0;
+
+/// A bridged surface is one figure only if seams (pieces touching or
+/// overlapping, not the links between pieces apart) hold at least this share
+/// of its area together. The soldier's armour, drifted a centimetre or two
+/// off its body, holds a third (0.32–0.44) at the first reach; forty balls a
+/// few centimetres apart, linked into a tree, hold a fortieth, and looked
+/// like a human.
+const MIN_HELD: f32 = 0.2;
 
 /// Size of the box around the mesh along its principal axes: unlike the
 /// axis-aligned box, it does not change when the input is rotated, so sizes
@@ -620,8 +650,13 @@ fn extract_loaded(
             mesh: mut surface,
             bridges,
             mut note,
+            apart,
         } = working_surface(loaded, kind, options)?;
         lap("surface", &mut timings);
+        if let Some(why) = apart {
+            first_refusal.get_or_insert(why);
+            continue;
+        }
         progress("geodesic");
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
         let mut result = if kind == SurfaceKind::InputCut {
