@@ -1045,13 +1045,10 @@ mod tests {
         assert!((share(0.6) - 1.0).abs() < 1e-6, "{}", share(0.6));
         // The far links join the drifted ball at its one nearest point.
         let bridges = proximity_bridges(&mesh, &component, 0.1, 0.8);
+        let third = component[mesh.positions.len() - 1];
         let to_third = bridges
             .iter()
-            .filter(|&&(a, b)| component[a as usize] != component[b as usize])
-            .filter(|&&(a, b)| {
-                component[a as usize].max(component[b as usize])
-                    == component[mesh.positions.len() - 1]
-            })
+            .filter(|&&(a, b)| (component[a as usize] == third) != (component[b as usize] == third))
             .count();
         assert_eq!(to_third, 1);
     }
