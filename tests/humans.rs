@@ -250,55 +250,69 @@ fn shapes_that_are_not_human_are_refused() {
     }
 }
 
-/// Forty balls a few centimetres apart: the links between pieces apart
-/// string them into a tree whose ends can pass for limbs (an OBJ of these
-/// balls was rigged as a human), but nothing touches, and the refusal says so.
+/// Forty balls a few centimetres apart, as an OBJ file: the links between
+/// pieces apart string them into a tree whose ends passed for limbs, and
+/// these very balls were rigged as a human; nothing touches, and the refusal
+/// says so.
 #[test]
 fn pieces_lying_apart_are_not_a_figure() {
-    let mut balls = TriMesh::default();
-    for i in 0..8 {
-        for j in 0..5 {
-            let centre = Vec3::new(0.25 * i as f32, 0.25 * j as f32, 0.0);
-            let ball = uv_sphere(centre, 0.1, 50, 29);
-            let base = balls.positions.len() as u32;
-            balls.positions.extend(&ball.positions);
-            balls
-                .triangles
-                .extend(ball.triangles.iter().map(|t| t.map(|v| v + base)));
+    let obj = balls_apart_obj();
+    match pipeline::extract_obj(obj.as_bytes(), &Options::default()) {
+        Err(Error::NotHuman(reason)) => {
+            assert!(reason.contains("40 pieces lie apart"), "{reason}")
         }
+        other => panic!(
+            "forty balls apart should be refused, got {:?}",
+            other.map(|r| r.skeleton.joints.len())
+        ),
     }
-    let reason = refusal(&balls, &Options::default(), "forty balls apart");
-    assert!(reason.contains("40 pieces lie apart"), "{reason}");
 }
 
-/// A sphere of `around` × `rings` quads between two poles.
-fn uv_sphere(centre: Vec3, radius: f32, around: u32, rings: u32) -> TriMesh {
-    use std::f32::consts::PI;
-    let mut mesh = TriMesh::default();
-    mesh.positions.push(centre + Vec3::Z * radius);
-    for i in 1..rings {
-        let (sin_t, cos_t) = (PI * i as f32 / rings as f32).sin_cos();
-        for j in 0..around {
-            let (sin_p, cos_p) = (2.0 * PI * j as f32 / around as f32).sin_cos();
-            mesh.positions
-                .push(centre + radius * Vec3::new(sin_t * cos_p, sin_t * sin_p, cos_t));
+/// An 8 × 5 grid of balls 0.1 in radius, 0.25 apart, each 50 quads round and
+/// 29 from pole to pole, written with 5 decimals (the file that was rigged).
+fn balls_apart_obj() -> String {
+    use std::f64::consts::PI;
+    let (around, rings) = (50u32, 29u32);
+    let (mut vertices, mut faces) = (String::new(), String::new());
+    let mut base = 0u32;
+    let mut vertex =
+        |p: [f64; 3]| vertices.push_str(&format!("v {:.5} {:.5} {:.5}\n", p[0], p[1], p[2]));
+    for i in 0..8 {
+        for j in 0..5 {
+            let (x, y) = (0.25 * f64::from(i), 0.25 * f64::from(j));
+            vertex([x, y, 0.1]);
+            for ring in 1..rings {
+                let (sin_t, cos_t) = (PI * f64::from(ring) / f64::from(rings)).sin_cos();
+                for k in 0..around {
+                    let (sin_p, cos_p) = (2.0 * PI * f64::from(k) / f64::from(around)).sin_cos();
+                    vertex([
+                        x + 0.1 * sin_t * cos_p,
+                        y + 0.1 * sin_t * sin_p,
+                        0.1 * cos_t,
+                    ]);
+                }
+            }
+            vertex([x, y, -0.1]);
+            // 1-based indices: the top pole, the rings, the bottom pole.
+            let ring = |r: u32, k: u32| base + 2 + r * around + k % around;
+            let bottom = base + 2 + (rings - 1) * around;
+            for k in 0..around {
+                faces += &format!("f {} {} {}\n", base + 1, ring(0, k), ring(0, k + 1));
+                for r in 0..rings - 2 {
+                    let (a, b) = (ring(r, k), ring(r, k + 1));
+                    let (c, d) = (ring(r + 1, k), ring(r + 1, k + 1));
+                    faces += &format!("f {a} {c} {b}\nf {b} {c} {d}\n");
+                }
+                faces += &format!(
+                    "f {} {bottom} {}\n",
+                    ring(rings - 2, k),
+                    ring(rings - 2, k + 1)
+                );
+            }
+            base = bottom;
         }
     }
-    mesh.positions.push(centre - Vec3::Z * radius);
-    let ring = |i: u32, j: u32| 1 + i * around + j % around;
-    let bottom = mesh.positions.len() as u32 - 1;
-    for j in 0..around {
-        mesh.triangles.push([0, ring(0, j), ring(0, j + 1)]);
-        mesh.triangles
-            .push([ring(rings - 2, j), bottom, ring(rings - 2, j + 1)]);
-        for i in 0..rings - 2 {
-            let (a, b) = (ring(i, j), ring(i, j + 1));
-            let (c, d) = (ring(i + 1, j), ring(i + 1, j + 1));
-            mesh.triangles.push([a, c, b]);
-            mesh.triangles.push([b, c, d]);
-        }
-    }
-    mesh
+    vertices + &faces
 }
 
 /// Why `mesh` was refused as not human; a test failure if it was not.
