@@ -499,11 +499,15 @@ pub fn working_surface(
             });
             // Links to pieces apart reach as far at every reach: the search
             // grows with the cube of it (four times as far took 5 s on 56k
-            // vertices of balls).
+            // vertices of balls). A surface whose pieces lie apart is refused
+            // and not linked at all.
             let far = (FAR_LINKS * first_radius).max(2.0 * radius);
-            let mut bridges = mesh::link_apart(mesh, &loaded.component, seams, radius, far);
-            if tree {
-                bridges = mesh::tree_of_pieces(&bridges, &loaded.component);
+            let mut bridges = Vec::new();
+            if apart.is_none() {
+                bridges = mesh::link_apart(mesh, &loaded.component, seams, radius, far);
+                if tree {
+                    bridges = mesh::tree_of_pieces(&bridges, &loaded.component);
+                }
             }
             let note = format!(
                 "input surface, {} pieces joined {}by {} bridges ({} vertices)",
