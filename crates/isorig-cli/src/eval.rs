@@ -162,6 +162,7 @@ struct Prediction {
     complete: bool,
     wall_ms: f64,
     pipeline_ms: Option<f64>,
+    warnings: Vec<String>,
 }
 
 fn count_vertex_lines(bytes: &[u8]) -> usize {
@@ -202,6 +203,7 @@ fn extract_one(
         joints,
         wall_ms,
         pipeline_ms: skeleton.timings_ms.get("total").copied(),
+        warnings: skeleton.warnings,
     })
 }
 
@@ -280,6 +282,8 @@ struct PoseRow {
     complete: bool,
     ms: Option<f64>,
     pipeline_ms: Option<f64>,
+    /// What the skeleton said of itself (a joint placed by proportion, limbs of unlike length).
+    warnings: Vec<String>,
     /// Per truth joint: % of height, null for a miss.
     errors: Option<PoseScore>,
 }
@@ -881,6 +885,7 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
                 complete: ok.is_some_and(|p| p.complete),
                 ms: ok.map(|p| p.wall_ms),
                 pipeline_ms: ok.and_then(|p| p.pipeline_ms),
+                warnings: ok.map(|p| p.warnings.clone()).unwrap_or_default(),
                 errors: r.score.clone(),
             }
         })

@@ -478,6 +478,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             }
         }
     }
+    warnings.extend(proportion_warnings(&joints));
     Ok(Assembled {
         joints,
         features,
@@ -485,6 +486,74 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         warnings,
     })
 }
+
+/// Left and right limbs of a human are equally long, and the arms (shoulder
+/// to wrist) are about 0.55–0.7 as long as the legs (hip to ankle) on every
+/// rig of the bench. A skeleton far outside that is likely wrong somewhere the
+/// checks on the extremities cannot see (armour taken for a hand, hands that
+/// cross or rest on the body and end short), so the user is told to look.
+/// Lengths are summed over the bones, so they do not change with the pose.
+pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
+    let at = |name: &str| joint_index(name).map_or(Vec3::ZERO, |i| joints[i]);
+    let chain = |names: [&str; 3]| {
+        at(names[0]).distance(at(names[1])) + at(names[1]).distance(at(names[2]))
+    };
+    let arms = [
+        chain(["shoulder_l", "elbow_l", "wrist_l"]),
+        chain(["shoulder_r", "elbow_r", "wrist_r"]),
+    ];
+    let legs = [
+        chain(["hip_l", "knee_l", "ankle_l"]),
+        chain(["hip_r", "knee_r", "ankle_r"]),
+    ];
+    let mut warnings = Vec::new();
+    let limbs = [
+        (
+            arms,
+            "arms",
+            "shoulder to wrist",
+            "a hand may have been found on armour or clothing, or an elbow misplaced",
+        ),
+        (
+            legs,
+            "legs",
+            "hip to ankle",
+            "a foot may have been found on clothing, or a knee misplaced",
+        ),
+    ];
+    for (pair, limb, span, cause) in limbs {
+        let longer = pair[0].max(pair[1]);
+        let difference = (pair[0] - pair[1]).abs() / longer.max(f32::MIN_POSITIVE);
+        if difference > SIDES_DIFFER {
+            warnings.push(format!(
+                "the left and right {limb} differ in length by {:.0} % ({span}): {cause}; check the {limb}",
+                100.0 * difference
+            ));
+        }
+    }
+    let arm_to_leg = (arms[0] + arms[1]) / (legs[0] + legs[1]).max(f32::MIN_POSITIVE);
+    if arm_to_leg < ARMS_TO_LEGS.0 {
+        warnings.push(format!(
+            "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): the hands may be joined or resting on the body and found short of their ends; check the hands",
+            100.0 * arm_to_leg
+        ));
+    } else if arm_to_leg > ARMS_TO_LEGS.1 {
+        warnings.push(format!(
+            "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): check the hands and feet",
+            100.0 * arm_to_leg
+        ));
+    }
+    warnings
+}
+
+/// See [`proportion_warnings`]: the largest difference between the left and
+/// right limbs, as a share of the longer, before a warning. Rigs that are
+/// right come out within 0.23 on the bench (a soldier of armour plates).
+const SIDES_DIFFER: f32 = 0.35;
+
+/// See [`proportion_warnings`]: the arms' length over the legs' outside which
+/// a warning is given. Rigs that are right come out 0.41-0.68 on the bench.
+const ARMS_TO_LEGS: (f32, f32) = (0.35, 1.0);
 
 #[cfg(test)]
 mod tests {
@@ -561,6 +630,98 @@ mod tests {
         assert_eq!(
             elbow(&arm(0.31, Rule::TwoLines), far),
             Vec3::new(0.31, 0.0, 0.0)
+        );
+    }
+
+    /// A standing figure 1.8 tall (y up, x to its left), arms hanging: arms
+    /// 0.55 long from shoulder to wrist, legs 0.85 from hip to ankle.
+    fn standing() -> [Vec3; 22] {
+        let mut joints = [Vec3::ZERO; 22];
+        for (side, x) in [("l", 1.0f32), ("r", -1.0)] {
+            let at = [
+                ("shoulder", 0.18, 1.45),
+                ("elbow", 0.2, 1.15),
+                ("wrist", 0.21, 0.9),
+                ("hip", 0.1, 0.95),
+                ("knee", 0.1, 0.52),
+                ("ankle", 0.1, 0.1),
+            ];
+            for (name, out, height) in at {
+                let i = joint_index(&format!("{name}_{side}")).unwrap();
+                joints[i] = Vec3::new(x * out, height, 0.0);
+            }
+        }
+        joints
+    }
+
+    fn set(joints: &mut [Vec3; 22], name: &str, p: Vec3) {
+        joints[joint_index(name).unwrap()] = p;
+    }
+
+    #[test]
+    fn a_well_proportioned_figure_gets_no_warning_in_any_pose_or_size() {
+        assert!(proportion_warnings(&standing()).is_empty());
+        // The left elbow bent 90 degrees, the right arm raised: the same bones.
+        let mut posed = standing();
+        let elbow = Vec3::new(0.2, 1.15, 0.0);
+        set(&mut posed, "wrist_l", elbow + Vec3::new(0.0, 0.0, 0.25));
+        set(&mut posed, "elbow_r", Vec3::new(-0.18, 1.75, 0.0));
+        set(&mut posed, "wrist_r", Vec3::new(-0.18, 2.0, 0.0));
+        let turned = glam::Quat::from_rotation_z(1.0);
+        let far = posed.map(|p| turned * p * 40.0 + Vec3::splat(7.0));
+        assert!(proportion_warnings(&posed).is_empty());
+        assert!(proportion_warnings(&far).is_empty());
+    }
+
+    #[test]
+    fn an_arm_much_shorter_than_the_other_is_told() {
+        // The right "hand" found on a shoulder plate: its wrist just below the shoulder.
+        let mut joints = standing();
+        set(&mut joints, "elbow_r", Vec3::new(-0.2, 1.35, 0.0));
+        set(&mut joints, "wrist_r", Vec3::new(-0.2, 1.25, 0.0));
+        let warnings = proportion_warnings(&joints);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].contains("left and right arms differ in length by 6"),
+            "{warnings:?}"
+        );
+    }
+
+    #[test]
+    fn arms_too_short_for_the_legs_are_told() {
+        // Hands crossed over the head, both found where the forearms cross.
+        let mut joints = standing();
+        for (side, x) in [("l", 1.0f32), ("r", -1.0)] {
+            set(
+                &mut joints,
+                &format!("elbow_{side}"),
+                Vec3::new(x * 0.25, 1.55, 0.0),
+            );
+            set(
+                &mut joints,
+                &format!("wrist_{side}"),
+                Vec3::new(x * 0.25, 1.6, 0.0),
+            );
+        }
+        let warnings = proportion_warnings(&joints);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].starts_with("the arms come out 20 %"),
+            "{warnings:?}"
+        );
+    }
+
+    #[test]
+    fn a_leg_much_shorter_than_the_other_is_told() {
+        let mut joints = standing();
+        set(&mut joints, "knee_r", Vec3::new(-0.1, 0.8, 0.0));
+        set(&mut joints, "ankle_r", Vec3::new(-0.1, 0.6, 0.0));
+        let warnings = proportion_warnings(&joints);
+        assert!(
+            warnings
+                .iter()
+                .any(|w| w.contains("left and right legs differ")),
+            "{warnings:?}"
         );
     }
 }
