@@ -640,9 +640,10 @@ fn extract_loaded(
         mark = now;
     };
 
-    // Find the extremities on the first surface that shows a human.
+    // Rig the first surface that shows a human of human proportions; where
+    // none does, the one nearest them (see `skeleton::disproportion`).
     let attempts = surface_attempts(loaded, options);
-    let mut found = None;
+    let mut found: Option<Rigged> = None;
     // If no surface shows a human, the reason given is the first one's: it is
     // found on the surface nearest the input (the later ones are fallbacks,
     // and a proxy's reason, such as a hand fused into the body, says less).
@@ -650,12 +651,19 @@ fn extract_loaded(
     let mut loops_told = false;
     for &kind in &attempts {
         progress("surface");
+        // A surface that cannot be built (a proxy too large for memory) ends
+        // the search, but not a skeleton already found.
+        let built = working_surface(loaded, kind, options);
         let WorkingSurface {
             mesh: mut surface,
             bridges,
             mut note,
             apart,
-        } = working_surface(loaded, kind, options)?;
+        } = match built {
+            Ok(built) => built,
+            Err(_) if found.is_some() => break,
+            Err(e) => return Err(e),
+        };
         lap("surface", &mut timings);
         if let Some(why) = apart {
             first_refusal.get_or_insert(why);
@@ -700,10 +708,27 @@ fn extract_loaded(
             }
         }
         lap("isolines", &mut timings);
-        match result {
-            Ok((fields, limbs)) => {
-                found = Some((surface, note, fields, limbs));
-                break;
+        let rigged = result.and_then(|(fields, limbs)| {
+            progress("joints");
+            let rigged = rig_on(surface, note, fields, limbs, options);
+            lap("joints", &mut timings);
+            rigged
+        });
+        match rigged {
+            Ok(rigged) => {
+                let off = skeleton::disproportion(&rigged.assembled.joints);
+                let better = found
+                    .as_ref()
+                    .is_none_or(|f| off < skeleton::disproportion(&f.assembled.joints));
+                if better {
+                    found = Some(rigged);
+                }
+                // A skeleton of human proportions ends the search; one that
+                // is not (armour taken for a hand) is kept while the other
+                // surfaces are tried, and the best one is used.
+                if off == 0.0 {
+                    break;
+                }
             }
             Err(Error::NotHuman(reason)) => {
                 if first_refusal.is_none() {
@@ -711,10 +736,11 @@ fn extract_loaded(
                     loops_told = loops > 0;
                 }
             }
+            Err(_) if found.is_some() => break,
             Err(e) => return Err(e),
         }
     }
-    let Some((surface, surface_note, fields, limbs)) = found else {
+    let Some(rigged) = found else {
         let mut reason = first_refusal.unwrap_or_else(|| "no extremities were found".into());
         // A proxy's loops cannot be counted; the input's, when it is one
         // closed piece, can.
@@ -723,8 +749,57 @@ fn extract_loaded(
         }
         return Err(Error::NotHuman(reason));
     };
+    let Rigged {
+        surface,
+        note,
+        fields,
+        limbs,
+        torso,
+        mut assembled,
+    } = rigged;
+    let mut skeleton = Skeleton::from_positions(&assembled.joints, assembled.features);
+    skeleton.warnings.append(&mut assembled.warnings);
+    if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
+        skeleton.warnings.push(warning);
+    }
+    lap("joints", &mut timings);
+    skeleton.timings_ms = timings;
+
+    let debug = options.keep_debug.then(|| {
+        let step = fields.body_length / options.levels as f32;
+        debug_data(
+            &surface,
+            &fields,
+            &limbs,
+            assembled.limb_names,
+            &torso,
+            step,
+            note,
+        )
+    });
+    Ok(Extraction { skeleton, debug })
+}
+
+/// A skeleton on one working surface, and what it was made from.
+struct Rigged {
+    surface: TriMesh,
+    note: String,
+    fields: FeatureFields,
+    limbs: Vec<Limb>,
+    torso: Centreline,
+    assembled: skeleton::Assembled,
+}
+
+/// The trunk's centreline and the named joints, on a surface where the
+/// extremities and limbs were found.
+fn rig_on(
+    surface: TriMesh,
+    note: String,
+    fields: FeatureFields,
+    limbs: Vec<Limb>,
+    options: &Options,
+) -> Result<Rigged, Error> {
     let step = fields.body_length / options.levels as f32;
-    let e = fields.extremities;
     let torso_triangles: Vec<usize> = (0..surface.triangles.len())
         .filter(|&t| {
             surface.triangles[t]
@@ -740,12 +815,9 @@ fn extract_loaded(
         fields.leg_separation,
         0.03 * fields.body_length,
     );
-    lap("isolines", &mut timings);
-
-    progress("joints");
-    let mut skeleton_positions = skeleton::assemble(&skeleton::BodyParts {
+    let assembled = skeleton::assemble(&skeleton::BodyParts {
         positions: &surface.positions,
-        head_top: surface.positions[e.head as usize],
+        head_top: surface.positions[fields.extremities.head as usize],
         from_head: &fields.from_head,
         limbs: &limbs,
         torso: &torso,
@@ -754,27 +826,14 @@ fn extract_loaded(
         arm_separation: fields.arm_separation,
         elbows_by_proportion: options.method == Method::Isorig,
     })?;
-    let features = skeleton_positions.features;
-    let mut skeleton = Skeleton::from_positions(&skeleton_positions.joints, features);
-    skeleton.warnings.append(&mut skeleton_positions.warnings);
-    if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
-        skeleton.warnings.push(warning);
-    }
-    lap("joints", &mut timings);
-    skeleton.timings_ms = timings;
-
-    let debug = options.keep_debug.then(|| {
-        debug_data(
-            &surface,
-            &fields,
-            &limbs,
-            skeleton_positions.limb_names,
-            &torso,
-            step,
-            surface_note,
-        )
-    });
-    Ok(Extraction { skeleton, debug })
+    Ok(Rigged {
+        surface,
+        note,
+        fields,
+        limbs,
+        torso,
+        assembled,
+    })
 }
 
 /// The five extremities on one surface, then the four limbs. `geodesic_done`

@@ -323,18 +323,13 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let spine = below_armpit(SPINE_ARMPIT_TO_CROTCH).unwrap_or(neck.lerp(pelvis, 0.7));
     let flat = |v: Vec3| v - up * v.dot(up);
 
-    // Two cues for "forward", both from the legs: the feet point forward (a
-    // foot lifted, kicked back or on tiptoe points mostly up or down, so each
-    // foot is weighed by how level it is), and a bent knee sticks out forward
-    // of the line from the leg's root to its ankle.
-    let mut forward = Vec3::ZERO;
-    for i in [2, 3] {
-        let (knee, ankle) = (limbs[i].proximal.position, limbs[i].distal.position);
-        let foot = tip(i) - ankle;
-        let level = flat(foot);
-        forward += level * (level.length() / foot.length().max(f32::MIN_POSITIVE));
-        forward += flat(knee - (limbs[i].root + ankle) * 0.5);
-    }
+    let legs = [2, 3].map(|i| LegPoints {
+        root: limbs[i].root,
+        knee: limbs[i].proximal.position,
+        ankle: limbs[i].distal.position,
+        tip: tip(i),
+    });
+    let forward = forward_of_legs(&legs, up);
     let forward = forward.try_normalize().unwrap_or_else(|| {
         warnings
             .push("the feet give no forward direction; left and right may be swapped".to_string());
@@ -487,43 +482,112 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     })
 }
 
+/// Where a leg leaves the trunk, its knee, ankle and toe tip.
+struct LegPoints {
+    root: Vec3,
+    knee: Vec3,
+    ankle: Vec3,
+    tip: Vec3,
+}
+
+/// The way the body faces, across `up`, not normalised. Two cues, both from
+/// the legs: the feet point forward (a foot lifted, kicked back or on tiptoe
+/// points mostly up or down, so each foot is weighed by how level it is), and
+/// a bent knee sticks out forward of the line from the leg's root to its
+/// ankle. Feet that point opposite ways (a runner's back foot, kicked up
+/// behind) say nothing together, and only the knees are heard: summed, they
+/// left a runner's forward 34 degrees to one side and its legs on the wrong
+/// sides.
+fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
+    let flat = |v: Vec3| v - up * v.dot(up);
+    let feet = legs.each_ref().map(|leg| {
+        let foot = leg.tip - leg.ankle;
+        let level = flat(foot);
+        level * (level.length() / foot.length().max(f32::MIN_POSITIVE))
+    });
+    let mut forward = if feet[0].dot(feet[1]) >= 0.0 {
+        feet[0] + feet[1]
+    } else {
+        Vec3::ZERO
+    };
+    for leg in legs {
+        forward += flat(leg.knee - (leg.root + leg.ankle) * 0.5);
+    }
+    forward
+}
+
 /// Left and right limbs of a human are equally long, and the arms (shoulder
 /// to wrist) are about 0.55–0.7 as long as the legs (hip to ankle) on every
 /// rig of the bench. A skeleton far outside that is likely wrong somewhere the
 /// checks on the extremities cannot see (armour taken for a hand, hands that
-/// cross or rest on the body and end short), so the user is told to look.
-/// Lengths are summed over the bones, so they do not change with the pose.
+/// cross or rest on the body and end short). Lengths are summed over the
+/// bones, so they do not change with the pose.
+struct Proportions {
+    /// How much the left and right arms, then legs, differ, as a share of the longer.
+    sides_differ: [f32; 2],
+    arms_to_legs: f32,
+}
+
+impl Proportions {
+    fn of(joints: &[Vec3; 22]) -> Proportions {
+        let at = |name: &str| joint_index(name).map_or(Vec3::ZERO, |i| joints[i]);
+        let chain = |names: [&str; 3]| {
+            at(names[0]).distance(at(names[1])) + at(names[1]).distance(at(names[2]))
+        };
+        let arms = [
+            chain(["shoulder_l", "elbow_l", "wrist_l"]),
+            chain(["shoulder_r", "elbow_r", "wrist_r"]),
+        ];
+        let legs = [
+            chain(["hip_l", "knee_l", "ankle_l"]),
+            chain(["hip_r", "knee_r", "ankle_r"]),
+        ];
+        let differ = |pair: [f32; 2]| {
+            (pair[0] - pair[1]).abs() / pair[0].max(pair[1]).max(f32::MIN_POSITIVE)
+        };
+        Proportions {
+            sides_differ: [differ(arms), differ(legs)],
+            arms_to_legs: (arms[0] + arms[1]) / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
+        }
+    }
+
+    /// How far outside a human's proportions, 0 inside them.
+    fn excess(&self) -> f32 {
+        let sides: f32 = self
+            .sides_differ
+            .iter()
+            .map(|d| (d - SIDES_DIFFER).max(0.0))
+            .sum();
+        let ratio = (ARMS_TO_LEGS.0 - self.arms_to_legs).max(0.0)
+            + (self.arms_to_legs - ARMS_TO_LEGS.1).max(0.0);
+        sides + ratio
+    }
+}
+
+/// How far a skeleton's limbs are from a human's proportions (see
+/// [`proportion_warnings`]): 0 when they are within them, more the farther out.
+pub fn disproportion(joints: &[Vec3; 22]) -> f32 {
+    Proportions::of(joints).excess()
+}
+
+/// What is said when a skeleton's limbs are far from a human's proportions,
+/// so the user is told to look.
 pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
-    let at = |name: &str| joint_index(name).map_or(Vec3::ZERO, |i| joints[i]);
-    let chain = |names: [&str; 3]| {
-        at(names[0]).distance(at(names[1])) + at(names[1]).distance(at(names[2]))
-    };
-    let arms = [
-        chain(["shoulder_l", "elbow_l", "wrist_l"]),
-        chain(["shoulder_r", "elbow_r", "wrist_r"]),
-    ];
-    let legs = [
-        chain(["hip_l", "knee_l", "ankle_l"]),
-        chain(["hip_r", "knee_r", "ankle_r"]),
-    ];
+    let p = Proportions::of(joints);
     let mut warnings = Vec::new();
     let limbs = [
         (
-            arms,
             "arms",
             "shoulder to wrist",
             "a hand may have been found on armour or clothing, or an elbow misplaced",
         ),
         (
-            legs,
             "legs",
             "hip to ankle",
             "a foot may have been found on clothing, or a knee misplaced",
         ),
     ];
-    for (pair, limb, span, cause) in limbs {
-        let longer = pair[0].max(pair[1]);
-        let difference = (pair[0] - pair[1]).abs() / longer.max(f32::MIN_POSITIVE);
+    for (difference, (limb, span, cause)) in p.sides_differ.into_iter().zip(limbs) {
         if difference > SIDES_DIFFER {
             warnings.push(format!(
                 "the left and right {limb} differ in length by {:.0} % ({span}): {cause}; check the {limb}",
@@ -531,16 +595,15 @@ pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
             ));
         }
     }
-    let arm_to_leg = (arms[0] + arms[1]) / (legs[0] + legs[1]).max(f32::MIN_POSITIVE);
-    if arm_to_leg < ARMS_TO_LEGS.0 {
+    if p.arms_to_legs < ARMS_TO_LEGS.0 {
         warnings.push(format!(
             "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): the hands may be joined or resting on the body and found short of their ends; check the hands",
-            100.0 * arm_to_leg
+            100.0 * p.arms_to_legs
         ));
-    } else if arm_to_leg > ARMS_TO_LEGS.1 {
+    } else if p.arms_to_legs > ARMS_TO_LEGS.1 {
         warnings.push(format!(
             "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): check the hands and feet",
-            100.0 * arm_to_leg
+            100.0 * p.arms_to_legs
         ));
     }
     warnings
@@ -659,6 +722,46 @@ mod tests {
     }
 
     #[test]
+    fn a_runner_faces_the_way_its_knees_bend_when_its_feet_disagree() {
+        // Facing -z, y up, in mid-stride: the front leg reaches forward with
+        // its foot level, the back one is bent with its foot kicked up
+        // behind, pointing back and out. The feet and knees summed point
+        // 19 degrees off.
+        let up = Vec3::Y;
+        let front = LegPoints {
+            root: Vec3::new(0.08, 0.85, -0.1),
+            knee: Vec3::new(0.08, 0.55, -0.3),
+            ankle: Vec3::new(0.08, 0.15, -0.2),
+            tip: Vec3::new(0.06, 0.05, -0.38),
+        };
+        let back = LegPoints {
+            root: Vec3::new(-0.08, 0.85, 0.1),
+            knee: Vec3::new(-0.08, 0.5, -0.05),
+            ankle: Vec3::new(-0.08, 0.3, 0.3),
+            tip: Vec3::new(-0.2, 0.22, 0.5),
+        };
+        let forward = forward_of_legs(&[front, back], up).normalize();
+        let off = forward.angle_between(Vec3::NEG_Z).to_degrees();
+        assert!(off < 10.0, "forward {forward:?} is {off:.0} degrees off");
+    }
+
+    #[test]
+    fn feet_that_agree_are_heard() {
+        // Knees straight (no cue), both feet pointing forward and a little out.
+        let leg = |x: f32| LegPoints {
+            root: Vec3::new(x, 0.85, 0.0),
+            knee: Vec3::new(x, 0.5, 0.0),
+            ankle: Vec3::new(x, 0.1, 0.0),
+            tip: Vec3::new(1.5 * x, 0.0, -0.15),
+        };
+        let forward = forward_of_legs(&[leg(0.1), leg(-0.1)], Vec3::Y).normalize();
+        assert!(
+            forward.angle_between(Vec3::NEG_Z).to_degrees() < 1.0,
+            "{forward:?}"
+        );
+    }
+
+    #[test]
     fn a_well_proportioned_figure_gets_no_warning_in_any_pose_or_size() {
         assert!(proportion_warnings(&standing()).is_empty());
         // The left elbow bent 90 degrees, the right arm raised: the same bones.
@@ -709,6 +812,20 @@ mod tests {
             warnings[0].starts_with("the arms come out 20 %"),
             "{warnings:?}"
         );
+    }
+
+    #[test]
+    fn disproportion_grows_with_how_far_out_the_limbs_are() {
+        assert_eq!(disproportion(&standing()), 0.0);
+        let with_forearm = |wrist_height: f32| {
+            let mut joints = standing();
+            set(&mut joints, "wrist_r", Vec3::new(-0.2, wrist_height, 0.0));
+            disproportion(&joints)
+        };
+        // The right arm 0.55 long, then 0.35 (36 % shorter), then 0.31.
+        assert_eq!(with_forearm(0.9), 0.0);
+        assert!(with_forearm(1.1) > 0.0);
+        assert!(with_forearm(1.14) > with_forearm(1.1));
     }
 
     #[test]
