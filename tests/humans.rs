@@ -414,6 +414,31 @@ fn hands_on_the_hips_are_rigged() {
     }
 }
 
+/// In pieces, a hand on a hip lies along the hip's side: the tree of pieces
+/// that joins pieces at their ends first keeps the wrist and cuts the hand
+/// from the hip, where the plain tree (and the proxy) left the arm joined to
+/// the body and the figure was refused.
+#[test]
+fn hands_on_the_hips_of_a_figure_in_pieces_are_rigged() {
+    for both in [true, false] {
+        let m = mannequin::build_in_pieces(&Pose::hands_on_hips(both), 0.02);
+        let what = format!("in pieces, both {both}");
+        let result =
+            extract(&m.mesh, &Options::default()).unwrap_or_else(|e| panic!("{what}: {e}"));
+        let e = errors(&m, &result, &|p| p, 1.0);
+        let (name, limb) = worst(&e, &LIMB);
+        let (root_name, root) = worst(&e, &ROOTS);
+        println!("{what}: worst limb joint {name} {limb:.2}, worst root {root_name} {root:.2}");
+        assert!(limb < 3.0, "{what}: {name} is {limb:.2} % of height off");
+        // 3.6-3.7 % here; figures in pieces have hips up to 6 % off on the
+        // mannequin bench.
+        assert!(
+            root < 5.0,
+            "{what}: {root_name} is {root:.2} % of height off"
+        );
+    }
+}
+
 /// A closed input too large to be tried first goes to the proxy, whose
 /// loops cannot be counted; hands on the hips are then cut open on the input
 /// itself, as a last resort. Here the limit is lowered to make the mannequin

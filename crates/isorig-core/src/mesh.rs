@@ -844,7 +844,16 @@ fn groups(component: &[u32], bridges: &[(u32, u32)]) -> Vec<u32> {
 /// resting on the head, or two hands clasped together, adds a loop that closes
 /// far out from the trunk, and this cuts it there (a seam between two hands
 /// can be longer than either wrist's, so seam length alone would keep it).
-pub fn tree_of_pieces(bridges: &[(u32, u32)], component: &[u32]) -> Vec<(u32, u32)> {
+/// With `ends_first`, seams along the side of a long piece come after all
+/// others: a hand that lies across the other forearm (forearms crossed over
+/// the head, into each other) is a piece nearer the trunk than its own wrist
+/// is, by that forearm, and would be joined to it.
+pub fn tree_of_pieces(
+    bridges: &[(u32, u32)],
+    component: &[u32],
+    positions: &[Vec3],
+    ends_first: bool,
+) -> Vec<(u32, u32)> {
     let mut by_pair: FastMap<(u32, u32), Vec<(u32, u32)>> = FastMap::default();
     for &(a, b) in bridges {
         let (ca, cb) = (component[a as usize], component[b as usize]);
@@ -853,7 +862,7 @@ pub fn tree_of_pieces(bridges: &[(u32, u32)], component: &[u32]) -> Vec<(u32, u3
             .or_default()
             .push((a, b));
     }
-    let mut pairs: Vec<_> = by_pair.into_iter().collect();
+    let pairs: Vec<_> = by_pair.into_iter().collect();
     let pieces = component
         .iter()
         .copied()
@@ -879,18 +888,50 @@ pub fn tree_of_pieces(bridges: &[(u32, u32)], component: &[u32]) -> Vec<(u32, u3
             }
         }
     }
-    let nearer_hops =
-        |((a, b), _): &((u32, u32), Vec<(u32, u32)>)| hops[*a as usize].min(hops[*b as usize]);
+    let nearer_hops = |a: u32, b: u32| hops[a as usize].min(hops[b as usize]);
+    // With `ends_first`, a seam along the side of a long piece (a hand lying
+    // across a forearm, not at the forearm's end) waits until every seam at
+    // the pieces' ends has been taken.
+    let axes = if ends_first {
+        piece_axes(positions, component, pieces)
+    } else {
+        Vec::new()
+    };
+    let along_side = |piece: u32, edges: &[(u32, u32)]| {
+        let ends: Vec<Vec3> = edges
+            .iter()
+            .flat_map(|&(x, y)| [x, y])
+            .filter(|&v| component[v as usize] == piece)
+            .map(|v| positions[v as usize])
+            .collect();
+        let centre = ends.iter().sum::<Vec3>() / ends.len().max(1) as f32;
+        axes[piece as usize].is_side(centre)
+    };
+    let mut pairs: Vec<PiecePair> = pairs
+        .into_iter()
+        .map(|((a, b), bridges)| PiecePair {
+            along_side: ends_first && (along_side(a, &bridges) || along_side(b, &bridges)),
+            hops: nearer_hops(a, b),
+            pieces: (a, b),
+            bridges,
+        })
+        .collect();
     pairs.sort_by(|x, y| {
-        nearer_hops(x)
-            .cmp(&nearer_hops(y))
-            .then(y.1.len().cmp(&x.1.len()))
+        x.along_side
+            .cmp(&y.along_side)
+            .then(x.hops.cmp(&y.hops))
+            .then(y.bridges.len().cmp(&x.bridges.len()))
             // Ties broken by the pieces' labels, so the result does not depend on hashing.
-            .then(x.0.cmp(&y.0))
+            .then(x.pieces.cmp(&y.pieces))
     });
     let mut parent: Vec<u32> = (0..pieces as u32).collect();
     let mut kept = Vec::new();
-    for ((ca, cb), edges) in pairs {
+    for PiecePair {
+        pieces: (ca, cb),
+        bridges: edges,
+        ..
+    } in pairs
+    {
         let (ra, rb) = (find_root(&mut parent, ca), find_root(&mut parent, cb));
         if ra != rb {
             parent[ra as usize] = rb;
@@ -898,6 +939,92 @@ pub fn tree_of_pieces(bridges: &[(u32, u32)], component: &[u32]) -> Vec<(u32, u3
         }
     }
     kept
+}
+
+/// Two pieces that touch, as [`tree_of_pieces`] orders them.
+struct PiecePair {
+    along_side: bool,
+    /// Seams from the largest piece to the nearer of the two.
+    hops: u32,
+    pieces: (u32, u32),
+    bridges: Vec<(u32, u32)>,
+}
+
+/// A piece's long axis and its span along it, to tell a seam at its end (a
+/// joint) from one along its side (a hand lying on an arm).
+struct PieceAxis {
+    centre: Vec3,
+    axis: Vec3,
+    span: (f32, f32),
+    elongated: bool,
+}
+
+impl PieceAxis {
+    /// Whether `point` lies along the piece's side: farther in from both
+    /// ends of its span than [`SEAM_AT_END`] of its length, on a piece that
+    /// is long and thin enough to have ends.
+    fn is_side(&self, point: Vec3) -> bool {
+        let t = (point - self.centre).dot(self.axis);
+        let length = self.span.1 - self.span.0;
+        let inside = (t - self.span.0).min(self.span.1 - t);
+        self.elongated && inside > SEAM_AT_END * length
+    }
+}
+
+/// See [`PieceAxis::is_side`]. On xbot, the seam of a hand lying across the
+/// other forearm lies a quarter to a half of the forearm's length in from
+/// its end; a joint's seam lies at the end.
+const SEAM_AT_END: f32 = 0.2;
+
+/// The long axis of each piece (`component` labels each vertex's piece):
+/// the principal axis of its vertices, and their span along it.
+fn piece_axes(positions: &[Vec3], component: &[u32], pieces: usize) -> Vec<PieceAxis> {
+    let mut sum = vec![Vec3::ZERO; pieces];
+    let mut count = vec![0usize; pieces];
+    for (p, &c) in positions.iter().zip(component) {
+        sum[c as usize] += *p;
+        count[c as usize] += 1;
+    }
+    let centre: Vec<Vec3> = (0..pieces)
+        .map(|k| sum[k] / count[k].max(1) as f32)
+        .collect();
+    let mut cov = vec![glam::Mat3::ZERO; pieces];
+    for (p, &c) in positions.iter().zip(component) {
+        let d = *p - centre[c as usize];
+        cov[c as usize] += glam::Mat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    let mut axes: Vec<PieceAxis> = (0..pieces)
+        .map(|k| {
+            // The largest eigenvector by power iteration, started from the
+            // covariance's longest column (never orthogonal to it).
+            let m = cov[k];
+            let columns = [m.x_axis, m.y_axis, m.z_axis];
+            let start = columns
+                .into_iter()
+                .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+                .unwrap_or(Vec3::X);
+            let mut axis = start.normalize_or(Vec3::X);
+            for _ in 0..30 {
+                axis = (m * axis).normalize_or(axis);
+            }
+            let largest = axis.dot(m * axis);
+            let trace = m.x_axis.x + m.y_axis.y + m.z_axis.z;
+            PieceAxis {
+                centre: centre[k],
+                axis,
+                span: (f32::INFINITY, f32::NEG_INFINITY),
+                // Twice as long as it is wide, or more (the variance along
+                // the axis over four times that across it).
+                elongated: largest > 2.0 * (trace - largest),
+            }
+        })
+        .collect();
+    for (p, &c) in positions.iter().zip(component) {
+        let a = &mut axes[c as usize];
+        let t = (*p - a.centre).dot(a.axis);
+        a.span = (a.span.0.min(t), a.span.1.max(t));
+    }
+    axes
 }
 
 /// Vertex pairs of different pieces within `radius`: from each vertex, the
@@ -1087,12 +1214,44 @@ mod tests {
         let seam = |a: u32, b: u32, n: usize| vec![(2 * a, 2 * b); n];
         let bridges: Vec<(u32, u32)> =
             [seam(0, 1, 5), seam(1, 2, 4), seam(0, 3, 6), seam(2, 3, 2)].concat();
-        let tree = tree_of_pieces(&bridges, &component);
+        let tree = tree_of_pieces(&bridges, &component, &[Vec3::ZERO; 10], true);
         assert_eq!(tree.len(), 15, "all but the hand–head contact are kept");
         assert!(!tree.contains(&(4, 6)));
         // Without a loop nothing is dropped.
         let chain: Vec<(u32, u32)> = [seam(0, 1, 5), seam(1, 2, 1)].concat();
-        assert_eq!(tree_of_pieces(&chain, &component).len(), 6);
+        assert_eq!(
+            tree_of_pieces(&chain, &component, &[Vec3::ZERO; 10], true).len(),
+            6
+        );
+    }
+
+    #[test]
+    fn a_hand_across_the_other_forearm_stays_on_its_own_with_ends_first() {
+        // Piece 0 a trunk along y; 1 and 2 forearms along x, both joined to
+        // the trunk at their ends; 3 a hand beyond the end of forearm 1 that
+        // lies across the middle of forearm 2, over a longer seam than its
+        // wrist's.
+        let line = |from: Vec3, to: Vec3| (0..5).map(move |i| from.lerp(to, i as f32 / 4.0));
+        let positions: Vec<Vec3> = line(Vec3::ZERO, Vec3::Y)
+            .chain(line(Vec3::Y, Vec3::new(1.0, 1.0, 0.0)))
+            .chain(line(Vec3::new(0.6, 1.02, 0.0), Vec3::new(1.6, 1.02, 0.0)))
+            .chain([1.05, 1.1, 1.08].map(|x| Vec3::new(x, 1.0, 0.01)))
+            .collect();
+        let component: Vec<u32> = (0..18).map(|v: u32| (v / 5).min(3)).collect();
+        let (trunk_top, wrist, middle_of_2, hand) = (4, 9, 12, 15);
+        let bridges: Vec<(u32, u32)> = [
+            vec![(trunk_top, 5); 5],
+            vec![(trunk_top, 10); 5],
+            vec![(wrist, hand); 2],
+            vec![(middle_of_2, hand); 6],
+        ]
+        .concat();
+        let tree = tree_of_pieces(&bridges, &component, &positions, true);
+        assert!(tree.contains(&(wrist, hand)), "the wrist is kept");
+        assert!(!tree.contains(&(middle_of_2, hand)), "the contact is cut");
+        // In the plain order the longer seam wins.
+        let plain = tree_of_pieces(&bridges, &component, &positions, false);
+        assert!(plain.contains(&(middle_of_2, hand)) && !plain.contains(&(wrist, hand)));
     }
 
     #[test]
@@ -1109,7 +1268,7 @@ mod tests {
             seam(3, 4, 8),
         ]
         .concat();
-        let tree = tree_of_pieces(&bridges, &component);
+        let tree = tree_of_pieces(&bridges, &component, &[Vec3::ZERO; 10], true);
         assert_eq!(tree.len(), 16, "both wrists kept");
         assert!(!tree.contains(&(6, 8)), "the hands' seam is cut");
     }

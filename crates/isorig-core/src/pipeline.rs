@@ -354,8 +354,9 @@ pub enum SurfaceKind {
     /// within `1 + wider` times [`Options::bridge_radius`].
     Bridged { wider: u8 },
     /// The same, with the bridges that close a loop between pieces (a hand
-    /// resting on the head, hands clasped) cut: see [`mesh::tree_of_pieces`].
-    BridgedTree { wider: u8 },
+    /// resting on the head, hands clasped) cut: see [`mesh::tree_of_pieces`];
+    /// `ends_first` joins pieces at their ends before along their sides.
+    BridgedTree { wider: u8, ends_first: bool },
     /// The solid proxy, closing gaps up to twice this many voxels; `fine`
     /// voxels are [`FINE_PROXY`] times the usual size, which keeps a hand
     /// that almost touches the body apart from it.
@@ -410,7 +411,10 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
     let mut attempts = Vec::new();
     if bridged {
         attempts.push(SurfaceKind::Bridged { wider: 0 });
-        attempts.push(SurfaceKind::BridgedTree { wider: 0 });
+        attempts.push(SurfaceKind::BridgedTree {
+            wider: 0,
+            ends_first: false,
+        });
     }
     for fine in [false, true] {
         attempts.push(SurfaceKind::Proxy {
@@ -425,9 +429,17 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
         // The tree again only at the farthest reach: at twice the reach, the
         // tree of a mannequin in pieces with its hands against its thighs
         // kept the seam of a hand to its thigh and dropped its wrist's.
-        attempts.push(SurfaceKind::BridgedTree {
-            wider: WIDER_BRIDGES,
-        });
+        // At the farthest reach, first the tree that joins pieces at their
+        // ends before along their sides (xbot's forearms crossed over its
+        // head: each hand lies across the other forearm), then, if that
+        // shows no human, the plain one (the soldier's compact plates join
+        // each other first in the former, and hang off the body in chains).
+        for ends_first in [true, false] {
+            attempts.push(SurfaceKind::BridgedTree {
+                wider: WIDER_BRIDGES,
+                ends_first,
+            });
+        }
     }
     if options.proxy_close_voxels > 0 {
         attempts.push(SurfaceKind::Proxy {
@@ -484,7 +496,14 @@ pub fn working_surface(
                 apart: None,
             });
         }
-        SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider } => {
+        SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider, .. } => {
+            let ends_first = matches!(
+                kind,
+                SurfaceKind::BridgedTree {
+                    ends_first: true,
+                    ..
+                }
+            );
             let tree = matches!(kind, SurfaceKind::BridgedTree { .. });
             let first_radius = frame_extent(mesh).length() * options.bridge_radius;
             let radius = first_radius * f32::from(1 + wider);
@@ -506,7 +525,12 @@ pub fn working_surface(
             if apart.is_none() {
                 bridges = mesh::link_apart(mesh, &loaded.component, seams, radius, far);
                 if tree {
-                    bridges = mesh::tree_of_pieces(&bridges, &loaded.component);
+                    bridges = mesh::tree_of_pieces(
+                        &bridges,
+                        &loaded.component,
+                        &mesh.positions,
+                        ends_first,
+                    );
                 }
             }
             let note = format!(
