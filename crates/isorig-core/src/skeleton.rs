@@ -243,10 +243,17 @@ const UPPER_ARM_SKIP: f32 = 0.025;
 /// halfway point. A bent arm's elbow is the mean of the two, since each
 /// alone can be thrown: the bend by armour plates, which make the centreline
 /// zigzag, and the halfway point by an error in the shoulder or the wrist.
-/// Without a centreline past the wrist the bend's estimate stands alone.
+/// Without a centreline past the wrist the bend's estimate stands alone;
+/// without a bend either, the elbow is halfway from the wrist to the shoulder.
 fn elbow(arm: &Limb, shoulder: Vec3) -> Vec3 {
     let bend = arm.proximal.position;
     let Some(halfway) = halfway_along(arm, shoulder) else {
+        // A centreline that stops short of the elbow (the arm hangs joined
+        // to the body above it) left the bend at its last section: the
+        // halfway point of the straight line is nearer.
+        if arm.proximal.section.is_none() {
+            return shoulder.lerp(arm.distal.position, 0.5);
+        }
         return bend;
     };
     if arm.proximal.rule == Rule::Proportion {
@@ -269,6 +276,23 @@ fn halfway_along(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
     })
 }
 
+/// The level of the armpits for the trunk's proportions: midway between the
+/// two arms' separation levels, unless one lies far below the other. Then
+/// that arm hangs joined to the body (bridges along a soldier's arm to its
+/// armour, at the farthest reach) and parts from it only low down, and the
+/// other arm's level is the armpit. On the bench the two differ by at most
+/// 0.12 of the crotch's level, and by 0.29 where one arm hangs joined.
+fn trunk_armpit(first: f32, second: f32, crotch: f32) -> f32 {
+    if second - first > ARMPITS_APART * crotch {
+        first
+    } else {
+        0.5 * (first + second)
+    }
+}
+
+/// See [`trunk_armpit`].
+const ARMPITS_APART: f32 = 0.2;
+
 /// Place all 22 joints and decide the character's left and right.
 ///
 /// Left and right come from the body itself: "up" runs from the pelvis to the
@@ -288,7 +312,8 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         let [a, b] = parts.arm_separation;
         [a.min(b), a.max(b)]
     };
-    let (armpit, crotch) = (0.5 * (first_armpit + second_armpit), parts.leg_separation);
+    let crotch = parts.leg_separation;
+    let armpit = trunk_armpit(first_armpit, second_armpit, crotch);
     // Between the two armpits the torso's cut still holds one arm, and its centre
     // swings towards it; across that stretch (with a margin) the line is taken
     // straight from just above the first armpit to just below the second.
@@ -694,6 +719,22 @@ mod tests {
             elbow(&arm(0.31, Rule::TwoLines), far),
             Vec3::new(0.31, 0.0, 0.0)
         );
+    }
+
+    #[test]
+    fn an_elbow_past_a_short_centreline_is_halfway_from_wrist_to_shoulder() {
+        // The centreline ends at 0.58; the shoulder lies far beyond it.
+        let mut short = arm(0.3, Rule::Proportion);
+        short.proximal.section = None;
+        let shoulder = Vec3::new(1.1, 0.0, 0.2);
+        let e = elbow(&short, shoulder);
+        assert!(e.distance(Vec3::new(0.6, 0.0, 0.1)) < 1e-4, "{e}");
+    }
+
+    #[test]
+    fn an_arm_parting_far_below_the_other_does_not_set_the_armpit() {
+        assert_eq!(trunk_armpit(0.6, 0.64, 1.2), 0.62);
+        assert_eq!(trunk_armpit(0.7, 1.05, 1.18), 0.7);
     }
 
     /// A standing figure 1.8 tall (y up, x to its left), arms hanging: arms
