@@ -429,11 +429,12 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
         // The tree again only at the farthest reach: at twice the reach, the
         // tree of a mannequin in pieces with its hands against its thighs
         // kept the seam of a hand to its thigh and dropped its wrist's.
-        // At the farthest reach, first the tree that joins pieces at their
-        // ends before along their sides (xbot's forearms crossed over its
-        // head: each hand lies across the other forearm), then, if that
-        // shows no human, the plain one (the soldier's compact plates join
-        // each other first in the former, and hang off the body in chains).
+        //
+        // There, first the tree that joins pieces at their ends before along
+        // their sides (xbot's forearms crossed over its head: each hand lies
+        // across the other forearm), then, if that shows no human, the plain
+        // one (the soldier's compact plates join each other first in the
+        // former, and hang off the body in chains).
         for ends_first in [true, false] {
             attempts.push(SurfaceKind::BridgedTree {
                 wider: WIDER_BRIDGES,
