@@ -996,7 +996,8 @@ fn piece_axes(positions: &[Vec3], component: &[u32], pieces: usize) -> Vec<Piece
     let mut axes: Vec<PieceAxis> = (0..pieces)
         .map(|k| {
             // The largest eigenvector by power iteration, started from the
-            // covariance's longest column (never orthogonal to it).
+            // covariance's longest column (a start orthogonal to it is rare,
+            // and leaves the piece counted as not long: no harm).
             let m = cov[k];
             let columns = [m.x_axis, m.y_axis, m.z_axis];
             let start = columns
@@ -1013,8 +1014,9 @@ fn piece_axes(positions: &[Vec3], component: &[u32], pieces: usize) -> Vec<Piece
                 centre: centre[k],
                 axis,
                 span: (f32::INFINITY, f32::NEG_INFINITY),
-                // Twice as long as it is wide, or more (the variance along
-                // the axis over four times that across it).
+                // The variance along the axis over twice that across it (both
+                // directions across summed): twice as long as wide, or more,
+                // for a round section; a flat plate passes at about 1.4 to 1.
                 elongated: largest > 2.0 * (trace - largest),
             }
         })
@@ -1214,19 +1216,19 @@ mod tests {
         let seam = |a: u32, b: u32, n: usize| vec![(2 * a, 2 * b); n];
         let bridges: Vec<(u32, u32)> =
             [seam(0, 1, 5), seam(1, 2, 4), seam(0, 3, 6), seam(2, 3, 2)].concat();
-        let tree = tree_of_pieces(&bridges, &component, &[Vec3::ZERO; 10], true);
+        let tree = tree_of_pieces(&bridges, &component, &[Vec3::ZERO; 10], false);
         assert_eq!(tree.len(), 15, "all but the hand–head contact are kept");
         assert!(!tree.contains(&(4, 6)));
         // Without a loop nothing is dropped.
         let chain: Vec<(u32, u32)> = [seam(0, 1, 5), seam(1, 2, 1)].concat();
         assert_eq!(
-            tree_of_pieces(&chain, &component, &[Vec3::ZERO; 10], true).len(),
+            tree_of_pieces(&chain, &component, &[Vec3::ZERO; 10], false).len(),
             6
         );
     }
 
     #[test]
-    fn a_hand_across_the_other_forearm_stays_on_its_own_with_ends_first() {
+    fn a_hand_across_the_other_forearm_is_joined_at_its_wrist_with_ends_first() {
         // Piece 0 a trunk along y; 1 and 2 forearms along x, both joined to
         // the trunk at their ends; 3 a hand beyond the end of forearm 1 that
         // lies across the middle of forearm 2, over a longer seam than its
@@ -1268,7 +1270,7 @@ mod tests {
             seam(3, 4, 8),
         ]
         .concat();
-        let tree = tree_of_pieces(&bridges, &component, &[Vec3::ZERO; 10], true);
+        let tree = tree_of_pieces(&bridges, &component, &[Vec3::ZERO; 10], false);
         assert_eq!(tree.len(), 16, "both wrists kept");
         assert!(!tree.contains(&(6, 8)), "the hands' seam is cut");
     }

@@ -537,7 +537,11 @@ pub fn working_surface(
             let note = format!(
                 "input surface, {} pieces joined {}by {} bridges ({} vertices)",
                 loaded.component_area.len(),
-                if tree { "as a tree " } else { "" },
+                match (tree, ends_first) {
+                    (true, true) => "as a tree, ends first, ",
+                    (true, false) => "as a tree ",
+                    _ => "",
+                },
                 bridges.len(),
                 mesh.positions.len()
             );
@@ -668,7 +672,7 @@ fn extract_loaded(
     // Rig the first surface that shows a human of human proportions; where
     // none does, the one nearest them (see `skeleton::disproportion`).
     let attempts = surface_attempts(loaded, options);
-    let mut found: Option<Rigged> = None;
+    let mut found: Option<SurfaceRig> = None;
     // If no surface shows a human, the reason given is the first one's: it is
     // found on the surface nearest the input (the later ones are fallbacks,
     // and a proxy's reason, such as a hand fused into the body, says less).
@@ -686,7 +690,10 @@ fn extract_loaded(
             apart,
         } = match built {
             Ok(built) => built,
-            Err(_) if found.is_some() => break,
+            Err(_) if found.is_some() => {
+                lap("surface", &mut timings);
+                break;
+            }
             Err(e) => return Err(e),
         };
         lap("surface", &mut timings);
@@ -733,6 +740,9 @@ fn extract_loaded(
             }
         }
         lap("isolines", &mut timings);
+        // Placing the joints can refuse the surface too (no torso between
+        // the arms and the legs); the next one is tried then, as after any
+        // refusal, and the progress reports run from "surface" again.
         let rigged = result.and_then(|(fields, limbs)| {
             progress("joints");
             let rigged = rig_on(surface, note, fields, limbs, options);
@@ -742,6 +752,9 @@ fn extract_loaded(
         match rigged {
             Ok(rigged) => {
                 let off = skeleton::disproportion(&rigged.assembled.joints);
+                // The best so far is kept whole (its surface and fields too)
+                // while the others are built: at most one more working
+                // surface's worth of memory.
                 let better = found
                     .as_ref()
                     .is_none_or(|f| off < skeleton::disproportion(&f.assembled.joints));
@@ -774,7 +787,7 @@ fn extract_loaded(
         }
         return Err(Error::NotHuman(reason));
     };
-    let Rigged {
+    let SurfaceRig {
         surface,
         note,
         fields,
@@ -806,7 +819,7 @@ fn extract_loaded(
 }
 
 /// A skeleton on one working surface, and what it was made from.
-struct Rigged {
+struct SurfaceRig {
     surface: TriMesh,
     note: String,
     fields: FeatureFields,
@@ -823,7 +836,7 @@ fn rig_on(
     fields: FeatureFields,
     limbs: Vec<Limb>,
     options: &Options,
-) -> Result<Rigged, Error> {
+) -> Result<SurfaceRig, Error> {
     let step = fields.body_length / options.levels as f32;
     let torso_triangles: Vec<usize> = (0..surface.triangles.len())
         .filter(|&t| {
@@ -851,7 +864,7 @@ fn rig_on(
         arm_separation: fields.arm_separation,
         elbows_by_proportion: options.method == Method::Isorig,
     })?;
-    Ok(Rigged {
+    Ok(SurfaceRig {
         surface,
         note,
         fields,

@@ -519,10 +519,11 @@ struct LegPoints {
 /// the legs: the feet point forward (a foot lifted, kicked back or on tiptoe
 /// points mostly up or down, so each foot is weighed by how level it is), and
 /// a bent knee sticks out forward of the line from the leg's root to its
-/// ankle. Feet that point opposite ways (a runner's back foot, kicked up
-/// behind) say nothing together, and only the knees are heard: summed, they
-/// left a runner's forward 34 degrees to one side and its legs on the wrong
-/// sides.
+/// ankle. Where the feet point opposite ways and the knees are bent, a foot
+/// that points against the knees (a runner's back foot, kicked up behind) is
+/// not heard: summed, the cues left a runner's forward 34 degrees to one side
+/// and its legs on the wrong sides. Feet turned out in a V, knees straight,
+/// also point more than 90 degrees apart, and both are heard.
 fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
     let flat = |v: Vec3| v - up * v.dot(up);
     let feet = legs.each_ref().map(|leg| {
@@ -530,20 +531,26 @@ fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
         let level = flat(foot);
         level * (level.length() / foot.length().max(f32::MIN_POSITIVE))
     });
-    let mut forward = if feet[0].dot(feet[1]) >= 0.0 {
-        feet[0] + feet[1]
-    } else {
-        Vec3::ZERO
-    };
-    for leg in legs {
-        forward += flat(leg.knee - (leg.root + leg.ankle) * 0.5);
-    }
-    forward
+    let knees: Vec3 = legs
+        .iter()
+        .map(|leg| flat(leg.knee - (leg.root + leg.ankle) * 0.5))
+        .sum();
+    let leg_length: f32 = legs.iter().map(|leg| leg.root.distance(leg.ankle)).sum();
+    let knees_bent = knees.length() > KNEES_BENT * leg_length;
+    let heard = |foot: Vec3| feet[0].dot(feet[1]) >= 0.0 || !knees_bent || foot.dot(knees) > 0.0;
+    feet.into_iter().filter(|&f| heard(f)).sum::<Vec3>() + knees
 }
 
+/// See [`forward_of_legs`]: how far the knees stick out forward, summed over
+/// both legs and as a share of the legs' summed length, before they count as
+/// bent. The runner of the test is at 0.3, the soldier running on its proxy
+/// at 0.18; straight legs are near 0.
+const KNEES_BENT: f32 = 0.1;
+
 /// Left and right limbs of a human are equally long, and the arms (shoulder
-/// to wrist) are about 0.55–0.7 as long as the legs (hip to ankle) on every
-/// rig of the bench. A skeleton far outside that is likely wrong somewhere the
+/// to wrist) are 0.54–0.69 as long as the legs (hip to ankle) in the artists'
+/// rigs of the bench (skeletons found by isorig that are right come out at
+/// 0.41–0.68). A skeleton far outside that is likely wrong somewhere the
 /// checks on the extremities cannot see (armour taken for a hand, hands that
 /// cross or rest on the body and end short). Lengths are summed over the
 /// bones, so they do not change with the pose.
@@ -555,7 +562,8 @@ struct Proportions {
 
 impl Proportions {
     fn of(joints: &[Vec3; 22]) -> Proportions {
-        let at = |name: &str| joint_index(name).map_or(Vec3::ZERO, |i| joints[i]);
+        // A name that is not a joint's gives NaN, which no skeleton passes.
+        let at = |name: &str| joint_index(name).map_or(Vec3::NAN, |i| joints[i]);
         let chain = |names: [&str; 3]| {
             at(names[0]).distance(at(names[1])) + at(names[1]).distance(at(names[2]))
         };
@@ -576,8 +584,17 @@ impl Proportions {
         }
     }
 
-    /// How far outside a human's proportions, 0 inside them.
+    /// How far outside a human's proportions, 0 inside them; infinite for
+    /// lengths that are not numbers.
     fn excess(&self) -> f32 {
+        let all = [
+            self.sides_differ[0],
+            self.sides_differ[1],
+            self.arms_to_legs,
+        ];
+        if !all.iter().all(|x| x.is_finite()) {
+            return f32::INFINITY;
+        }
         let sides: f32 = self
             .sides_differ
             .iter()
@@ -640,7 +657,8 @@ pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
 const SIDES_DIFFER: f32 = 0.35;
 
 /// See [`proportion_warnings`]: the arms' length over the legs' outside which
-/// a warning is given. Rigs that are right come out 0.41-0.68 on the bench.
+/// a warning is given. The artists' rigs of the bench are at 0.54-0.69, the
+/// skeletons isorig finds right on it at 0.41-0.68.
 const ARMS_TO_LEGS: (f32, f32) = (0.35, 1.0);
 
 #[cfg(test)]
@@ -733,8 +751,8 @@ mod tests {
 
     #[test]
     fn an_arm_parting_far_below_the_other_does_not_set_the_armpit() {
-        assert_eq!(trunk_armpit(0.6, 0.64, 1.2), 0.62);
-        assert_eq!(trunk_armpit(0.7, 1.05, 1.18), 0.7);
+        assert!((trunk_armpit(0.6, 0.64, 1.2) - 0.62).abs() < 1e-6);
+        assert!((trunk_armpit(0.7, 1.05, 1.18) - 0.7).abs() < 1e-6);
     }
 
     /// A standing figure 1.8 tall (y up, x to its left), arms hanging: arms
@@ -784,6 +802,21 @@ mod tests {
         let forward = forward_of_legs(&[front, back], up).normalize();
         let off = forward.angle_between(Vec3::NEG_Z).to_degrees();
         assert!(off < 10.0, "forward {forward:?} is {off:.0} degrees off");
+    }
+
+    #[test]
+    fn feet_turned_out_in_a_v_face_forward() {
+        // Knees straight, heels together, each foot turned out 60 degrees.
+        let leg = |x: f32| LegPoints {
+            root: Vec3::new(x, 0.85, 0.0),
+            knee: Vec3::new(x, 0.5, 0.0),
+            ankle: Vec3::new(x, 0.1, 0.0),
+            tip: Vec3::new(x + x.signum() * 0.13, 0.0, -0.075),
+        };
+        let forward = forward_of_legs(&[leg(0.05), leg(-0.05)], Vec3::Y);
+        assert!(forward.length() > 0.1, "{forward:?}");
+        let off = forward.normalize().angle_between(Vec3::NEG_Z).to_degrees();
+        assert!(off < 1.0, "{forward:?} is {off:.0} degrees off");
     }
 
     #[test]
@@ -858,6 +891,9 @@ mod tests {
     #[test]
     fn disproportion_grows_with_how_far_out_the_limbs_are() {
         assert_eq!(disproportion(&standing()), 0.0);
+        let mut lost = standing();
+        set(&mut lost, "knee_l", Vec3::NAN);
+        assert_eq!(disproportion(&lost), f32::INFINITY);
         let with_forearm = |wrist_height: f32| {
             let mut joints = standing();
             set(&mut joints, "wrist_r", Vec3::new(-0.2, wrist_height, 0.0));
