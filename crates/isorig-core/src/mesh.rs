@@ -425,8 +425,8 @@ impl Topology {
 /// with the first direction removed; the third is their cross product.
 fn symmetric_eigenvectors(m: DMat3) -> DMat3 {
     let dominant = |m: DMat3, avoid: Option<DVec3>| {
-        // Start from the column of largest norm so the start is never orthogonal
-        // to the answer unless the matrix is zero there.
+        // Start from the column of largest norm, which is rarely orthogonal
+        // to the answer (a zero matrix gives X).
         let mut v = [m.x_axis, m.y_axis, m.z_axis]
             .into_iter()
             .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
@@ -863,11 +863,7 @@ pub fn tree_of_pieces(
             .push((a, b));
     }
     let pairs: Vec<_> = by_pair.into_iter().collect();
-    let pieces = component
-        .iter()
-        .copied()
-        .max()
-        .map_or(0, |m| m as usize + 1);
+    let pieces = piece_count(component);
     // How many seams from the largest piece (the trunk, on a body) each piece is.
     let mut next_to: Vec<Vec<u32>> = vec![Vec::new(); pieces];
     for ((a, b), _) in &pairs {
@@ -897,15 +893,16 @@ pub fn tree_of_pieces(
     } else {
         Vec::new()
     };
+    // Where the seam lies on `piece`: the centre of the bridges' ends there.
     let along_side = |piece: u32, edges: &[(u32, u32)]| {
-        let ends: Vec<Vec3> = edges
+        let (sum, count) = edges
             .iter()
             .flat_map(|&(x, y)| [x, y])
             .filter(|&v| component[v as usize] == piece)
-            .map(|v| positions[v as usize])
-            .collect();
-        let centre = ends.iter().sum::<Vec3>() / ends.len().max(1) as f32;
-        axes[piece as usize].is_side(centre)
+            .fold((Vec3::ZERO, 0usize), |(s, n), v| {
+                (s + positions[v as usize], n + 1)
+            });
+        axes[piece as usize].is_side(sum / count.max(1) as f32)
     };
     let mut pairs: Vec<PiecePair> = pairs
         .into_iter()
@@ -988,31 +985,20 @@ fn piece_axes(positions: &[Vec3], component: &[u32], pieces: usize) -> Vec<Piece
     let centre: Vec<Vec3> = (0..pieces)
         .map(|k| sum[k] / count[k].max(1) as f32)
         .collect();
-    let mut cov = vec![glam::Mat3::ZERO; pieces];
+    let mut cov = vec![DMat3::ZERO; pieces];
     for (p, &c) in positions.iter().zip(component) {
-        let d = *p - centre[c as usize];
-        cov[c as usize] += glam::Mat3::from_cols(d * d.x, d * d.y, d * d.z);
+        let d = (*p - centre[c as usize]).as_dvec3();
+        cov[c as usize] += DMat3::from_cols(d * d.x, d * d.y, d * d.z);
     }
     let mut axes: Vec<PieceAxis> = (0..pieces)
         .map(|k| {
-            // The largest eigenvector by power iteration, started from the
-            // covariance's longest column (a start orthogonal to it is rare,
-            // and leaves the piece counted as not long: no harm).
             let m = cov[k];
-            let columns = [m.x_axis, m.y_axis, m.z_axis];
-            let start = columns
-                .into_iter()
-                .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
-                .unwrap_or(Vec3::X);
-            let mut axis = start.normalize_or(Vec3::X);
-            for _ in 0..30 {
-                axis = (m * axis).normalize_or(axis);
-            }
+            let axis = symmetric_eigenvectors(m).x_axis;
             let largest = axis.dot(m * axis);
             let trace = m.x_axis.x + m.y_axis.y + m.z_axis.z;
             PieceAxis {
                 centre: centre[k],
-                axis,
+                axis: axis.as_vec3(),
                 span: (f32::INFINITY, f32::NEG_INFINITY),
                 // The variance along the axis over twice that across it (both
                 // directions across summed): twice as long as wide, or more,

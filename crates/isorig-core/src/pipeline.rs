@@ -498,14 +498,10 @@ pub fn working_surface(
             });
         }
         SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider, .. } => {
-            let ends_first = matches!(
-                kind,
-                SurfaceKind::BridgedTree {
-                    ends_first: true,
-                    ..
-                }
-            );
-            let tree = matches!(kind, SurfaceKind::BridgedTree { .. });
+            let (tree, ends_first) = match kind {
+                SurfaceKind::BridgedTree { ends_first, .. } => (true, ends_first),
+                _ => (false, false),
+            };
             let first_radius = frame_extent(mesh).length() * options.bridge_radius;
             let radius = first_radius * f32::from(1 + wider);
             let seams = mesh::seams(mesh, &loaded.component, radius);
@@ -672,7 +668,8 @@ fn extract_loaded(
     // Rig the first surface that shows a human of human proportions; where
     // none does, the one nearest them (see `skeleton::disproportion`).
     let attempts = surface_attempts(loaded, options);
-    let mut found: Option<SurfaceRig> = None;
+    // The best skeleton so far, and how far it is from human proportions.
+    let mut found: Option<(f32, SurfaceRig)> = None;
     // If no surface shows a human, the reason given is the first one's: it is
     // found on the surface nearest the input (the later ones are fallbacks,
     // and a proxy's reason, such as a hand fused into the body, says less).
@@ -755,11 +752,8 @@ fn extract_loaded(
                 // The best so far is kept whole (its surface and fields too)
                 // while the others are built: at most one more working
                 // surface's worth of memory.
-                let better = found
-                    .as_ref()
-                    .is_none_or(|f| off < skeleton::disproportion(&f.assembled.joints));
-                if better {
-                    found = Some(rigged);
+                if found.as_ref().is_none_or(|(best, _)| off < *best) {
+                    found = Some((off, rigged));
                 }
                 // A skeleton of human proportions ends the search; one that
                 // is not (armour taken for a hand) is kept while the other
@@ -778,7 +772,7 @@ fn extract_loaded(
             Err(e) => return Err(e),
         }
     }
-    let Some(rigged) = found else {
+    let Some((_, rigged)) = found else {
         let mut reason = first_refusal.unwrap_or_else(|| "no extremities were found".into());
         // A proxy's loops cannot be counted; the input's, when it is one
         // closed piece, can.
