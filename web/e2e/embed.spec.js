@@ -105,6 +105,9 @@ test('resizing an element resizes its canvas; attributes re-run or restyle it', 
   const before = await canvasSize();
   await page.evaluate(() => Object.assign(document.getElementById('small').style, { width: '400px', height: '300px' }));
   await expect.poll(async () => (await canvasSize()).cw).toBe(400);
+  // The ResizeObserver runs after layout, so the drawing buffer follows the
+  // box a frame later than clientWidth does.
+  await expect.poll(async () => (await canvasSize()).w).toBeGreaterThan(before.w);
   const after = await canvasSize();
   expect(after.ch).toBe(300);
   expect(after.w).toBeGreaterThan(before.w);
