@@ -441,26 +441,50 @@ fn hands_on_the_hips_of_a_figure_in_pieces_are_rigged() {
 
 /// A closed input too large to be tried first goes to the proxy, whose
 /// loops cannot be counted; hands on the hips are then cut open on the input
-/// itself, as a last resort. Here the limit is lowered to make the mannequin
-/// "large".
+/// itself. Here the limit is lowered to make the mannequin "large".
 #[test]
 fn hands_on_the_hips_of_a_large_input_are_cut_on_the_input() {
     let m = mannequin::build(&Pose::hands_on_hips(true), 0.02);
     let options = Options {
         max_direct_vertices: m.mesh.positions.len() / 3,
+        keep_debug: true,
         ..Options::default()
     };
     let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{e}"));
+    let surface = &result.debug.as_ref().unwrap().surface;
+    assert!(surface.starts_with("input surface"), "{surface}");
     let e = errors(&m, &result, &|p| p, 1.0);
     let (name, limb) = worst(&e, &LIMB);
     assert!(limb < 4.0, "{name} is {limb:.2} % of height off");
-    // Too large even for that: refused, saying why.
-    let options = Options {
-        max_direct_vertices: m.mesh.positions.len() / 5,
-        ..Options::default()
-    };
-    let reason = refusal(&m.mesh, &options, "a figure over four times the limit");
-    assert!(reason.contains("loop"), "{reason}");
+}
+
+/// Hands resting on the hips of a figure too large to be cut on itself, or
+/// in pieces too many to be bridged, are cut free on the solid the proxy is
+/// made from, the last resort: the proxy alone fuses each hand into its hip,
+/// and its loops cannot be counted. Here the limit is lowered to make the
+/// mannequin "large".
+#[test]
+fn hands_on_the_hips_of_a_large_figure_are_cut_on_the_solid() {
+    for pieces in [false, true] {
+        let m = if pieces {
+            mannequin::build_in_pieces(&Pose::hands_on_hips(true), 0.02)
+        } else {
+            mannequin::build(&Pose::hands_on_hips(true), 0.02)
+        };
+        let what = format!("in pieces {pieces}");
+        let options = Options {
+            max_direct_vertices: m.mesh.positions.len() / 5,
+            keep_debug: true,
+            ..Options::default()
+        };
+        let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{what}: {e}"));
+        let surface = &result.debug.as_ref().unwrap().surface;
+        assert!(surface.starts_with("solid ("), "{what}: {surface}");
+        let e = errors(&m, &result, &|p| p, 1.0);
+        let (name, limb) = worst(&e, &LIMB);
+        println!("{what}: worst limb joint {name} {limb:.2}");
+        assert!(limb < 4.0, "{what}: {name} is {limb:.2} % of height off");
+    }
 }
 
 /// `cargo test --release --test humans report -- --ignored --nocapture` prints

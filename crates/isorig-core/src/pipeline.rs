@@ -366,6 +366,13 @@ pub enum SurfaceKind {
     /// [`contacts`]): the last resort of a closed input the proxy cannot
     /// rig, since the proxy's loops cannot be counted.
     InputCut,
+    /// The solid the proxy is made from, before its vertices are clustered
+    /// (which leaves edges on one or three triangles): closed, so its loops
+    /// can be counted and cut open where hands rest on the body, as on
+    /// [`SurfaceKind::InputCut`]. The last resort of a mesh in pieces, or an
+    /// open one, with a hand resting on it; about four times the proxy's
+    /// vertices.
+    SolidCut,
 }
 
 /// An input up to this many times [`Options::max_direct_vertices`] may still
@@ -389,9 +396,9 @@ pub const FINE_PROXY: f32 = 0.73;
 /// plates drift off the body, plates joined at one far point make false
 /// extremities and long detours, and the proxy fuses an arm hanging by the
 /// body into the hip. Then, if nothing showed a human (a scan with holes
-/// leaks), a proxy that closes small gaps. Last, an input of one piece too
+/// leaks), a proxy that closes small gaps. Then an input of one piece too
 /// large to be tried first is tried itself, cut open where hands rest on it
-/// (if it is closed).
+/// (if it is closed). Last, the same cut on the solid the proxy is made from.
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let main_share = main_share(loaded);
     let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
@@ -455,6 +462,7 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
     if cut {
         attempts.push(SurfaceKind::InputCut);
     }
+    attempts.push(SurfaceKind::SolidCut);
     attempts
 }
 
@@ -549,6 +557,7 @@ pub fn working_surface(
             });
         }
         SurfaceKind::Proxy { close_voxels, fine } => (close_voxels, fine),
+        SurfaceKind::SolidCut => (options.proxy_close_voxels, false),
     };
     let extent = frame_extent(mesh);
     if extent.min_element() <= extent.max_element() * 1e-4 {
@@ -557,6 +566,20 @@ pub fn working_surface(
     let cell = extent.length() * options.proxy_cell * if fine { FINE_PROXY } else { 1.0 };
     let frame = mesh.principal_frame();
     let solid = volume::solid_proxy(mesh, frame, cell, close_voxels)?;
+    if kind == SurfaceKind::SolidCut {
+        let note = format!(
+            "solid ({} vertices, voxel {cell:.4}, gaps closed up to {} voxels; the input has {} pieces)",
+            solid.positions.len(),
+            2 * close_voxels,
+            loaded.component_area.len(),
+        );
+        return Ok(WorkingSurface {
+            mesh: solid,
+            bridges: Vec::new(),
+            note,
+            apart: None,
+        });
+    }
     // Marching tetrahedra leave several small triangles per voxel; about one
     // vertex per voxel is plenty for geodesics and isolines, and much faster.
     let proxy = mesh::cluster_vertices(&solid, cell * options.proxy_cluster, frame);
@@ -698,11 +721,15 @@ fn extract_loaded(
             first_refusal.get_or_insert(why);
             continue;
         }
+        // The last resorts are only worth their time cut open; a refusal of
+        // their own would say no more than the proxy's.
+        let cut_only = matches!(kind, SurfaceKind::InputCut | SurfaceKind::SolidCut);
+        if cut_only && loops_through(&surface, &bridges) == 0 {
+            continue;
+        }
         progress("geodesic");
         let geodesic = Geodesic::with_bridges(&surface, &bridges);
-        let mut result = if kind == SurfaceKind::InputCut {
-            // Only worth its time cut open; a refusal of its own would say
-            // no more than the proxy's.
+        let mut result = if cut_only {
             Err(Error::NotHuman("no loop could be cut".into()))
         } else {
             find_and_trace(&surface, &geodesic, &bridges, None, options, &mut |stage| {
