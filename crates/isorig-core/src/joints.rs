@@ -239,12 +239,39 @@ pub fn find_joint(
         }
     };
     JointChoice {
-        position: line.sections[index].centre,
+        position: matches!(rule, Rule::AngleMinimum)
+            .then(|| across_gap(line, index))
+            .flatten()
+            .unwrap_or(line.sections[index].centre),
         section: Some(index),
         rule,
         angle_deg: angles[index],
     }
 }
+
+/// Where levels are missing next to a bend (skipped because their isolines
+/// run open, as at the rim of a boot round the soldier's ankle), the bend
+/// lies in the gap: its middle, halfway between the sections on either side.
+/// A gap is more than [`GAP_LEVELS`] times the usual spacing.
+fn across_gap(line: &Centreline, index: usize) -> Option<Vec3> {
+    let sections = &line.sections;
+    let spacing = sections
+        .windows(2)
+        .map(|w| w[1].level - w[0].level)
+        .fold(f32::INFINITY, f32::min);
+    let gap = |a: usize, b: usize| sections[b].level - sections[a].level > GAP_LEVELS * spacing;
+    let (a, b) = if index + 1 < sections.len() && gap(index, index + 1) {
+        (index, index + 1)
+    } else if index > 0 && gap(index - 1, index) {
+        (index - 1, index)
+    } else {
+        return None;
+    };
+    Some(0.5 * (sections[a].centre + sections[b].centre))
+}
+
+/// See [`across_gap`].
+const GAP_LEVELS: f32 = 2.5;
 
 /// The least-squares line through `points`: its direction and the sum of
 /// squared distances of the points from it. None for fewer than two points or
@@ -336,6 +363,34 @@ mod tests {
         );
         assert_eq!(joint.section, Some(10));
         assert_eq!(joint.rule, Rule::AngleMinimum);
+    }
+
+    #[test]
+    fn a_bend_where_levels_are_missing_is_placed_in_the_gap() {
+        // Along x to (10, 0), then along y, with the levels from 8 to 12
+        // missing (their isolines ran open): the sharpest angle is at one
+        // end of the gap, the bend is in its middle.
+        let points = turning_at(10, Vec3::Y);
+        let mut line = line_through(&points, &[1.0; 21]);
+        line.sections.retain(|s| !(8.0 < s.level && s.level < 12.0));
+        let rule = Criterion::AngleThenCircularity {
+            threshold_deg: 160.0,
+        };
+        let joint = find_joint(&line, (2.0, 18.0), 3, rule);
+        assert_eq!(joint.rule, Rule::AngleMinimum);
+        let at = line.sections[joint.section.unwrap()].level;
+        assert!(at == 8.0 || at == 12.0, "the sharpest angle is at {at}");
+        // Halfway between (8, 0) and (10, 2).
+        let expected = Vec3::new(9.0, 1.0, 0.0);
+        assert!(
+            joint.position.distance(expected) < 1e-4,
+            "{:?}",
+            joint.position
+        );
+        // Without the gap, the section itself.
+        let whole = line_through(&points, &[1.0; 21]);
+        let joint = find_joint(&whole, (2.0, 18.0), 3, rule);
+        assert_eq!(joint.position, points[10]);
     }
 
     #[test]
