@@ -252,13 +252,20 @@ pub fn find_joint(
 /// Where levels are missing next to a bend (skipped because their isolines
 /// run open, as at the rim of a boot round the soldier's ankle), the bend
 /// lies in the gap: its middle, halfway between the sections on either side.
-/// A gap is more than [`GAP_LEVELS`] times the usual spacing.
+/// A gap is more than [`GAP_LEVELS`] times the usual spacing of levels.
 fn across_gap(line: &Centreline, index: usize) -> Option<Vec3> {
     let sections = &line.sections;
-    let spacing = sections
+    // The usual spacing: the median step between levels (a centreline
+    // followed up past a contact may have levels of its own spacing).
+    let mut steps: Vec<f32> = sections
         .windows(2)
         .map(|w| w[1].level - w[0].level)
-        .fold(f32::INFINITY, f32::min);
+        .collect();
+    steps.sort_by(f32::total_cmp);
+    let spacing = *steps.get(steps.len() / 2)?;
+    if !(spacing > 0.0) {
+        return None;
+    }
     let gap = |a: usize, b: usize| sections[b].level - sections[a].level > GAP_LEVELS * spacing;
     let (a, b) = if index + 1 < sections.len() && gap(index, index + 1) {
         (index, index + 1)
