@@ -273,6 +273,11 @@ pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields
     Ok(fields)
 }
 
+/// Part of the reason a shape is refused when it shows fewer than five
+/// limb-like extremities: a limb may lie fused to the body (a hand resting on
+/// a hip), which cutting loops open can free; see [`check_human`].
+pub const TOO_FEW_LIMBS: &str = "fewer than five limb-like extremities";
+
 /// Refuse shapes whose five farthest points are not the ends of a head and four limbs.
 fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Result<(), Error> {
     let length = f.body_length;
@@ -286,9 +291,7 @@ fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Resu
     let fifth = persistence.get(4).copied().unwrap_or(0.0);
     let sixth = persistence.get(5).copied().unwrap_or(0.0);
     if fifth < 0.05 * length {
-        return Err(Error::NotHuman(
-            "it has fewer than five limb-like extremities".into(),
-        ));
+        return Err(Error::NotHuman(format!("it has {TOO_FEW_LIMBS}")));
     }
     if sixth > 0.75 * fifth {
         return Err(Error::NotHuman(
@@ -308,7 +311,7 @@ fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Resu
         // (big shoulder armour makes arms look short).
         if !separation.is_finite() || reach - separation < 0.12 * length {
             return Err(Error::NotHuman(format!(
-                "it has no clear {name}: fewer than five limb-like extremities (a head, two arms, two legs)"
+                "it has no clear {name}: {TOO_FEW_LIMBS} (a head, two arms, two legs)"
             )));
         }
     }

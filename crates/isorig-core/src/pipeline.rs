@@ -698,7 +698,14 @@ fn extract_loaded(
     // and a proxy's reason, such as a hand fused into the body, says less).
     let mut first_refusal = None;
     let mut loops_told = false;
+    // Whether a proxy showed fewer than five limbs: only then may cutting the
+    // solid's loops free one (a non-human blob of balls has loops too, and
+    // cutting them cost it a second).
+    let mut proxy_lacks_limb = false;
     for &kind in &attempts {
+        if kind == SurfaceKind::SolidCut && !proxy_lacks_limb {
+            continue;
+        }
         progress("surface");
         // A surface that cannot be built (a proxy too large for memory) ends
         // the search, but not a skeleton already found.
@@ -790,6 +797,11 @@ fn extract_loaded(
                 }
             }
             Err(Error::NotHuman(reason)) => {
+                if matches!(kind, SurfaceKind::Proxy { .. })
+                    && reason.contains(features::TOO_FEW_LIMBS)
+                {
+                    proxy_lacks_limb = true;
+                }
                 if first_refusal.is_none() {
                     first_refusal = Some(say_why_loops(reason, loops));
                     loops_told = loops > 0;
