@@ -702,6 +702,9 @@ fn extract_loaded(
     // solid's loops free one (a non-human blob of balls has loops too, and
     // cutting them cost it a second).
     let mut proxy_lacks_limb = false;
+    // The loops the solid closed through itself, when it was cut and still
+    // showed no human: the refusal then says why a limb is missing.
+    let mut solid_loops = 0;
     for &kind in &attempts {
         if kind == SurfaceKind::SolidCut && !proxy_lacks_limb {
             continue;
@@ -750,6 +753,9 @@ fn extract_loaded(
             Err(Error::NotHuman(_)) => loops_through(&surface, &bridges),
             _ => 0,
         };
+        if kind == SurfaceKind::SolidCut {
+            solid_loops = loops;
+        }
         if loops > 0 {
             let cut = cut_at_contacts(&surface, &geodesic);
             lap("surface", &mut timings);
@@ -817,6 +823,8 @@ fn extract_loaded(
         // closed piece, can.
         if !loops_told && main_share(loaded) > 0.97 {
             reason = say_why_loops(reason, loops_through(&main_piece(loaded), &[]));
+        } else if !loops_told {
+            reason = say_why_loops(reason, solid_loops);
         }
         return Err(Error::NotHuman(reason));
     };
