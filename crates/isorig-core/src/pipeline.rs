@@ -705,7 +705,8 @@ fn extract_loaded(
     // The loops the solid closed through itself, when it was cut and still
     // showed no human: the refusal then says why a limb is missing.
     let mut solid_loops = 0;
-    for &kind in &attempts {
+    let mut attempts = std::collections::VecDeque::from(attempts);
+    while let Some(kind) = attempts.pop_front() {
         if kind == SurfaceKind::SolidCut && !proxy_lacks_limb {
             continue;
         }
@@ -801,6 +802,16 @@ fn extract_loaded(
                 if off == 0.0 {
                     break;
                 }
+                // A skeleton out of proportion mostly means a contact the
+                // trees of pieces cut (forearms crossed over the head, each
+                // hand on the other arm), so the trees left are tried next:
+                // xbot's crossed forearms 1050 -> 370 ms, and no isorig
+                // skeleton of the bench or the mannequin bench changed.
+                let (trees, others): (Vec<_>, Vec<_>) = attempts
+                    .drain(..)
+                    .partition(|k| matches!(k, SurfaceKind::BridgedTree { .. }));
+                attempts.extend(trees);
+                attempts.extend(others);
             }
             Err(Error::NotHuman(reason)) => {
                 if matches!(kind, SurfaceKind::Proxy { .. })
