@@ -735,7 +735,8 @@ fn extract_loaded(
         // The last resorts are only worth their time cut open; a refusal of
         // their own would say no more than the proxy's.
         let cut_only = matches!(kind, SurfaceKind::InputCut | SurfaceKind::SolidCut);
-        if cut_only && loops_through(&surface, &bridges) == 0 {
+        let loops_counted = cut_only.then(|| loops_through(&surface, &bridges));
+        if loops_counted == Some(0) {
             continue;
         }
         progress("geodesic");
@@ -751,7 +752,9 @@ fn extract_loaded(
         // A hand resting on the body closes a loop through it: cut the loop
         // open where the head's paths round it meet, and look again.
         let loops = match result {
-            Err(Error::NotHuman(_)) => loops_through(&surface, &bridges),
+            Err(Error::NotHuman(_)) => {
+                loops_counted.unwrap_or_else(|| loops_through(&surface, &bridges))
+            }
             _ => 0,
         };
         if kind == SurfaceKind::SolidCut {
