@@ -401,6 +401,14 @@ fn hands_on_the_hips_are_rigged() {
             );
             let (name, tip) = worst(&e, &["hand_tip"]);
             assert!(tip < 6.0, "{what}: {name} is {tip:.2} % of height off");
+            // 2.07-2.14 here. With one hand on the hip, the whole arm says
+            // the cut took a little more than the hand: the wrist goes on
+            // past the cut (2.31 when it stayed at the cut).
+            assert!(
+                mean("wrist") < 2.2,
+                "{what}: wrists {:.2} % off",
+                mean("wrist")
+            );
             assert!(
                 result
                     .skeleton

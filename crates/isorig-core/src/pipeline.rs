@@ -997,7 +997,11 @@ fn end_cut_limbs(
         } else {
             None
         };
-        let missing = reference.map_or(whole, |r| (r - spans[i]).clamp(0.0, whole));
+        // It may have taken some of the forearm too (the ring lies where the
+        // head's paths meet); up to the whole hand, the levels say where the
+        // joints lie from the tip.
+        let taken = reference.map_or(whole, |r| (r - spans[i]).clamp(0.0, MOST_TAKEN * whole));
+        let missing = taken.min(whole);
         for section in &mut limb.centreline.sections {
             section.level += missing;
         }
@@ -1018,7 +1022,12 @@ fn end_cut_limbs(
             .find(|s| s.level >= missing + CUT_DIRECTION * length)
             .map_or(limb.proximal.position, |s| s.centre);
         let along = (end - back).normalize_or_zero();
-        limb.tip_point = end + along * missing;
+        // Past the whole hand, the wrist was cut off too: it goes on past
+        // the cut by what the cut took beyond the hand.
+        if taken > whole {
+            limb.distal.position = end + along * (taken - whole);
+        }
+        limb.tip_point = end + along * taken;
         limb.ends_at_cut = true;
     }
 }
@@ -1077,6 +1086,11 @@ const CUT_FOOT: f32 = 0.13;
 /// An arm's length over a leg's, as [`limb_span`] measures them (bench rigs
 /// and the mannequin standing: 0.61–0.79).
 const ARM_TO_LEG: f32 = 0.7;
+/// The most a cut is taken to have cut off a limb, in hand (foot) lengths
+/// ([`CUT_HAND`], [`CUT_FOOT`]). On the mannequin with one hand on its hip the
+/// other arm says 1.04 (the wrist moves 1 cm past the cut, 2.3 -> 1.7 % off on
+/// the fine figure); with both, the legs say 0.7-0.9.
+const MOST_TAKEN: f32 = 2.0;
 /// How far back from the cut the direction of the limb's end is taken.
 const CUT_DIRECTION: f32 = 0.06;
 
