@@ -398,14 +398,18 @@ pub const FINE_PROXY: f32 = 0.73;
 /// body into the hip. Then, if nothing showed a human (a scan with holes
 /// leaks), a proxy that closes small gaps. Then an input of one piece too
 /// large to be tried first is tried itself, cut open where hands rest on it
-/// (if it is closed). Last, the same cut on the solid the proxy is made from.
+/// (if it is closed). Then the same cut on the solid the proxy is made from.
+/// Last, an input of one piece still open once its small holes are filled is
+/// tried itself, open.
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let main_share = main_share(loaded);
     let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
+    // Whether a mesh of one piece is closed, once its small holes are filled.
+    let small = main_vertices <= MAX_CUT_INPUT * options.max_direct_vertices;
+    let closed = (main_share > 0.97 && small).then(|| main_piece(loaded).2);
     let direct = options.surface == SurfaceMode::Auto
-        && main_share > 0.97
-        && main_vertices <= options.max_direct_vertices
-        && is_closed(&main_piece(loaded));
+        && closed == Some(true)
+        && main_vertices <= options.max_direct_vertices;
     if direct {
         return vec![SurfaceKind::Input];
     }
@@ -463,6 +467,11 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
         attempts.push(SurfaceKind::InputCut);
     }
     attempts.push(SurfaceKind::SolidCut);
+    // A mesh of one piece open wide (its back gone) lets the outside into
+    // every solid; the input itself, open, may still show a human.
+    if cut && closed == Some(false) {
+        attempts.push(SurfaceKind::Input);
+    }
     attempts
 }
 
@@ -472,11 +481,32 @@ fn main_share(loaded: &LoadedMesh) -> f32 {
     loaded.component_area.first().copied().unwrap_or(0.0) / total_area.max(f32::MIN_POSITIVE)
 }
 
-fn main_piece(loaded: &LoadedMesh) -> TriMesh {
-    loaded
-        .mesh
-        .filter_vertices(|v| loaded.component[v as usize] == 0)
+/// The main piece, with its small holes filled (see [`TriMesh::fill_holes`]),
+/// how many were, and whether it is closed then: a scan with holes under
+/// its feet is closed and used as it is.
+fn main_piece(loaded: &LoadedMesh) -> &(TriMesh, usize, bool) {
+    loaded.main_filled.get_or_init(|| {
+        let main = loaded
+            .mesh
+            .filter_vertices(|v| loaded.component[v as usize] == 0);
+        let longest = HOLE_FILL * frame_extent(&main).length();
+        let (filled, holes, closed) = main.fill_holes(longest);
+        (filled.unwrap_or(main), holes, closed)
+    })
 }
+
+/// The least area a solid proxy has, as a share of the input's. The mannequin
+/// with its back open (a hole 1.2 m round) left 0.0000 and, closing gaps,
+/// 0.037; figures come out at 0.56-1.0, 120 balls in a blob at 0.39, a chain
+/// of 150 at 0.13.
+const MIN_SOLID_AREA: f32 = 0.05;
+
+/// The longest hole filled, as a share of the diagonal of the mesh's box
+/// (principal axes): 0.5 m round on a standing figure, a hand's span across.
+/// Only in a mesh of one piece (its main piece over 97 % of its area): a
+/// character's clothes and armour are open on purpose, and a skirt's hem,
+/// filled, would join its legs.
+const HOLE_FILL: f32 = 0.25;
 
 /// A surface for the later stages, the extra edges that join its pieces, and a note on what it is.
 pub struct WorkingSurface {
@@ -496,8 +526,16 @@ pub fn working_surface(
     let mesh = &loaded.mesh;
     let (close_voxels, fine) = match kind {
         SurfaceKind::Input | SurfaceKind::InputCut => {
-            let main = main_piece(loaded);
-            let note = format!("input surface ({} vertices)", main.positions.len());
+            let (main, filled, closed) = main_piece(loaded).clone();
+            let open = if closed { "" } else { ", open" };
+            let note = match filled {
+                0 => format!("input surface{open} ({} vertices)", main.positions.len()),
+                n => format!(
+                    "input surface{open} ({} vertices, {n} hole{} filled)",
+                    main.positions.len(),
+                    if n == 1 { "" } else { "s" }
+                ),
+            };
             return Ok(WorkingSurface {
                 mesh: main,
                 bridges: Vec::new(),
@@ -565,7 +603,35 @@ pub fn working_surface(
     }
     let cell = extent.length() * options.proxy_cell * if fine { FINE_PROXY } else { 1.0 };
     let frame = mesh.principal_frame();
-    let solid = volume::solid_proxy(mesh, frame, cell, close_voxels)?;
+    // The holes of a mesh of one piece would let the outside in.
+    // The holes of a mesh let the outside in, and leave crumbs of a solid
+    // (or none): a mesh of one piece is voxelised again with its small holes
+    // filled (done only then: on a closed mesh of 950k vertices, finding
+    // that it has no holes alone takes 0.3 s).
+    let input_area: f32 = loaded.component_area.iter().sum();
+    let crumbs = |solid: &TriMesh| {
+        let area: f32 = solid
+            .triangles
+            .iter()
+            .map(|t| solid.triangle_area(*t))
+            .sum();
+        area < MIN_SOLID_AREA * input_area
+    };
+    // An empty solid is None; other errors (too large for memory) end here.
+    let voxelised = |mesh: &TriMesh| match volume::solid_proxy(mesh, frame, cell, close_voxels) {
+        Ok(solid) => Ok(Some(solid)),
+        Err(Error::Degenerate(_)) => Ok(None),
+        Err(e) => Err(e),
+    };
+    let mut solid = voxelised(mesh)?;
+    if solid.as_ref().is_none_or(crumbs) && main_share(loaded) > 0.97 {
+        if let (Some(filled), _, _) = mesh.fill_holes(HOLE_FILL * extent.length()) {
+            solid = voxelised(&filled)?;
+        }
+    }
+    let solid = solid
+        .filter(|solid| !crumbs(solid))
+        .ok_or_else(|| Error::Degenerate(volume::EMPTY_SOLID.into()))?;
     if kind == SurfaceKind::SolidCut {
         let note = format!(
             "solid ({} vertices, voxel {cell:.4}, gaps closed up to {} voxels; the input has {} pieces)",
@@ -705,6 +771,8 @@ fn extract_loaded(
     // The loops the solid closed through itself, when it was cut and still
     // showed no human: the refusal then says why a limb is missing.
     let mut solid_loops = 0;
+    // Why a surface could not be built, if none could.
+    let mut empty = None;
     let mut attempts = std::collections::VecDeque::from(attempts);
     while let Some(kind) = attempts.pop_front() {
         if kind == SurfaceKind::SolidCut && !proxy_lacks_limb {
@@ -724,6 +792,13 @@ fn extract_loaded(
             Err(_) if found.is_some() => {
                 lap("surface", &mut timings);
                 break;
+            }
+            // A proxy with nothing inside (a mesh open wide, or thinner
+            // than a voxel): the next one may close the gaps.
+            Err(Error::Degenerate(why)) => {
+                lap("surface", &mut timings);
+                empty.get_or_insert(why);
+                continue;
             }
             Err(e) => return Err(e),
         };
@@ -832,11 +907,14 @@ fn extract_loaded(
         }
     }
     let Some((_, rigged)) = found else {
+        if let (None, Some(why)) = (&first_refusal, empty) {
+            return Err(Error::Degenerate(why));
+        }
         let mut reason = first_refusal.unwrap_or_else(|| "no extremities were found".into());
         // A proxy's loops cannot be counted; the input's, when it is one
         // closed piece, can.
         if !loops_told && main_share(loaded) > 0.97 {
-            reason = say_why_loops(reason, loops_through(&main_piece(loaded), &[]));
+            reason = say_why_loops(reason, loops_through(&main_piece(loaded).0, &[]));
         } else if !loops_told {
             reason = say_why_loops(reason, solid_loops);
         }

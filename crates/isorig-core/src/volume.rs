@@ -637,6 +637,10 @@ fn rasterise_triangle(tri: [Vec3; 3], edges: bool, mark: &mut impl FnMut(Vec3)) 
     }
 }
 
+/// Why a solid proxy has nothing in it.
+pub const EMPTY_SOLID: &str =
+    "the solid proxy came out empty (the mesh is open wide enough to let the outside in, or thinner than a voxel)";
+
 /// A single watertight surface enclosing the union of all the pieces of `mesh` (separate shells, armour, eyes
 /// inside a head, small gaps, holes in scans), for meshes whose pieces are not connected.
 /// `frame` is a rotation (orthonormal columns) giving the grid axes, so that the result rotates with the input;
@@ -782,9 +786,7 @@ pub fn solid_proxy(
     let surface = march(&field, dims, origin + Vec3::splat(0.5 * cell), cell);
     drop(field);
     if surface.triangles.is_empty() {
-        return Err(Error::Degenerate(
-            "the solid proxy is empty (the mesh is thinner than the voxel size)".into(),
-        ));
+        return Err(Error::Degenerate(EMPTY_SOLID.into()));
     }
 
     // 4. The largest piece by area, mapped back to the input frame.
