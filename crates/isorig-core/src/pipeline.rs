@@ -603,7 +603,6 @@ pub fn working_surface(
     }
     let cell = extent.length() * options.proxy_cell * if fine { FINE_PROXY } else { 1.0 };
     let frame = mesh.principal_frame();
-    // The holes of a mesh of one piece would let the outside in.
     // The holes of a mesh let the outside in, and leave crumbs of a solid
     // (or none): a mesh of one piece is voxelised again with its small holes
     // filled (done only then: on a closed mesh of 950k vertices, finding
