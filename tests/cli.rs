@@ -255,7 +255,9 @@ fn one_triangle() {
     refuses(
         "triangle",
         b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-        &["no volume", "flat", "human"],
+        // Said of the input, before any surface is tried (an open mesh is
+        // tried itself last, and would be refused for its three vertices).
+        &["no volume to rig: it is flat"],
     );
 }
 

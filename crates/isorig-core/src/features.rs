@@ -36,10 +36,9 @@ pub struct Extremities {
 fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), Error> {
     let peaks = ranked_peaks(geodesic)?;
     if peaks.len() < 5 {
-        return Err(Error::NotHuman(format!(
-            "it has {} extremities, not five",
-            peaks.len()
-        )));
+        let n = peaks.len();
+        let noun = if n == 1 { "extremity" } else { "extremities" };
+        return Err(Error::NotHuman(format!("it has {n} {noun}, not five")));
     }
     let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
     let persistence: Vec<f32> = peaks.iter().take(6).map(|p| p.1).collect();

@@ -794,7 +794,7 @@ fn extract_loaded(
             }
             // A proxy with nothing inside (a mesh open wide, or thinner
             // than a voxel): the next one may close the gaps.
-            Err(Error::Degenerate(why)) => {
+            Err(Error::Degenerate(why)) if why == volume::EMPTY_SOLID => {
                 lap("surface", &mut timings);
                 empty.get_or_insert(why);
                 continue;
