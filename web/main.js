@@ -8,7 +8,7 @@ import { baseName, download } from './export.js';
 import { DOFS, MOTIONS, SLIDERS, bodyFrame, boneRotations } from './pose.js';
 import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
-import { STAGES, STAGE_WORDS } from './lib/stages.js';
+import { STAGES, progressOfRun } from './lib/stages.js';
 /** Larger files are refused before reading (a wasm32 tab has 4 GB in all). */
 const MAX_FILE_BYTES = 512 * 1024 * 1024;
 const DEFAULT_POSE = 'a';
@@ -38,7 +38,8 @@ const client = new WorkerClient();
 /** Run one job in the worker; a job still running is cancelled first (it rejects with an AbortError). */
 function runJob(job) {
   client.cancel();
-  return client.run(job, { onProgress: showStage });
+  const progress = progressOfRun();
+  return client.run(job, { onProgress: (stage) => showStage(stage, progress(stage)) });
 }
 
 // ---- status -------------------------------------------------------------------
@@ -47,12 +48,10 @@ function setState(state) {
   document.body.dataset.state = state;
 }
 
-function showStage(stage) {
+function showStage(stage, { words, at } = progressOfRun()(stage)) {
   $('busy').hidden = false;
-  $('busy-label').textContent = `${STAGE_WORDS[stage] ?? stage}…`;
-  $('busy-bar').value = stage === 'weights' || stage === 'export'
-    ? STAGES.length + 0.5
-    : Math.max(0, STAGES.indexOf(stage)) + (STAGES.includes(stage) ? 0.5 : 0);
+  $('busy-label').textContent = `${words}…`;
+  $('busy-bar').value = at;
   $('busy').dataset.stage = stage;
 }
 

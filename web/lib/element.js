@@ -18,7 +18,7 @@
 import { Viewer } from '../viewer.js';
 import { WorkerClient } from './worker-client.js';
 import { toPublicResult } from './pack.js';
-import { STAGES, STAGE_WORDS } from './stages.js';
+import { STAGES, progressOfRun } from './stages.js';
 import { ACCEPTED, extensionOf, readMeshFile } from '../loaders.js';
 
 const STYLE = `
@@ -185,8 +185,9 @@ export class IsorigViewer extends HTMLElement {
         job = await this.#fetchJob(src);
         if (run !== this.#run) return;
       }
+      const progress = progressOfRun();
       const packed = await this.#client.run({ ...job, options }, {
-        onProgress: (stage) => this.#progress(stage),
+        onProgress: (stage) => this.#progress(stage, progress(stage)),
       });
       if (run !== this.#run) return;
       const mesh = packed.mesh ?? { positions: job.positions, indices: job.indices };
@@ -230,10 +231,9 @@ export class IsorigViewer extends HTMLElement {
     return { type: 'arrays', positions: mesh.positions, indices: mesh.indices };
   }
 
-  #progress(stage) {
-    const at = STAGES.indexOf(stage);
-    this.#statusBar.value = at < 0 ? 0 : at + 0.5;
-    this.#show(`${STAGE_WORDS[stage] ?? stage}…`, 'busy');
+  #progress(stage, { words, at } = progressOfRun()(stage)) {
+    this.#statusBar.value = at;
+    this.#show(`${words}…`, 'busy');
     this.#emit('isorig-progress', stage);
   }
 

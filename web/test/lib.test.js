@@ -61,3 +61,19 @@ describe('pack and toPublicResult', () => {
     expect('debug' in toPublicResult(packed)).toBe(false);
   });
 });
+
+describe('progressOfRun', () => {
+  it('says when another working surface is tried, and never moves the bar back', async () => {
+    const { progressOfRun, STAGES } = await import('../lib/stages.js');
+    const progress = progressOfRun();
+    const seen = ['load', 'surface', 'geodesic', 'isolines', 'surface', 'geodesic', 'joints']
+      .map((stage) => progress(stage));
+    expect(seen[1].words).toBe('Choosing the working surface');
+    expect(seen[4].words).toBe('Trying another working surface (2)');
+    const bar = seen.map((s) => s.at);
+    expect(bar).toEqual([...bar].sort((a, b) => a - b));
+    expect(bar.at(-1)).toBe(STAGES.indexOf('joints') + 0.5);
+    // A new run starts from the beginning.
+    expect(progressOfRun()('surface')).toEqual({ words: 'Choosing the working surface', at: 1.5 });
+  });
+});
