@@ -100,6 +100,9 @@ pub struct LoadedMesh {
     /// The main piece with its small holes filled, once asked for (see
     /// `pipeline`): the search over surfaces asks more than once.
     pub main_filled: std::cell::OnceCell<(TriMesh, usize, bool)>,
+    /// The whole mesh with its small holes filled, once a proxy of it came
+    /// out empty (`None`: it had none to fill); each proxy tried asks.
+    pub mesh_filled: std::cell::OnceCell<Option<TriMesh>>,
 }
 
 impl TriMesh {
@@ -231,7 +234,7 @@ impl TriMesh {
                 forks.insert(a);
             }
         }
-        let mut filled = self.clone();
+        let mut filled: Option<TriMesh> = None;
         let mut count = 0;
         let mut open = 0;
         let mut done = FastSet::default();
@@ -265,6 +268,7 @@ impl TriMesh {
                 continue;
             }
             let centre = ring.iter().map(|&v| point(v)).sum::<Vec3>() / ring.len() as f32;
+            let filled = filled.get_or_insert_with(|| self.clone());
             let c = filled.positions.len() as u32;
             filled.positions.push(centre);
             for i in 0..ring.len() {
@@ -274,7 +278,7 @@ impl TriMesh {
             count += 1;
         }
         // Edges on three or more triangles leave it open too.
-        ((count > 0).then_some(filled), count, open == 0 && manifold)
+        (filled, count, open == 0 && manifold)
     }
 
     /// The mesh as OBJ text: its vertices, then its triangles (1-based).
@@ -1190,27 +1194,30 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
     }
     // Vertices no triangle uses (left in many exported files) would each be a
     // piece of their own: they are dropped, and the input's map to the first.
-    let mut used = vec![u32::MAX; welded.positions.len()];
-    let mut count = 0u32;
-    for t in &welded.triangles {
-        for &v in t {
-            if used[v as usize] == u32::MAX {
-                used[v as usize] = count;
-                count += 1;
-            }
-        }
+    let mut used = vec![false; welded.positions.len()];
+    for &v in welded.triangles.iter().flatten() {
+        used[v as usize] = true;
     }
-    let mesh = if count as usize == welded.positions.len() {
+    let mesh = if used.iter().all(|&u| u) {
         welded
     } else {
-        for w in welded_from_input.iter_mut() {
-            *w = match used[*w as usize] {
-                u32::MAX => 0,
-                kept => kept,
-            };
+        let mut kept_as = vec![0u32; used.len()];
+        let mut positions = Vec::new();
+        for (v, _) in used.iter().enumerate().filter(|(_, &u)| u) {
+            kept_as[v] = positions.len() as u32;
+            positions.push(welded.positions[v]);
         }
-        // Renumbered in the same order, first use in the triangles.
-        welded.filter_vertices(|_| true)
+        for w in welded_from_input.iter_mut() {
+            *w = kept_as[*w as usize];
+        }
+        TriMesh {
+            positions,
+            triangles: welded
+                .triangles
+                .iter()
+                .map(|t| t.map(|v| kept_as[v as usize]))
+                .collect(),
+        }
     };
     let (raw_component, count) = mesh.components();
     let mut area = vec![0.0f32; count];
@@ -1233,6 +1240,7 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
         component,
         component_area,
         main_filled: std::cell::OnceCell::new(),
+        mesh_filled: std::cell::OnceCell::new(),
     })
 }
 

@@ -624,8 +624,11 @@ pub fn working_surface(
     };
     let mut solid = voxelised(mesh)?;
     if solid.as_ref().is_none_or(crumbs) && main_share(loaded) > 0.97 {
-        if let (Some(filled), _, _) = mesh.fill_holes(HOLE_FILL * extent.length()) {
-            solid = voxelised(&filled)?;
+        let filled = loaded
+            .mesh_filled
+            .get_or_init(|| mesh.fill_holes(HOLE_FILL * extent.length()).0);
+        if let Some(filled) = filled {
+            solid = voxelised(filled)?;
         }
     }
     let solid = solid
