@@ -495,6 +495,32 @@ fn hands_on_the_hips_of_a_large_figure_are_cut_on_the_solid() {
     }
 }
 
+/// Arms lowered until the hands press on the thighs, in pieces: where a
+/// hand's piece overlaps the thigh's, the solid between them is thinner than
+/// the hand, and every surface before the last shows the figure with a limb
+/// missing. The proxy with its thin parts taken off frees the arms. Here
+/// the limit is lowered to make the mannequin "large", so it is not bridged.
+#[test]
+fn hands_pressed_on_the_thighs_of_a_figure_in_pieces_are_freed_by_the_opened_proxy() {
+    let m = mannequin::build_in_pieces(&Pose::arms_lowered(40.0), 0.02);
+    let options = Options {
+        max_direct_vertices: m.mesh.positions.len() / 5,
+        keep_debug: true,
+        ..Options::default()
+    };
+    let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{e}"));
+    let surface = &result.debug.as_ref().unwrap().surface;
+    assert!(surface.contains("taken off"), "{surface}");
+    let e = errors(&m, &result, &|p| p, 1.0);
+    let (name, limb) = worst(&e, &LIMB);
+    let (root_name, root) = worst(&e, &ROOTS);
+    println!("worst limb joint {name} {limb:.2}, worst root {root_name} {root:.2}");
+    assert!(limb < 3.0, "{name} is {limb:.2} % of height off");
+    // Shoulders of arms hanging by the body go at the armpits, low: 4.8 %
+    // here, 4.2-4.4 % on the plain proxy with the arms 2° higher.
+    assert!(root < 5.5, "{root_name} is {root:.2} % of height off");
+}
+
 /// A scan with holes (under the feet, at the top of the head, at a finger
 /// tip) lets the outside into the voxel solid, and is not closed: its small
 /// holes are filled and it is rigged on itself, as if whole. Open wide (its

@@ -361,6 +361,13 @@ pub enum SurfaceKind {
     /// voxels are [`FINE_PROXY`] times the usual size, which keeps a hand
     /// that almost touches the body apart from it.
     Proxy { close_voxels: usize, fine: bool },
+    /// The fine proxy with its thin parts taken off (see
+    /// [`volume::opened_solid_proxy`], [`OPEN_VOXELS`]): where a hand rests
+    /// on the body, the solid between them is often thinner than the hand
+    /// and the arm, and the opening frees the arm. Fingers and thin armour
+    /// go too, so it comes late, for a figure a proxy showed with a limb
+    /// missing.
+    OpenedProxy,
     /// The input's main piece, too large to be the first surface tried, cut
     /// open where hands or feet resting on it close loops (see
     /// [`contacts`]): the last resort of a closed input the proxy cannot
@@ -386,6 +393,13 @@ const WIDER_BRIDGES: u8 = 3;
 /// Voxel size of the fine proxy, relative to [`Options::proxy_cell`].
 pub const FINE_PROXY: f32 = 0.73;
 
+/// The opened proxy ([`SurfaceKind::OpenedProxy`]) keeps what a cube of
+/// `2 * OPEN_VOXELS + 1` fine voxels passes through: 3.5 cm on the soldier,
+/// 1.8 m tall, under a wrist and over the neck of solid where its running
+/// hand presses on its belt pouch. A cube of 3 fine voxels left
+/// the hand joined; 7 made one arm half as long as the other.
+const OPEN_VOXELS: usize = 2;
+
 /// Surfaces to try, in order. A mesh that is one clean closed piece is used as
 /// it is. A mesh of several pieces is tried with its pieces bridged, then with
 /// the bridges cut down to a tree of pieces (a hand resting on the head closes
@@ -398,9 +412,9 @@ pub const FINE_PROXY: f32 = 0.73;
 /// body into the hip. Then, if nothing showed a human (a scan with holes
 /// leaks), a proxy that closes small gaps. Then an input of one piece too
 /// large to be tried first is tried itself, cut open where hands rest on it
-/// (if it is closed). Then the same cut on the solid the proxy is made from.
-/// Last, an input of one piece still open once its small holes are filled is
-/// tried itself, open.
+/// (if it is closed). Then the same cut on the solid the proxy is made from,
+/// then the fine proxy with its thin parts taken off. Last, an input of one
+/// piece still open once its small holes are filled is tried itself, open.
 pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKind> {
     let main_share = main_share(loaded);
     let main_vertices = loaded.component.iter().filter(|&&c| c == 0).count();
@@ -467,6 +481,7 @@ pub fn surface_attempts(loaded: &LoadedMesh, options: &Options) -> Vec<SurfaceKi
         attempts.push(SurfaceKind::InputCut);
     }
     attempts.push(SurfaceKind::SolidCut);
+    attempts.push(SurfaceKind::OpenedProxy);
     // A mesh of one piece open wide (its back gone) lets the outside into
     // every solid; the input itself, open, may still show a human.
     if cut && closed == Some(false) {
@@ -595,7 +610,13 @@ pub fn working_surface(
             });
         }
         SurfaceKind::Proxy { close_voxels, fine } => (close_voxels, fine),
+        SurfaceKind::OpenedProxy => (0, true),
         SurfaceKind::SolidCut => (options.proxy_close_voxels, false),
+    };
+    let open_voxels = if kind == SurfaceKind::OpenedProxy {
+        OPEN_VOXELS
+    } else {
+        0
     };
     let extent = frame_extent(mesh);
     if extent.min_element() <= extent.max_element() * 1e-4 {
@@ -617,7 +638,13 @@ pub fn working_surface(
         area < MIN_SOLID_AREA * input_area
     };
     // An empty solid is None; other errors (too large for memory) end here.
-    let voxelised = |mesh: &TriMesh| match volume::solid_proxy(mesh, frame, cell, close_voxels) {
+    let voxelised = |mesh: &TriMesh| match volume::opened_solid_proxy(
+        mesh,
+        frame,
+        cell,
+        close_voxels,
+        open_voxels,
+    ) {
         Ok(solid) => Ok(Some(solid)),
         Err(Error::Degenerate(_)) => Ok(None),
         Err(e) => Err(e),
@@ -651,8 +678,16 @@ pub fn working_surface(
     // Marching tetrahedra leave several small triangles per voxel; about one
     // vertex per voxel is plenty for geodesics and isolines, and much faster.
     let proxy = mesh::cluster_vertices(&solid, cell * options.proxy_cluster, frame);
+    let opened = if open_voxels > 0 {
+        format!(
+            ", parts under {} voxels across taken off",
+            2 * open_voxels + 1
+        )
+    } else {
+        String::new()
+    };
     let note = format!(
-        "solid proxy ({} vertices, voxel {cell:.4}, gaps closed up to {} voxels; the input has {} pieces)",
+        "solid proxy ({} vertices, voxel {cell:.4}, gaps closed up to {} voxels{opened}; the input has {} pieces)",
         proxy.positions.len(),
         2 * close_voxels,
         loaded.component_area.len(),
@@ -767,8 +802,8 @@ fn extract_loaded(
     let mut first_refusal = None;
     let mut loops_told = false;
     // Whether a proxy showed fewer than five limbs: only then may cutting the
-    // solid's loops free one (a non-human blob of balls has loops too, and
-    // cutting them cost it a second).
+    // solid's loops, or opening the proxy, free one (a non-human blob of
+    // balls has loops too, and cutting them cost it a second).
     let mut proxy_lacks_limb = false;
     // The loops the solid closed through itself, when it was cut and still
     // showed no human: the refusal then says why a limb is missing.
@@ -777,7 +812,8 @@ fn extract_loaded(
     let mut empty = None;
     let mut attempts = std::collections::VecDeque::from(attempts);
     while let Some(kind) = attempts.pop_front() {
-        if kind == SurfaceKind::SolidCut && !proxy_lacks_limb {
+        let last_resort = matches!(kind, SurfaceKind::SolidCut | SurfaceKind::OpenedProxy);
+        if last_resort && !proxy_lacks_limb {
             continue;
         }
         progress("surface");

@@ -662,6 +662,21 @@ pub fn solid_proxy(
     cell: f32,
     close_voxels: usize,
 ) -> Result<TriMesh, Error> {
+    opened_solid_proxy(mesh, frame, cell, close_voxels, 0)
+}
+
+/// [`solid_proxy`], with the parts of the solid a cube of `2 * open_voxels + 1`
+/// voxels cannot pass through taken off (a morphological *opening*, after
+/// the closing): fingers, thin plates, and the neck of solid where a hand
+/// pressed on the body joins it. What the opening cuts off from the body is
+/// dropped with the other small pieces.
+pub fn opened_solid_proxy(
+    mesh: &TriMesh,
+    frame: Mat3,
+    cell: f32,
+    close_voxels: usize,
+    open_voxels: usize,
+) -> Result<TriMesh, Error> {
     if !positive(cell) {
         return Err(Error::BadOption(format!(
             "the voxel size must be a positive number, not {cell}"
@@ -747,6 +762,13 @@ pub fn solid_proxy(
         *g = (*g == 2) as u8;
     }
     dilate(&mut grid, dims, close_voxels);
+    // Open: erode the solid (dilate the outside), then dilate it back.
+    if open_voxels > 0 {
+        dilate(&mut grid, dims, open_voxels);
+        grid.iter_mut().for_each(|g| *g ^= 1);
+        dilate(&mut grid, dims, open_voxels);
+        grid.iter_mut().for_each(|g| *g ^= 1);
+    }
 
     // 3. Smooth field, negative inside: 0.5 - blurred solid occupancy. The
     // voxels the surface passes through are all solid, though the surface runs
@@ -1035,6 +1057,42 @@ pub(crate) mod tests {
         assert_eq!(proxy.components().1, 1);
         let vol = volume(&proxy);
         assert!((vol - 1.0).abs() < 0.05, "volume {vol}");
+    }
+
+    /// Two cubes joined by a thick bar and by a thin one: one solid with a
+    /// loop through it, as an arm with its hand pressed on a hip. Opened, the
+    /// thin bar (3 voxels across) goes and the thick one (15) stays.
+    #[test]
+    fn an_opening_takes_off_a_thin_bar_and_keeps_a_thick_one() {
+        let none = |_: usize, _: usize, _: usize| false;
+        let parts = [
+            cube_shell(Vec3::ZERO, Vec3::ONE, 4, &none),
+            cube_shell(Vec3::new(1.5, 0.0, 0.0), Vec3::new(2.5, 1.0, 1.0), 4, &none),
+            cube_shell(
+                Vec3::new(0.9, 0.05, 0.35),
+                Vec3::new(1.6, 0.35, 0.65),
+                4,
+                &none,
+            ),
+            cube_shell(
+                Vec3::new(0.9, 0.8, 0.47),
+                Vec3::new(1.6, 0.86, 0.53),
+                4,
+                &none,
+            ),
+        ];
+        let mesh = concat(&parts.map(|p| crate::mesh::weld(&p, 1e-6).0));
+        let handles = |m: &TriMesh| crate::mesh::Topology::new(m).count(|_| true).handles;
+        let closed = solid_proxy(&mesh, Mat3::IDENTITY, 0.02, 0).unwrap();
+        assert_eq!(handles(&closed), 1);
+        let opened = opened_solid_proxy(&mesh, Mat3::IDENTITY, 0.02, 0, 2).unwrap();
+        assert_closed(&opened);
+        assert_eq!(opened.components().1, 1);
+        assert_eq!(handles(&opened), 0);
+        // Two cubes and the thick bar between them (0.5 x 0.3 x 0.3).
+        let kept = 2.0 + 0.5 * 0.3 * 0.3;
+        let vol = volume(&opened);
+        assert!((vol / kept - 1.0).abs() < 0.02, "volume {vol} vs {kept}");
     }
 
     #[test]
