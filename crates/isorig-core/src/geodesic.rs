@@ -15,7 +15,7 @@
 use crate::pipeline::GeodesicSolver;
 use crate::TriMesh;
 use glam::{Vec2, Vec3};
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 /// Mesh connectivity prepared for repeated distance solves.
@@ -30,24 +30,24 @@ pub struct Geodesic {
     vertex_triangles: Vec<u32>,
 }
 
-#[derive(Clone, Copy, PartialEq)]
-struct Entry {
-    distance: f32,
-    vertex: u32,
-}
-impl Eq for Entry {}
-impl Ord for Entry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Min-heap on distance.
-        other
-            .distance
-            .total_cmp(&self.distance)
-            .then(other.vertex.cmp(&self.vertex))
+/// A vertex waiting in the queue, nearest first: its distance's bits above
+/// its index, so one integer compare orders by distance, then index. (The
+/// bits of a non-negative float order as the float does, and distances are
+/// sums of edge lengths, never negative.)
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Entry(Reverse<u64>);
+
+impl Entry {
+    fn new(distance: f32, vertex: u32) -> Entry {
+        Entry(Reverse(((distance.to_bits() as u64) << 32) | vertex as u64))
     }
-}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
+
+    fn distance(self) -> f32 {
+        f32::from_bits((self.0 .0 >> 32) as u32)
+    }
+
+    fn vertex(self) -> u32 {
+        self.0 .0 as u32
     }
 }
 
@@ -135,17 +135,11 @@ impl Geodesic {
         for &s in sources {
             if (s as usize) < n {
                 distance[s as usize] = 0.0;
-                heap.push(Entry {
-                    distance: 0.0,
-                    vertex: s,
-                });
+                heap.push(Entry::new(0.0, s));
             }
         }
-        while let Some(Entry {
-            distance: d,
-            vertex: v,
-        }) = heap.pop()
-        {
+        while let Some(entry) = heap.pop() {
+            let (d, v) = (entry.distance(), entry.vertex());
             if settled[v as usize] || d > distance[v as usize] {
                 continue;
             }
@@ -154,10 +148,7 @@ impl Geodesic {
                 let candidate = d + length;
                 if candidate < distance[w as usize] {
                     distance[w as usize] = candidate;
-                    heap.push(Entry {
-                        distance: candidate,
-                        vertex: w,
-                    });
+                    heap.push(Entry::new(candidate, w));
                 }
             }
             if solver == GeodesicSolver::Dijkstra {
@@ -179,10 +170,7 @@ impl Geodesic {
                     let candidate = self.unfold(v, d, a, distance[a as usize], b);
                     if candidate < distance[b as usize] {
                         distance[b as usize] = candidate;
-                        heap.push(Entry {
-                            distance: candidate,
-                            vertex: b,
-                        });
+                        heap.push(Entry::new(candidate, b));
                     }
                 }
             }
