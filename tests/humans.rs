@@ -593,10 +593,12 @@ fn report() {
 
 /// Arms hanging down with the hands against the thighs: the contact can make a
 /// hand look like part of the leg. The tool may refuse such a body, but it must
-/// never name a hand as the head or swap limbs.
+/// never name a hand as the head or swap limbs. (At 48°, in pieces, a hand
+/// was named the head, 60 % of the height off, until a trunk far too short
+/// for the legs was refused.)
 #[test]
 fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
-    for extra_deg in [30.0f32, 38.0, 44.0] {
+    for extra_deg in [30.0f32, 38.0, 44.0, 48.0] {
         let pose = Pose::arms_lowered(extra_deg);
         for pieces in [false, true] {
             let m = if pieces {

@@ -903,6 +903,15 @@ fn extract_loaded(
             lap("joints", &mut timings);
             rigged
         });
+        // A skeleton no human could have is refused like a surface that
+        // shows no human, and the search goes on.
+        let rigged =
+            rigged.and_then(
+                |rigged| match skeleton::implausible(&rigged.assembled.joints) {
+                    Some(why) => Err(Error::NotHuman(why)),
+                    None => Ok(rigged),
+                },
+            );
         match rigged {
             Ok(rigged) => {
                 let off = skeleton::disproportion(&rigged.assembled.joints);

@@ -558,6 +558,8 @@ struct Proportions {
     /// How much the left and right arms, then legs, differ, as a share of the longer.
     sides_differ: [f32; 2],
     arms_to_legs: f32,
+    /// The trunk (pelvis to neck, through the spine and chest) over a leg.
+    trunk_to_legs: f32,
 }
 
 impl Proportions {
@@ -578,9 +580,11 @@ impl Proportions {
         let differ = |pair: [f32; 2]| {
             (pair[0] - pair[1]).abs() / pair[0].max(pair[1]).max(f32::MIN_POSITIVE)
         };
+        let trunk = chain(["pelvis", "spine", "chest"]) + at("chest").distance(at("neck"));
         Proportions {
             sides_differ: [differ(arms), differ(legs)],
             arms_to_legs: (arms[0] + arms[1]) / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
+            trunk_to_legs: 2.0 * trunk / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
         }
     }
 
@@ -611,6 +615,26 @@ impl Proportions {
 pub fn disproportion(joints: &[Vec3; 22]) -> f32 {
     Proportions::of(joints).excess()
 }
+
+/// Why a skeleton cannot be a human's, if it cannot: a trunk far too short
+/// for its legs, which no pose changes, means the extremities were named
+/// wrong (arms lying against the body along their length hid the hands, and
+/// a hand was taken for the head).
+pub fn implausible(joints: &[Vec3; 22]) -> Option<String> {
+    let p = Proportions::of(joints);
+    (p.trunk_to_legs < TRUNK_TO_LEGS).then(|| {
+        format!(
+            "its trunk comes out {:.0} % as long as its legs, where a human's is about 60 %: arms lying against the body may hide the hands",
+            100.0 * p.trunk_to_legs
+        )
+    })
+}
+
+/// See [`implausible`]: the shortest trunk (pelvis to neck) for a leg (hip
+/// to ankle). Skeletons that are right come out at 0.43-0.94 on the bench
+/// and 0.53-0.69 on the mannequin bench; the mannequin in pieces with its
+/// arms lowered 48° onto its sides, a hand named the head, at 0.27.
+const TRUNK_TO_LEGS: f32 = 0.3;
 
 /// What is said when a skeleton's limbs are far from a human's proportions,
 /// so the user is told to look.
@@ -903,6 +927,27 @@ mod tests {
         assert_eq!(with_forearm(0.9), 0.0);
         assert!(with_forearm(1.1) > 0.0);
         assert!(with_forearm(1.14) > with_forearm(1.1));
+    }
+
+    #[test]
+    fn a_trunk_far_too_short_for_the_legs_is_no_human() {
+        let mut joints = standing();
+        for (name, height) in [
+            ("pelvis", 0.95),
+            ("spine", 1.1),
+            ("chest", 1.3),
+            ("neck", 1.5),
+        ] {
+            set(&mut joints, name, Vec3::new(0.0, height, 0.0));
+        }
+        // Trunk 0.55, legs 0.85.
+        assert_eq!(implausible(&joints), None);
+        // Trunk 0.2: a hand taken for the head leaves the neck low.
+        for (name, height) in [("spine", 1.0), ("chest", 1.05), ("neck", 1.15)] {
+            set(&mut joints, name, Vec3::new(0.0, height, 0.0));
+        }
+        let why = implausible(&joints).expect("refused");
+        assert!(why.starts_with("its trunk comes out 24 %"), "{why}");
     }
 
     #[test]
