@@ -620,6 +620,35 @@ fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
     }
 }
 
+/// An upper arm hanging against the side, its forearm bent 70° forward: the
+/// arm's isolines stop at the elbow, where it parts from the body, and the
+/// elbow is placed on the forearm's line carried on, as far from the wrist
+/// as from the shoulder. (Halfway along the straight line from the wrist to
+/// the shoulder, it was 8 % of the height off, in front of the arm.)
+#[test]
+fn an_elbow_the_isolines_stop_short_of_lies_on_the_forearms_line() {
+    let mut pose = Pose::rest();
+    let index = |name: &str| JOINT_NAMES.iter().position(|n| *n == name).unwrap();
+    pose.local[index("shoulder_l")] = Quat::from_rotation_z(-88f32.to_radians());
+    pose.local[index("elbow_l")] = Quat::from_rotation_y(-70f32.to_radians());
+    pose.local[index("shoulder_r")] = Quat::from_rotation_z(45f32.to_radians());
+    let m = mannequin::build(&pose, 0.02);
+    let result = extract(&m.mesh, &Options::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        result
+            .skeleton
+            .warnings
+            .iter()
+            .any(|w| w.contains("left elbow was placed by proportion")),
+        "{:?}",
+        result.skeleton.warnings
+    );
+    let e = errors(&m, &result, &|p| p, 1.0);
+    let elbow = e.iter().find(|(n, _)| *n == "elbow_l").unwrap().1;
+    println!("elbow_l {elbow:.2}");
+    assert!(elbow < 3.5, "the left elbow is {elbow:.2} % of height off");
+}
+
 /// Legs pressed together from the thighs to the knees: the surface joins
 /// them, so the head's isolines see two legs only below the knees. The legs
 /// must still be followed up to the crotch (knees and hips in place), on one

@@ -250,9 +250,13 @@ fn elbow(arm: &Limb, shoulder: Vec3) -> Vec3 {
     let Some(halfway) = halfway_along(arm, shoulder) else {
         // A centreline that stops short of the elbow (the arm hangs joined
         // to the body above it) left the bend at its last section: the
-        // halfway point of the straight line is nearer.
+        // point as far from the wrist as from the shoulder on the forearm's
+        // line, carried on past its end, is nearer; without a forearm
+        // pointing back towards the shoulder, the halfway point of the
+        // straight line.
         if arm.proximal.section.is_none() {
-            return shoulder.lerp(arm.distal.position, 0.5);
+            return forearm_carried_on(arm, shoulder)
+                .unwrap_or_else(|| shoulder.lerp(arm.distal.position, 0.5));
         }
         return bend;
     };
@@ -274,6 +278,26 @@ fn halfway_along(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
         let (a, b) = (nearer_wrist_by(w[0].centre), nearer_wrist_by(w[1].centre));
         (a >= 0.0 && b < 0.0).then(|| w[0].centre.lerp(w[1].centre, a / (a - b)))
     })
+}
+
+/// The point as far from the wrist as from the shoulder on the straight line
+/// from the wrist through the last section of the arm's centreline: the
+/// elbow of an arm whose forearm is traced and whose upper arm lies joined
+/// to the body (upper arm and forearm about as long). None without a traced
+/// stretch of forearm, or where the line runs away from the shoulder; at
+/// most as far from the wrist as the shoulder is (an elbow bent to 60°).
+fn forearm_carried_on(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
+    let wrist = arm.distal.position;
+    let last = arm.centreline.sections.get(arm.distal.section?..)?.last()?;
+    let along = (last.centre - wrist).try_normalize()?;
+    let reach = wrist - shoulder;
+    // |wrist + t along - shoulder| = t.
+    let towards = -along.dot(reach);
+    if towards <= 0.0 {
+        return None;
+    }
+    let t = (reach.length_squared() / (2.0 * towards)).min(reach.length());
+    Some(wrist + t * along)
 }
 
 /// The level of the armpits for the trunk's proportions: midway between the
@@ -764,13 +788,20 @@ mod tests {
     }
 
     #[test]
-    fn an_elbow_past_a_short_centreline_is_halfway_from_wrist_to_shoulder() {
-        // The centreline ends at 0.58; the shoulder lies far beyond it.
+    fn an_elbow_past_a_short_centreline_carries_the_forearm_on() {
+        // The centreline ends at 0.58; the shoulder lies far beyond it. The
+        // elbow is on the forearm's line (the x axis), as far from the
+        // wrist (0.1) as from the shoulder: 0.52 from each.
         let mut short = arm(0.3, Rule::Proportion);
         short.proximal.section = None;
         let shoulder = Vec3::new(1.1, 0.0, 0.2);
         let e = elbow(&short, shoulder);
-        assert!(e.distance(Vec3::new(0.6, 0.0, 0.1)) < 1e-4, "{e}");
+        assert!(e.distance(Vec3::new(0.62, 0.0, 0.0)) < 1e-4, "{e}");
+        // A forearm whose line runs away from the shoulder says nothing of
+        // the elbow: halfway from the wrist to the shoulder.
+        let behind = Vec3::new(-0.9, 0.0, 0.2);
+        let e = elbow(&short, behind);
+        assert!(e.distance(Vec3::new(-0.4, 0.0, 0.1)) < 1e-4, "{e}");
     }
 
     #[test]
