@@ -7,6 +7,12 @@
 //! writes `OUT_DIR/<resolution>_<whole|pieces>/<pose>.obj` with a `.json`
 //! beside each in the bench's format (`../shared/bench/PROTOCOL.md`), then
 //! `isorig eval OUT_DIR` scores them.
+//!
+//! `... -- OUT_DIR --random N` writes instead N random poses a body can take
+//! (shoulders anywhere within 110° of the T-pose, elbows and knees bent one
+//! way only, hips within human ranges, the spine a little), the same N for
+//! the same N on every machine, at the coarse resolution, whole and in
+//! pieces: `OUT_DIR/random_<whole|pieces>/random_<k>.obj`.
 
 use glam::{Quat, Vec3};
 use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
@@ -14,25 +20,41 @@ use isorig_core::skeleton::{joint_index, JOINT_NAMES};
 use std::path::Path;
 
 fn main() {
-    let Some(out) = std::env::args().nth(1) else {
-        eprintln!("usage: mannequin_bench OUT_DIR");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = || {
+        eprintln!("usage: mannequin_bench OUT_DIR [--random N]");
         std::process::exit(2);
     };
-    if let Err(e) = write_bench(Path::new(&out)) {
+    let (out, random) = match args.as_slice() {
+        [out] => (out, None),
+        [out, flag, n] if flag == "--random" => match n.parse::<usize>() {
+            Ok(n) => (out, Some(n)),
+            Err(_) => usage(),
+        },
+        _ => usage(),
+    };
+    let written = match random {
+        None => write_bench(
+            Path::new(out),
+            &poses(),
+            &[(0.02, "coarse"), (0.012, "fine")],
+        ),
+        Some(n) => write_bench(Path::new(out), &random_poses(n), &[(0.02, "random")]),
+    };
+    if let Err(e) = written {
         eprintln!("mannequin_bench: {e}");
         std::process::exit(1);
     }
 }
 
-fn write_bench(out: &Path) -> Result<(), String> {
-    let poses = poses();
-    for (cell, cell_name) in [(0.02f32, "coarse"), (0.012, "fine")] {
+fn write_bench(out: &Path, poses: &[(String, Pose)], cells: &[(f32, &str)]) -> Result<(), String> {
+    for &(cell, cell_name) in cells {
         for pieces in [false, true] {
             let model = format!("{cell_name}_{}", if pieces { "pieces" } else { "whole" });
             let dir = out.join(&model);
             std::fs::create_dir_all(&dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-            for (name, pose) in &poses {
+            for (name, pose) in poses {
                 let m = if pieces {
                     mannequin::build_in_pieces(pose, cell)
                 } else {
@@ -91,6 +113,63 @@ fn poses() -> Vec<(String, Pose)> {
             pose.local[pelvis] = turn * pose.local[pelvis];
         }
         poses.push((name.into(), pose));
+    }
+    poses
+}
+
+/// `n` random poses a body can take, the same on every run (see the module
+/// comment). Angles are in the mannequin's frame: +x its left, +y up, +z
+/// forward; a knee bends its shank back about +x, an elbow its forearm
+/// forward about the vertical.
+fn random_poses(n: usize) -> Vec<(String, Pose)> {
+    // xorshift64: small, and the same everywhere.
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut unit = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let mut between = |lo: f32, hi: f32| (lo + (hi - lo) * unit()).to_radians();
+    let mut poses = Vec::new();
+    for k in 0..n {
+        let mut pose = Pose::rest();
+        let mut set = |name: &str, q: Quat| {
+            if let Some(i) = joint_index(name) {
+                pose.local[i] = q;
+            }
+        };
+        for (side, out) in [("l", 1.0f32), ("r", -1.0)] {
+            let axis = Vec3::new(
+                between(-90.0, 90.0),
+                between(-90.0, 90.0),
+                between(-90.0, 90.0),
+            );
+            let shoulder = Quat::from_axis_angle(axis.normalize_or(Vec3::X), between(0.0, 110.0));
+            set(&format!("shoulder_{side}"), shoulder);
+            set(
+                &format!("elbow_{side}"),
+                Quat::from_rotation_y(-out * between(0.0, 140.0)),
+            );
+            let hip = Quat::from_rotation_z(out * between(0.0, 40.0))
+                * Quat::from_rotation_x(-between(-20.0, 100.0))
+                * Quat::from_rotation_y(between(-20.0, 20.0));
+            set(&format!("hip_{side}"), hip);
+            set(
+                &format!("knee_{side}"),
+                Quat::from_rotation_x(between(0.0, 120.0)),
+            );
+        }
+        let axis = Vec3::new(
+            between(-90.0, 90.0),
+            between(-90.0, 90.0),
+            between(-90.0, 90.0),
+        );
+        set(
+            "spine",
+            Quat::from_axis_angle(axis.normalize_or(Vec3::X), between(0.0, 25.0)),
+        );
+        poses.push((format!("random_{k:03}"), pose));
     }
     poses
 }

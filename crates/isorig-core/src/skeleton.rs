@@ -283,14 +283,18 @@ fn halfway_along(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
 /// The point as far from the wrist as from the shoulder on the straight line
 /// from the wrist through the last section of the arm's centreline: the
 /// elbow of an arm whose forearm is traced and whose upper arm lies joined
-/// to the body (upper arm and forearm about as long). None without a traced
-/// stretch of forearm, or where the line runs away from the shoulder; at
-/// most as far from the wrist as the shoulder is (an elbow bent to 60°).
+/// to the body (upper arm and forearm about as long). None where the
+/// forearm traced is too short to give a line ([`FOREARM_TRACED`]), or the
+/// line runs away from the shoulder; at most as far from the wrist as the
+/// shoulder is (an elbow bent to 60°).
 fn forearm_carried_on(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
     let wrist = arm.distal.position;
     let last = arm.centreline.sections.get(arm.distal.section?..)?.last()?;
-    let along = (last.centre - wrist).try_normalize()?;
     let reach = wrist - shoulder;
+    if last.centre.distance(wrist) < FOREARM_TRACED * reach.length() {
+        return None;
+    }
+    let along = (last.centre - wrist).try_normalize()?;
     // |wrist + t along - shoulder| = t.
     let towards = -along.dot(reach);
     if towards <= 0.0 {
@@ -299,6 +303,14 @@ fn forearm_carried_on(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
     let t = (reach.length_squared() / (2.0 * towards)).min(reach.length());
     Some(wrist + t * along)
 }
+
+/// See [`forearm_carried_on`]: the least length of forearm traced past the
+/// wrist, as a share of the way from the wrist to the shoulder, whose line
+/// is carried on. The mannequin with its upper arm against its side traces
+/// 0.44-0.45; a soldier walking, its arm joined to its armour, 0.18, and
+/// that short stretch curves in towards the body (carried on, it put the
+/// elbow inside the chest, 8 % off; halfway to the shoulder, 1 %).
+const FOREARM_TRACED: f32 = 0.3;
 
 /// The level of the armpits for the trunk's proportions: midway between the
 /// two arms' separation levels, unless one lies far below the other. Then
@@ -802,6 +814,11 @@ mod tests {
         let behind = Vec3::new(-0.9, 0.0, 0.2);
         let e = elbow(&short, behind);
         assert!(e.distance(Vec3::new(-0.4, 0.0, 0.1)) < 1e-4, "{e}");
+        // Nor does a forearm traced too short to give a line (0.06 past the
+        // wrist, of 1.02 to the shoulder).
+        short.centreline.sections.truncate(8);
+        let e = elbow(&short, shoulder);
+        assert!(e.distance(Vec3::new(0.6, 0.0, 0.1)) < 1e-4, "{e}");
     }
 
     #[test]
