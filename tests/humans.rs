@@ -7,7 +7,7 @@
 use glam::{Mat3, Quat, Vec3};
 use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
 use isorig_core::pipeline::{self, Extraction, Options};
-use isorig_core::skeleton::JOINT_NAMES;
+use isorig_core::skeleton::{joint_index, JOINT_NAMES};
 use isorig_core::{Error, TriMesh};
 
 fn extract(mesh: &TriMesh, options: &Options) -> Result<Extraction, Error> {
@@ -447,17 +447,25 @@ fn hands_on_the_hips_of_a_figure_in_pieces_are_rigged() {
     }
 }
 
+/// Options that make the mannequin `m` "large": the limit on inputs tried
+/// as they are lowered to a `share`-th of its vertices (an input up to four
+/// times the limit is still cut open on itself), with the debug data kept
+/// to tell which surface was rigged.
+fn as_if_large(m: &Mannequin, share: usize) -> Options {
+    Options {
+        max_direct_vertices: m.mesh.positions.len() / share,
+        keep_debug: true,
+        ..Options::default()
+    }
+}
+
 /// A closed input too large to be tried first goes to the proxy, whose
 /// loops cannot be counted; hands on the hips are then cut open on the input
 /// itself. Here the limit is lowered to make the mannequin "large".
 #[test]
 fn hands_on_the_hips_of_a_large_input_are_cut_on_the_input() {
     let m = mannequin::build(&Pose::hands_on_hips(true), 0.02);
-    let options = Options {
-        max_direct_vertices: m.mesh.positions.len() / 3,
-        keep_debug: true,
-        ..Options::default()
-    };
+    let options = as_if_large(&m, 3);
     let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{e}"));
     let surface = &result.debug.as_ref().unwrap().surface;
     assert!(surface.starts_with("input surface"), "{surface}");
@@ -480,11 +488,7 @@ fn hands_on_the_hips_of_a_large_figure_are_cut_on_the_solid() {
             mannequin::build(&Pose::hands_on_hips(true), 0.02)
         };
         let what = format!("in pieces {pieces}");
-        let options = Options {
-            max_direct_vertices: m.mesh.positions.len() / 5,
-            keep_debug: true,
-            ..Options::default()
-        };
+        let options = as_if_large(&m, 5);
         let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{what}: {e}"));
         let surface = &result.debug.as_ref().unwrap().surface;
         assert!(surface.starts_with("solid ("), "{what}: {surface}");
@@ -503,11 +507,7 @@ fn hands_on_the_hips_of_a_large_figure_are_cut_on_the_solid() {
 #[test]
 fn hands_pressed_on_the_thighs_of_a_figure_in_pieces_are_freed_by_the_opened_proxy() {
     let m = mannequin::build_in_pieces(&Pose::arms_lowered(40.0), 0.02);
-    let options = Options {
-        max_direct_vertices: m.mesh.positions.len() / 5,
-        keep_debug: true,
-        ..Options::default()
-    };
+    let options = as_if_large(&m, 5);
     let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{e}"));
     let surface = &result.debug.as_ref().unwrap().surface;
     assert!(surface.contains("taken off"), "{surface}");
@@ -628,7 +628,7 @@ fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
 #[test]
 fn an_elbow_the_isolines_stop_short_of_lies_on_the_forearms_line() {
     let mut pose = Pose::rest();
-    let index = |name: &str| JOINT_NAMES.iter().position(|n| *n == name).unwrap();
+    let index = |name: &str| joint_index(name).unwrap();
     pose.local[index("shoulder_l")] = Quat::from_rotation_z(-88f32.to_radians());
     pose.local[index("elbow_l")] = Quat::from_rotation_y(-70f32.to_radians());
     pose.local[index("shoulder_r")] = Quat::from_rotation_z(45f32.to_radians());

@@ -539,7 +539,7 @@ pub fn working_surface(
     options: &Options,
 ) -> Result<WorkingSurface, Error> {
     let mesh = &loaded.mesh;
-    let (close_voxels, fine) = match kind {
+    let (close_voxels, fine, open_voxels) = match kind {
         SurfaceKind::Input | SurfaceKind::InputCut => {
             let (main, filled, closed) = main_piece(loaded).clone();
             let open = if closed { "" } else { ", open" };
@@ -609,14 +609,9 @@ pub fn working_surface(
                 apart,
             });
         }
-        SurfaceKind::Proxy { close_voxels, fine } => (close_voxels, fine),
-        SurfaceKind::OpenedProxy => (0, true),
-        SurfaceKind::SolidCut => (options.proxy_close_voxels, false),
-    };
-    let open_voxels = if kind == SurfaceKind::OpenedProxy {
-        OPEN_VOXELS
-    } else {
-        0
+        SurfaceKind::Proxy { close_voxels, fine } => (close_voxels, fine, 0),
+        SurfaceKind::OpenedProxy => (0, true, OPEN_VOXELS),
+        SurfaceKind::SolidCut => (options.proxy_close_voxels, false, 0),
     };
     let extent = frame_extent(mesh);
     if extent.min_element() <= extent.max_element() * 1e-4 {
