@@ -122,15 +122,7 @@ fn poses() -> Vec<(String, Pose)> {
 /// forward; a knee bends its shank back about +x, an elbow its forearm
 /// forward about the vertical.
 fn random_poses(n: usize) -> Vec<(String, Pose)> {
-    // xorshift64: small, and the same everywhere.
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut unit = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
-    let mut between = |lo: f32, hi: f32| (lo + (hi - lo) * unit()).to_radians();
+    let mut rng = Xorshift(0x9e37_79b9_7f4a_7c15);
     let mut poses = Vec::new();
     for k in 0..n {
         let mut pose = Pose::rest();
@@ -140,38 +132,50 @@ fn random_poses(n: usize) -> Vec<(String, Pose)> {
             }
         };
         for (side, out) in [("l", 1.0f32), ("r", -1.0)] {
-            let axis = Vec3::new(
-                between(-90.0, 90.0),
-                between(-90.0, 90.0),
-                between(-90.0, 90.0),
-            );
-            let shoulder = Quat::from_axis_angle(axis.normalize_or(Vec3::X), between(0.0, 110.0));
+            let shoulder = Quat::from_axis_angle(rng.axis(), rng.angle(0.0, 110.0));
             set(&format!("shoulder_{side}"), shoulder);
-            set(
-                &format!("elbow_{side}"),
-                Quat::from_rotation_y(-out * between(0.0, 140.0)),
-            );
-            let hip = Quat::from_rotation_z(out * between(0.0, 40.0))
-                * Quat::from_rotation_x(-between(-20.0, 100.0))
-                * Quat::from_rotation_y(between(-20.0, 20.0));
+            let elbow = Quat::from_rotation_y(-out * rng.angle(0.0, 140.0));
+            set(&format!("elbow_{side}"), elbow);
+            let hip = Quat::from_rotation_z(out * rng.angle(0.0, 40.0))
+                * Quat::from_rotation_x(-rng.angle(-20.0, 100.0))
+                * Quat::from_rotation_y(rng.angle(-20.0, 20.0));
             set(&format!("hip_{side}"), hip);
             set(
                 &format!("knee_{side}"),
-                Quat::from_rotation_x(between(0.0, 120.0)),
+                Quat::from_rotation_x(rng.angle(0.0, 120.0)),
             );
         }
-        let axis = Vec3::new(
-            between(-90.0, 90.0),
-            between(-90.0, 90.0),
-            between(-90.0, 90.0),
-        );
         set(
             "spine",
-            Quat::from_axis_angle(axis.normalize_or(Vec3::X), between(0.0, 25.0)),
+            Quat::from_axis_angle(rng.axis(), rng.angle(0.0, 25.0)),
         );
         poses.push((format!("random_{k:03}"), pose));
     }
     poses
+}
+
+/// xorshift64: small, and the same everywhere.
+struct Xorshift(u64);
+
+impl Xorshift {
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// Uniform between `lo` and `hi` degrees, in radians.
+    fn angle(&mut self, lo: f32, hi: f32) -> f32 {
+        (lo + (hi - lo) * self.unit()).to_radians()
+    }
+
+    /// A direction, from a point uniform in the cube [-1, 1]^3.
+    fn axis(&mut self) -> Vec3 {
+        let mut c = || 2.0 * self.unit() - 1.0;
+        Vec3::new(c(), c(), c()).normalize_or(Vec3::X)
+    }
 }
 
 fn write_pose(dir: &Path, name: &str, model: &str, m: &Mannequin) -> Result<(), String> {
