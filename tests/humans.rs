@@ -259,6 +259,7 @@ fn pieces_lying_apart_are_not_a_figure() {
     let obj = balls_apart_obj();
     match pipeline::extract_obj(obj.as_bytes(), &Options::default()) {
         Err(Error::NotHuman(reason)) => {
+            let reason = reason.to_string();
             assert!(reason.contains("40 pieces lie apart"), "{reason}")
         }
         other => panic!(
@@ -318,7 +319,7 @@ fn balls_apart_obj() -> String {
 /// Why `mesh` was refused as not human; a test failure if it was not.
 fn refusal(mesh: &TriMesh, options: &Options, what: &str) -> String {
     match extract(mesh, options) {
-        Err(Error::NotHuman(reason)) => reason,
+        Err(Error::NotHuman(reason)) => reason.to_string(),
         other => panic!(
             "{what} should be refused as not human, got {:?}",
             other.map(|r| r.skeleton.joints.len())

@@ -9,6 +9,7 @@ import { DOFS, MOTIONS, SLIDERS, bodyFrame, boneRotations } from './pose.js';
 import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
+import initWasm, { option_specs } from './pkg/isorig_wasm.js';
 /** Larger files are refused before reading (a wasm32 tab has 4 GB in all). */
 const MAX_FILE_BYTES = 512 * 1024 * 1024;
 const DEFAULT_POSE = 'a';
@@ -74,14 +75,36 @@ $('cancel').addEventListener('click', () => client.cancel());
 
 // ---- parameters -------------------------------------------------------------
 
+// The fields' defaults and ranges are the core's (its table of settings, read
+// from the wasm module), so they are written in one place. A field left empty
+// (before the table is read) takes the core's default.
+initWasm()
+  .then(() => applyOptionSpecs(JSON.parse(option_specs())))
+  .catch((error) => console.error('isorig: cannot read the settings table', error));
+
+function applyOptionSpecs(specs) {
+  const form = $('params');
+  for (const spec of specs) {
+    const field = form.elements.namedItem(spec.key);
+    if (!field) continue;
+    if (spec.type !== 'choice') {
+      field.min = String(spec.min);
+      field.max = String(spec.max);
+    }
+    if (field.value === '') field.value = String(spec.default);
+    if (!field.title) field.title = spec.help;
+  }
+}
+
 function readOptions() {
   const form = new FormData($('params'));
+  const number = (key) => (form.get(key) === '' ? undefined : Number(form.get(key)));
   return {
     method: form.get('method'),
     solver: form.get('solver'),
-    levels: Number(form.get('levels')),
-    window: Number(form.get('window')),
-    angleThresholdDeg: Number(form.get('angleThresholdDeg')),
+    levels: number('levels'),
+    window: number('window'),
+    angleThresholdDeg: number('angleThresholdDeg'),
     surface: form.get('surface'),
     keepDebug: true,
   };

@@ -15,7 +15,7 @@
 
 use isorig_core::mannequin::{self, Pose, PoseName};
 use isorig_core::pipeline::{self, Extraction, Options, STAGES};
-use isorig_core::{mesh, TriMesh};
+use isorig_core::{mesh, surfaces, TriMesh};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -352,7 +352,7 @@ fn main() -> Result<(), BoxError> {
             "\nThe pipeline did not use the proxy above the limit, so this is the proxy \
              path measured from its public pieces: load = `mesh::clean` on the input, \
              proxy build = \
-             `pipeline::working_surface(.., SurfaceKind::Proxy {{ close_voxels: 0 }}, ..)` \
+             `surfaces::working_surface(.., SurfaceKind::Proxy {{ closes_gaps: false }}, ..)` \
              (voxelise, marching tetrahedra, clustering), rest = median of \
              `extract_arrays` on the proxy mesh minus its load stage (7 runs). Medians \
              in ms: what the pipeline would cost if these inputs went to the proxy.\n"
@@ -460,10 +460,10 @@ fn proxy_path(
         let t0 = Instant::now();
         let loaded = mesh::clean(m.clone())?;
         let t1 = Instant::now();
-        let surface = pipeline::working_surface(
+        let surface = surfaces::working_surface(
             &loaded,
-            pipeline::SurfaceKind::Proxy {
-                close_voxels: 0,
+            surfaces::SurfaceKind::Proxy {
+                closes_gaps: false,
                 fine: false,
             },
             options,

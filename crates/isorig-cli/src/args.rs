@@ -4,7 +4,7 @@
 //! `--levels=150`); `--` ends the flags.
 
 use isorig_core::gltf::BoneNames;
-use isorig_core::pipeline::{GeodesicSolver, Method, Options, SurfaceMode};
+use isorig_core::options::{GeodesicSolver, Method, OptionSpec, Options, ValueSpec};
 use isorig_core::skin::SkinOptions;
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -76,37 +76,12 @@ pub fn solver_name(s: GeodesicSolver) -> &'static str {
     s.name()
 }
 
-fn parse_method(s: &str) -> Result<Method, UsageError> {
-    ALL_METHODS
-        .into_iter()
-        .find(|m| method_name(*m) == s)
-        .ok_or_else(|| {
-            UsageError(format!(
-                "unknown method '{s}' (expected isorig, paper, circularity or perimeter)"
-            ))
-        })
-}
-
-fn parse_solver(s: &str) -> Result<GeodesicSolver, UsageError> {
-    [GeodesicSolver::Unfolding, GeodesicSolver::Dijkstra]
-        .into_iter()
-        .find(|g| solver_name(*g) == s)
-        .ok_or_else(|| {
-            UsageError(format!(
-                "unknown geodesic solver '{s}' (expected unfolding or dijkstra)"
-            ))
-        })
-}
-
-fn parse_surface(s: &str) -> Result<SurfaceMode, UsageError> {
-    SurfaceMode::from_name(s)
-        .ok_or_else(|| UsageError(format!("unknown surface '{s}' (expected auto or proxy)")))
-}
-
 fn parse_methods(s: &str) -> Result<Vec<Method>, UsageError> {
     let mut out = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let m = parse_method(part)?;
+        let m = part
+            .parse::<Method>()
+            .map_err(|e| UsageError(e.to_string()))?;
         if !out.contains(&m) {
             out.push(m);
         }
@@ -117,21 +92,15 @@ fn parse_methods(s: &str) -> Result<Vec<Method>, UsageError> {
     Ok(out)
 }
 
-fn parse_count(flag: &str, s: &str) -> Result<usize, UsageError> {
-    match s.parse::<usize>() {
-        Ok(n) if n > 0 => Ok(n),
-        _ => Err(UsageError(format!(
-            "{flag} needs a positive whole number, not '{s}'"
-        ))),
-    }
-}
-
-fn parse_degrees(flag: &str, s: &str) -> Result<f32, UsageError> {
-    match s.parse::<f32>() {
-        Ok(d) if d.is_finite() && d > 0.0 && d <= 180.0 => Ok(d),
-        _ => Err(UsageError(format!(
-            "{flag} needs an angle in degrees in (0, 180], not '{s}'"
-        ))),
+/// The skinning grid's resolution, in the range the core's table gives.
+fn parse_voxels(flag: &str, s: &str) -> Result<usize, UsageError> {
+    match OptionSpec::find(flag) {
+        Some(&OptionSpec {
+            flag,
+            value: ValueSpec::Whole(range),
+            ..
+        }) => range.parse(flag, s).map_err(|e| UsageError(e.to_string())),
+        _ => Err(UsageError(format!("unknown option '{flag}'"))),
     }
 }
 
@@ -149,26 +118,57 @@ Run 'isorig extract --help', 'isorig rig --help' or 'isorig eval --help' for the
     .to_string()
 }
 
+/// Where the help of a flag starts, and how wide the text is.
+const HELP_COLUMN: usize = 29;
+const HELP_WIDTH: usize = 80;
+
+/// The help lines of one setting of the core's table.
+fn option_help(key: &str) -> String {
+    let Some(spec) = OptionSpec::find(key) else {
+        return String::new();
+    };
+    let text = match spec.value {
+        ValueSpec::Choice { choices, default } => {
+            format!("{}: {} (default {default})", choices.join(" | "), spec.help)
+        }
+        ValueSpec::Whole(w) => format!(
+            "{} (default {}; {} to {})",
+            spec.help, w.default, w.min, w.max
+        ),
+        ValueSpec::Number(n) => format!(
+            "{} (default {}; {} to {})",
+            spec.help, n.default, n.min, n.max
+        ),
+    };
+    // The flag, then the text from the help column on, wrapped.
+    let mut help = format!(
+        "{:<HELP_COLUMN$}",
+        format!("      {} {}", spec.flag, spec.metavar)
+    );
+    let mut width = HELP_COLUMN;
+    for (i, word) in text.split(' ').enumerate() {
+        if i > 0 && width + 1 + word.len() > HELP_WIDTH {
+            help.push('\n');
+            help.push_str(&" ".repeat(HELP_COLUMN));
+            width = HELP_COLUMN;
+        } else if i > 0 {
+            help.push(' ');
+            width += 1;
+        }
+        help.push_str(word);
+        width += word.len();
+    }
+    help
+}
+
+/// The pipeline's settings shared by every subcommand.
 fn pipeline_options_help() -> String {
-    let d = Options::default();
-    format!(
-        "      --geodesic G           unfolding | dijkstra (default {})
-      --levels N             number of isolines from the head (default {})
-      --window T             angle window, in levels (default {})
-      --angle-threshold DEG  above this centreline angle a joint counts as unbent
-                             (default {})
-      --surface S            auto | proxy: proxy always works on a solid rebuilt
-                             from the voxelised mesh (default auto: the input
-                             itself when it is one closed piece)",
-        solver_name(d.solver),
-        d.levels,
-        d.window,
-        d.angle_threshold_deg
-    )
+    ["solver", "levels", "window", "angleThresholdDeg", "surface"]
+        .map(option_help)
+        .join("\n")
 }
 
 pub fn extract_usage() -> String {
-    let d = Options::default();
     format!(
         "Usage: isorig extract IN.obj [-o OUT.json] [options]
 
@@ -179,7 +179,7 @@ The output is written whole or not at all.
 Options:
   -o, --output PATH          output file (default: IN's stem + .skeleton.json,
                              beside IN); '-' writes to stdout
-      --method M             paper | circularity | perimeter (default {})
+{}
 {}
       --dump DEBUG.json      also write the isolines and centrelines as JSON
   -q, --quiet                no summary line on stderr
@@ -188,14 +188,12 @@ Options:
 Exit status: 0 on success, 1 if the mesh could not be rigged (one line on
 stderr says why), 2 for a usage error.
 ",
-        method_name(d.method),
+        option_help("method"),
         pipeline_options_help()
     )
 }
 
 pub fn rig_usage() -> String {
-    let d = Options::default();
-    let s = SkinOptions::default();
     format!(
         "Usage: isorig rig IN.obj [-o OUT.glb] [options]
 
@@ -208,9 +206,8 @@ Options:
   -o, --output PATH          output file (default: IN's stem + .glb, beside IN);
                              '-' writes to stdout
       --bones NAMES          canonical | mixamo | vrm (default canonical)
-      --voxels N             skinning grid: voxels along the longest side
-                             (default {})
-      --method M             paper | circularity | perimeter (default {})
+{}
+{}
 {}
   -q, --quiet                no summary line on stderr
   -h, --help                 this text
@@ -218,8 +215,8 @@ Options:
 Exit status: 0 on success, 1 if the mesh could not be rigged (one line on
 stderr says why), 2 for a usage error.
 ",
-        s.resolution,
-        method_name(d.method),
+        option_help("voxels"),
+        option_help("method"),
         pipeline_options_help()
     )
 }
@@ -315,16 +312,14 @@ fn next_arg(c: &mut Cursor, flags_done: &mut bool) -> Result<Option<Arg>, UsageE
     }
 }
 
-/// Pipeline flags shared by both subcommands. Returns false if `flag` is not one.
+/// A setting of the core's table given as a flag. Returns false if `flag`
+/// is not one of the extraction's.
 fn pipeline_flag(c: &mut Cursor, flag: &str, o: &mut Options) -> Result<bool, UsageError> {
-    match flag {
-        "--geodesic" => o.solver = parse_solver(&c.str_value(flag)?)?,
-        "--levels" => o.levels = parse_count(flag, &c.str_value(flag)?)?,
-        "--window" => o.window = parse_count(flag, &c.str_value(flag)?)?,
-        "--angle-threshold" => o.angle_threshold_deg = parse_degrees(flag, &c.str_value(flag)?)?,
-        "--surface" => o.surface = parse_surface(&c.str_value(flag)?)?,
-        _ => return Ok(false),
+    if !OptionSpec::find(flag).is_some_and(|s| s.flag == flag && s.applies_to_extraction()) {
+        return Ok(false);
     }
+    let value = c.str_value(flag)?;
+    o.set(flag, &value).map_err(|e| UsageError(e.to_string()))?;
     Ok(true)
 }
 
@@ -393,7 +388,6 @@ fn parse_extract(mut c: Cursor) -> Result<Command, UsageError> {
                         Output::File(PathBuf::from(v))
                     });
                 }
-                "--method" => options.method = parse_method(&c.str_value(&f)?)?,
                 "--dump" => dump = Some(PathBuf::from(c.value(&f)?)),
                 "-q" | "--quiet" => quiet = true,
                 _ => {
@@ -446,8 +440,7 @@ fn parse_rig(mut c: Cursor) -> Result<Command, UsageError> {
                     });
                 }
                 "--bones" => bones = parse_bones(&c.str_value(&f)?)?,
-                "--voxels" => skin.resolution = parse_count(&f, &c.str_value(&f)?)?,
-                "--method" => options.method = parse_method(&c.str_value(&f)?)?,
+                "--voxels" => skin.resolution = parse_voxels(&f, &c.str_value(&f)?)?,
                 "-q" | "--quiet" => quiet = true,
                 _ => {
                     if !pipeline_flag(&mut c, &f, &mut options)? {
@@ -518,6 +511,7 @@ fn parse_eval(mut c: Cursor) -> Result<Command, UsageError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use isorig_core::options::SurfaceMode;
 
     fn parse_strs(args: &[&str]) -> Result<Command, UsageError> {
         parse(args.iter().map(OsString::from).collect())

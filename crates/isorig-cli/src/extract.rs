@@ -3,7 +3,8 @@
 use crate::args::{ExtractArgs, Output};
 use crate::files;
 use crate::Failure;
-use isorig_core::pipeline::{extract_obj, DebugData};
+use isorig_core::debug::DebugData;
+use isorig_core::pipeline::extract_obj;
 use isorig_core::Error;
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -22,9 +22,9 @@
 //! per handle are left over, and an edge's loop goes through the body exactly
 //! when it crosses between the two sides of some left-over edge's loop.
 
-use crate::geodesic::Geodesic;
+use crate::features;
+use crate::geodesic::{Geodesic, GeodesicSolver};
 use crate::mesh::{FastMap, FastSet, Topology};
-use crate::pipeline::GeodesicSolver;
 use crate::TriMesh;
 
 /// The surface with its loops through the body cut open, and how many were
@@ -216,6 +216,49 @@ impl PathTree {
     fn is_edge(&self, a: u32, b: u32) -> bool {
         self.parent[a as usize] == b || self.parent[b as usize] == a
     }
+}
+
+/// A closed surface cut open where a hand or foot rests on the body (see
+/// [`cut_loops`]), and its border: the cuts.
+pub struct CutSurface {
+    pub mesh: TriMesh,
+    pub cuts: Vec<bool>,
+    /// Said of the surface, after its own note.
+    pub note: String,
+}
+
+/// The surface a refused closed one becomes with the loops that hands or
+/// feet resting on the body close through it cut open; `None` where they
+/// cannot be cut. (Pieces joined by bridges are not cut: the tree of pieces,
+/// [`crate::surfaces::SurfaceKind::BridgedTree`], drops the seams that close loops.)
+pub fn cut_at_contacts(surface: &TriMesh, geodesic: &Geodesic) -> Option<CutSurface> {
+    let head = features::likely_head(geodesic)?;
+    let (mesh, loops) = cut_loops(surface, geodesic, head)?;
+    let cuts = mesh.border_vertices();
+    let plural = if loops == 1 { "" } else { "s" };
+    Some(CutSurface {
+        mesh,
+        cuts,
+        note: format!(", {loops} loop{plural} through the body cut open"),
+    })
+}
+
+/// How many loops a surface closes through itself, as far as it can tell:
+/// one closed surface can, pieces joined by bridges and a proxy (see
+/// [`cut_loops`]) cannot, and count none.
+pub fn loops_through(surface: &TriMesh, bridges: &[(u32, u32)]) -> usize {
+    if bridges.is_empty() && is_closed(surface) {
+        surface.handles()
+    } else {
+        0
+    }
+}
+
+/// Every edge is shared by exactly two triangles.
+fn is_closed(mesh: &TriMesh) -> bool {
+    mesh.sides()
+        .chunk_by(|a, b| a == b)
+        .all(|run| run.len() == 2)
 }
 
 #[cfg(test)]

@@ -16,10 +16,9 @@
 //!   distance field from the head (see `isolines::separation_levels`); a cube or a
 //!   sphere has no such protrusions and is refused as "not a human".
 
-use crate::geodesic::Geodesic;
+use crate::error::{Error, Refusal};
+use crate::geodesic::{Geodesic, GeodesicSolver};
 use crate::isolines;
-use crate::pipeline::GeodesicSolver;
-use crate::Error;
 
 /// Extremities by role, as vertex indices of the working mesh. Sides are still
 /// unknown here: `hands[0]` and `feet[0]` are on the same side of the body.
@@ -37,8 +36,7 @@ fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), E
     let peaks = ranked_peaks(geodesic)?;
     if peaks.len() < 5 {
         let n = peaks.len();
-        let noun = if n == 1 { "extremity" } else { "extremities" };
-        return Err(Error::NotHuman(format!("it has {n} {noun}, not five")));
+        return Err(Error::NotHuman(Refusal::ExtremityCount(n)));
     }
     let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
     let persistence: Vec<f32> = peaks.iter().take(6).map(|p| p.1).collect();
@@ -117,7 +115,7 @@ fn ranked_peaks(geodesic: &Geodesic) -> Result<Vec<(u32, f32)>, Error> {
         next = argmax(&nearest);
     }
     if far_fields.len() < 3 {
-        return Err(Error::NotHuman("it has fewer than five extremities".into()));
+        return Err(Error::NotHuman(Refusal::FewerThanFiveExtremities));
     }
     let mut peaks = peaks_from_fields(geodesic, &far_fields);
     // A body bent over, or a hand resting on the head or a hip, can put the
@@ -223,7 +221,7 @@ pub struct FeatureFields {
 pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields, Error> {
     let n = geodesic.vertex_count();
     if n < 20 {
-        return Err(Error::NotHuman(format!("the mesh has only {n} vertices")));
+        return Err(Error::NotHuman(Refusal::TooFewVertices(n)));
     }
     let (points, persistence) = persistent_extremities(geodesic)?;
     let fields: Vec<Vec<f32>> = points
@@ -272,30 +270,21 @@ pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields
     Ok(fields)
 }
 
-/// Part of the reason a shape is refused when it shows fewer than five
-/// limb-like extremities: a limb may lie fused to the body (a hand resting on
-/// a hip), which cutting loops open can free; see [`check_human`].
-pub const TOO_FEW_LIMBS: &str = "fewer than five limb-like extremities";
-
 /// Refuse shapes whose five farthest points are not the ends of a head and four limbs.
 fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Result<(), Error> {
     let length = f.body_length;
     if !(length.is_finite() && length > 0.0) {
-        return Err(Error::NotHuman(
-            "its extremities are not connected to each other".into(),
-        ));
+        return Err(Error::NotHuman(Refusal::ExtremitiesApart));
     }
     // Five protrusions stand out; a sixth (a nose, a knuckle, a cube's corner) must be
     // clearly smaller than the smallest of them.
     let fifth = persistence.get(4).copied().unwrap_or(0.0);
     let sixth = persistence.get(5).copied().unwrap_or(0.0);
     if fifth < 0.05 * length {
-        return Err(Error::NotHuman(format!("it has {TOO_FEW_LIMBS}")));
+        return Err(Error::NotHuman(Refusal::TooFewLimbs));
     }
     if sixth > 0.75 * fifth {
-        return Err(Error::NotHuman(
-            "it has more than five extremities of similar size".into(),
-        ));
+        return Err(Error::NotHuman(Refusal::MoreThanFive));
     }
     let names = ["hand", "hand", "foot", "foot"];
     let separations = [
@@ -309,16 +298,12 @@ fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Resu
         // An arm or a leg sticks out by at least an eighth of the body's length
         // (big shoulder armour makes arms look short).
         if !separation.is_finite() || reach - separation < 0.12 * length {
-            return Err(Error::NotHuman(format!(
-                "it has no clear {name}: {TOO_FEW_LIMBS} (a head, two arms, two legs)"
-            )));
+            return Err(Error::NotHuman(Refusal::NoClearLimb(name)));
         }
     }
     // The arms branch off nearer the head than the legs do.
     if f.arm_separation.iter().any(|&a| a >= f.leg_separation) {
-        return Err(Error::NotHuman(
-            "its limbs do not branch like arms and legs".into(),
-        ));
+        return Err(Error::NotHuman(Refusal::LimbsDoNotBranch));
     }
     Ok(())
 }

@@ -12,11 +12,30 @@
 //!   line enters through the opposite edge. Exact on flat regions; on curved
 //!   surfaces the error stays well under 1 % (see the tests).
 
-use crate::pipeline::GeodesicSolver;
 use crate::TriMesh;
 use glam::{Vec2, Vec3};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+
+/// Which geodesic distance solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GeodesicSolver {
+    /// Dijkstra on mesh edges (the paper's; 4-5 % long).
+    Dijkstra,
+    /// Dijkstra-ordered propagation with triangle unfolding (default; < 1 % error).
+    Unfolding,
+}
+
+impl GeodesicSolver {
+    pub const ALL: [GeodesicSolver; 2] = [GeodesicSolver::Unfolding, GeodesicSolver::Dijkstra];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            GeodesicSolver::Dijkstra => "dijkstra",
+            GeodesicSolver::Unfolding => "unfolding",
+        }
+    }
+}
 
 /// Mesh connectivity prepared for repeated distance solves.
 pub struct Geodesic {

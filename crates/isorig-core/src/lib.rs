@@ -14,19 +14,22 @@
 
 pub mod centreline;
 pub mod contacts;
+pub mod debug;
 pub mod error;
 pub mod features;
 pub mod fused;
 pub mod geodesic;
 pub mod gltf;
 pub mod isolines;
-pub mod joints;
+pub mod limbs;
 pub mod mannequin;
 pub mod mesh;
+pub mod options;
 pub mod pipeline;
 pub mod skeleton;
 pub mod skin;
+pub mod surfaces;
 pub mod volume;
 
-pub use error::Error;
+pub use error::{Error, Refusal};
 pub use mesh::TriMesh;

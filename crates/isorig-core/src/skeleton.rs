@@ -2,9 +2,9 @@
 //! their parents, and the skeleton file format.
 
 use crate::centreline::Centreline;
-use crate::joints::Rule;
-use crate::pipeline::Limb;
-use crate::Error;
+use crate::error::{Error, Refusal};
+use crate::limbs::joints::Rule;
+use crate::limbs::Limb;
 use glam::Vec3;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -227,7 +227,7 @@ fn on_upper_arm(arm: &Limb, guess: Vec3, body_length: f32) -> Option<Vec3> {
         .filter(|s| s.level >= start)
         .map(|s| s.centre)
         .collect();
-    let (direction, _) = crate::joints::line_fit(&points)?;
+    let (direction, _) = crate::limbs::joints::line_fit(&points)?;
     let centre = points.iter().copied().sum::<Vec3>() / points.len() as f32;
     Some(centre + direction * (guess - centre).dot(direction))
 }
@@ -341,7 +341,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let mut warnings = Vec::new();
     let limbs = parts.limbs;
     if limbs.len() != 4 {
-        return Err(Error::NotHuman("it does not have four limbs".into()));
+        return Err(Error::NotHuman(Refusal::NotFourLimbs));
     }
     let tip = |i: usize| limbs[i].tip_point;
     let [first_armpit, second_armpit] = {
@@ -371,14 +371,12 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let torso_at = |fraction: f32| line_at(fraction * crotch);
     let below_armpit = |fraction: f32| line_at(armpit + fraction * (crotch - armpit));
     let (Some(neck), Some(pelvis)) = (torso_at(NECK), below_armpit(PELVIS_ARMPIT_TO_CROTCH)) else {
-        return Err(Error::NotHuman(
-            "no torso was found between the arms and the legs".into(),
-        ));
+        return Err(Error::NotHuman(Refusal::NoTorso));
     };
     let torso_length = neck.distance(pelvis);
     let up = (neck - pelvis)
         .try_normalize()
-        .ok_or_else(|| Error::NotHuman("its torso has no length".into()))?;
+        .ok_or(Error::NotHuman(Refusal::TorsoWithoutLength))?;
     let head = torso_at(HEAD).unwrap_or(neck);
     let chest = line_at(CHEST_OF_ARMPIT * armpit).unwrap_or(neck.lerp(pelvis, 0.4));
     let spine = below_armpit(SPINE_ARMPIT_TO_CROTCH).unwrap_or(neck.lerp(pelvis, 0.7));
@@ -656,14 +654,9 @@ pub fn disproportion(joints: &[Vec3; 22]) -> f32 {
 /// for its legs, which no pose changes, means the extremities were named
 /// wrong (arms lying against the body along their length hid the hands, and
 /// a hand was taken for the head).
-pub fn implausible(joints: &[Vec3; 22]) -> Option<String> {
+pub fn implausible(joints: &[Vec3; 22]) -> Option<Refusal> {
     let p = Proportions::of(joints);
-    (p.trunk_to_legs < TRUNK_TO_LEGS).then(|| {
-        format!(
-            "its trunk comes out {:.0} % as long as its legs, where a human's is about 60 %: arms lying against the body may hide the hands",
-            100.0 * p.trunk_to_legs
-        )
-    })
+    (p.trunk_to_legs < TRUNK_TO_LEGS).then_some(Refusal::TrunkTooShort(p.trunk_to_legs))
 }
 
 /// See [`implausible`]: the shortest trunk (pelvis to neck) for a leg (hip
@@ -750,7 +743,7 @@ mod tests {
                 loops: Vec::new(),
             })
             .collect();
-        let choice = |x: f32, rule: Rule| crate::joints::JointChoice {
+        let choice = |x: f32, rule: Rule| crate::limbs::joints::JointChoice {
             position: Vec3::new(x, 0.0, 0.0),
             section: Some((x / 0.02).round() as usize - 1),
             rule,
@@ -994,7 +987,7 @@ mod tests {
         for (name, height) in [("spine", 1.0), ("chest", 1.05), ("neck", 1.15)] {
             set(&mut joints, name, Vec3::new(0.0, height, 0.0));
         }
-        let why = implausible(&joints).expect("refused");
+        let why = implausible(&joints).expect("refused").to_string();
         assert!(why.starts_with("its trunk comes out 24 %"), "{why}");
     }
 

@@ -2,7 +2,9 @@
 //! boundary: settings by name, flat arrays, and the debug data as JSON. Nothing
 //! here touches JavaScript, so it is tested natively.
 
-use isorig_core::pipeline::{DebugData, Extraction, GeodesicSolver, Method, Options, SurfaceMode};
+use isorig_core::debug::DebugData;
+use isorig_core::options::{Options, UnknownName};
+use isorig_core::pipeline::Extraction;
 use isorig_core::skeleton::{JOINT_NAMES, JOINT_PARENTS};
 use serde::Serialize;
 
@@ -41,19 +43,12 @@ impl Settings {
             keep_debug: self.keep_debug.unwrap_or(true),
             ..Options::default()
         };
+        let named = |e: UnknownName| format!("bad option: {e}");
         if let Some(name) = &self.method {
-            options.method = Method::from_name(name).ok_or_else(|| {
-                let known: Vec<_> = Method::ALL.iter().map(|m| m.name()).collect();
-                format!(
-                    "bad option: unknown method '{name}' (one of {})",
-                    known.join(", ")
-                )
-            })?;
+            options.method = name.parse().map_err(named)?;
         }
         if let Some(name) = &self.solver {
-            options.solver = GeodesicSolver::from_name(name).ok_or_else(|| {
-                format!("bad option: unknown solver '{name}' (one of unfolding, dijkstra)")
-            })?;
+            options.solver = name.parse().map_err(named)?;
         }
         if let Some(levels) = self.levels {
             options.levels = whole("levels", levels)?;
@@ -65,9 +60,7 @@ impl Settings {
             options.angle_threshold_deg = angle as f32;
         }
         if let Some(name) = &self.surface {
-            options.surface = SurfaceMode::from_name(name).ok_or_else(|| {
-                format!("bad option: unknown surface '{name}' (one of auto, proxy)")
-            })?;
+            options.surface = name.parse().map_err(named)?;
         }
         Ok(options)
     }

@@ -20,6 +20,7 @@ mod surface;
 
 use convert::{Flat, Settings, SETTING_KEYS};
 use isorig_core::mannequin::{self, Pose, PoseName};
+use isorig_core::options::OptionSpec;
 use isorig_core::pipeline;
 use isorig_core::skeleton::JOINT_NAMES;
 use wasm_bindgen::prelude::*;
@@ -32,6 +33,15 @@ extern "C" {
     /// Milliseconds, in windows, workers and Node alike.
     #[wasm_bindgen(js_namespace = performance, js_name = now)]
     fn performance_now() -> f64;
+}
+
+/// The settings a person chooses, with their defaults and ranges, as JSON:
+/// `[{key, flag, help, type: "choice" | "whole" | "number", default,
+/// choices | min, max}]` (the core's [`OptionSpec`] table). The page builds
+/// its fields' ranges from it.
+#[wasm_bindgen]
+pub fn option_specs() -> String {
+    OptionSpec::table_json().to_string()
 }
 
 /// Runs when the module is instantiated.
@@ -369,6 +379,26 @@ mod tests {
         assert_eq!(o.window, 3);
         assert_eq!(o.angle_threshold_deg, 150.0);
         assert!(!o.keep_debug);
+    }
+
+    #[test]
+    fn the_page_settings_are_the_core_table() {
+        let table: Vec<&str> = isorig_core::options::OPTION_SPECS
+            .iter()
+            .filter(|s| s.applies_to_extraction())
+            .map(|s| s.key)
+            .collect();
+        let keys: Vec<&str> = SETTING_KEYS
+            .into_iter()
+            .filter(|k| *k != "keepDebug")
+            .collect();
+        assert_eq!(keys, table);
+        let specs: serde_json::Value = serde_json::from_str(&option_specs()).unwrap();
+        assert_eq!(specs[2]["key"], "levels");
+        assert_eq!(
+            (specs[2]["min"].as_u64(), specs[2]["max"].as_u64()),
+            (Some(20), Some(1000))
+        );
     }
 
     #[test]

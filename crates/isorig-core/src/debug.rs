@@ -1,0 +1,190 @@
+//! What the pipeline saw on the way, for inspection and drawing: isolines,
+//! centrelines, profiles and the working surface, in the input's frame.
+
+use crate::centreline::Centreline;
+use crate::features::FeatureFields;
+use crate::isolines;
+use crate::limbs::{joints, Limb};
+use crate::TriMesh;
+
+/// What the pipeline saw on the way, for inspection and drawing (input frame).
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct DebugData {
+    /// Isolines from the head: (level index, closed polyline points).
+    pub head_isolines: Vec<(usize, Vec<[f32; 3]>)>,
+    /// Limb isolines, per limb (`arm_l`, `arm_r`, `leg_l`, `leg_r`: the character's sides).
+    pub limb_isolines: Vec<(String, Vec<Vec<[f32; 3]>>)>,
+    /// Centreline points per limb and for the torso.
+    pub centrelines: Vec<(String, Vec<[f32; 3]>)>,
+    /// Per limb and the torso: level, centreline angle (degrees), circularity and
+    /// perimeter at each section.
+    pub profiles: Vec<(String, Vec<[f32; 4]>)>,
+    /// Per limb: its tip and its root (centre of the head isoline where it leaves the torso).
+    pub limb_ends: Vec<(String, [f32; 3], [f32; 3])>,
+    /// Per limb: the section index (row of `profiles`) of its distal and
+    /// proximal joint, when a section was chosen: e.g. `("arm_l", [("wrist_l", 14), ("elbow_l", 32)])`.
+    pub joint_rows: Vec<(String, Vec<(String, usize)>)>,
+    pub body_length: f32,
+    pub leg_separation: f32,
+    /// Head-field levels at which each arm's region separates from the rest.
+    pub arm_separation: [f32; 2],
+    /// Whether the working surface was the input or the solid proxy, and its size.
+    pub surface: String,
+    /// The working surface itself (input frame), for colouring by distance.
+    pub surface_positions: Vec<[f32; 3]>,
+    pub surface_triangles: Vec<[u32; 3]>,
+    /// Geodesic distance from the head top at each vertex of the working
+    /// surface (infinite where a piece was not reached).
+    pub from_head: Vec<f32>,
+    /// Isoline spacing: level k lies at distance k × step from the head.
+    pub step: f32,
+}
+
+/// Everything the viewer draws of one rigged surface.
+pub fn debug_data(
+    surface: &TriMesh,
+    fields: &FeatureFields,
+    limbs: &[Limb],
+    names: [&'static str; 4],
+    torso: &Centreline,
+    step: f32,
+    surface_note: String,
+) -> DebugData {
+    let all = 0..surface.triangles.len();
+    let mut head_isolines = Vec::new();
+    let max = fields
+        .from_head
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .fold(0.0, f32::max);
+    let levels = (max / step) as usize;
+    for k in 1..=levels {
+        for line in isolines::extract(surface, &fields.from_head, k as f32 * step, all.clone()) {
+            head_isolines.push((k, line.points.iter().map(|p| p.to_array()).collect()));
+        }
+    }
+    let limb_isolines = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            let loops = l
+                .centreline
+                .sections
+                .iter()
+                .flat_map(|s| {
+                    s.loops
+                        .iter()
+                        .map(|lp| lp.points.iter().map(|p| p.to_array()).collect())
+                })
+                .collect();
+            (n.to_string(), loops)
+        })
+        .collect();
+    let mut centrelines: Vec<(String, Vec<[f32; 3]>)> = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            (
+                n.to_string(),
+                l.centreline.points().iter().map(|p| p.to_array()).collect(),
+            )
+        })
+        .collect();
+    centrelines.push((
+        "torso".into(),
+        torso.points().iter().map(|p| p.to_array()).collect(),
+    ));
+    let profile = |line: &Centreline| {
+        let angles = joints::angles_deg(line, 4);
+        line.sections
+            .iter()
+            .zip(angles)
+            .map(|(s, a)| [s.level, a, s.circularity, s.perimeter])
+            .collect()
+    };
+    let mut profiles: Vec<(String, Vec<[f32; 4]>)> = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| (n.to_string(), profile(&l.centreline)))
+        .collect();
+    profiles.push(("torso".into(), profile(torso)));
+    let limb_ends = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            (
+                n.to_string(),
+                surface.positions[l.tip as usize].to_array(),
+                l.root.to_array(),
+            )
+        })
+        .collect();
+    let joint_rows = limbs
+        .iter()
+        .zip(names)
+        .map(|(l, n)| {
+            let side = &n[n.len() - 1..];
+            let (distal, proximal) = if n.starts_with("arm") {
+                ("wrist", "elbow")
+            } else {
+                ("ankle", "knee")
+            };
+            let rows = [(distal, l.distal.section), (proximal, l.proximal.section)]
+                .into_iter()
+                .filter_map(|(j, row)| row.map(|r| (format!("{j}_{side}"), r)))
+                .collect();
+            (n.to_string(), rows)
+        })
+        .collect();
+    DebugData {
+        joint_rows,
+        head_isolines,
+        limb_isolines,
+        centrelines,
+        profiles,
+        limb_ends,
+        body_length: fields.body_length,
+        leg_separation: fields.leg_separation,
+        arm_separation: fields.arm_separation,
+        surface: surface_note,
+        surface_positions: surface.positions.iter().map(|p| p.to_array()).collect(),
+        surface_triangles: surface.triangles.clone(),
+        from_head: fields.from_head.clone(),
+        step,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::mannequin::{self, Pose, PoseName};
+    use crate::pipeline::{extract_arrays, Options};
+
+    fn arrays(mesh: &crate::TriMesh) -> (Vec<f32>, Vec<u32>) {
+        (
+            mesh.positions.iter().flat_map(|p| p.to_array()).collect(),
+            mesh.triangles.iter().flatten().copied().collect(),
+        )
+    }
+
+    #[test]
+    fn debug_data_holds_what_the_viewer_draws() {
+        let m = mannequin::build(&Pose::named(PoseName::T), 0.03);
+        let (positions, indices) = arrays(&m.mesh);
+        let options = Options {
+            keep_debug: true,
+            ..Options::default()
+        };
+        let debug = extract_arrays(&positions, &indices, &options, &|| 0.0, &mut |_| {})
+            .unwrap()
+            .debug
+            .unwrap();
+        assert!(debug.head_isolines.len() > 50);
+        assert_eq!(debug.centrelines.len(), 5, "four limbs and the torso");
+        assert!(debug
+            .centrelines
+            .iter()
+            .all(|(_, points)| points.len() > 10));
+        assert_eq!(debug.profiles.len(), 5);
+    }
+}
