@@ -1,17 +1,25 @@
 //! The `isorig` binary on inputs it must refuse, each written here into a fresh
 //! temporary folder: a non-zero exit, exactly one line on stderr naming the
-//! problem, no output file, no panic. Plus usage errors and a tiny `eval` run.
+//! problem, no output file, no panic. Plus usage errors, a tiny `eval` run, and
+//! `isorig rig` writing GLBs that the Khronos validator accepts (when `node`
+//! and `node_modules/gltf-validator` are there).
 //!
 //! Some cases (one triangle, a cube, a sphere) need the whole pipeline: they fail
 //! until the core can tell a human from a box.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+// The OBJ writer with texture coordinates the core's GLB tests use too.
+#[path = "../crates/isorig-core/tests/common/uv_obj.rs"]
+mod uv_obj;
+
+use isorig_core::mannequin::{self, Pose, PoseName};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use uv_obj::obj_text_with_uvs;
 
 /// A fresh folder under the system temp dir, removed on drop.
 struct Scratch {
@@ -528,4 +536,114 @@ fn eval_on_an_empty_folder_or_unknown_model() {
         None,
     );
     assert_one_line_failure(&out, 1, "nobody", &["no poses"]);
+}
+
+// ---------------------------------------------------------------- rig
+
+/// Run the validator script on `files`; `None` when node or the package is missing.
+fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    if !root.join("node_modules/gltf-validator").exists() {
+        return None;
+    }
+    let out = Command::new("node")
+        .arg(root.join("scripts/validate-gltf.mjs"))
+        .args(files)
+        .output()
+        .ok()?;
+    Some((
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    ))
+}
+
+#[test]
+fn isorig_rig_writes_a_valid_glb_beside_the_input() {
+    let s = Scratch::new("rig");
+    let dir = &s.dir;
+    let m = mannequin::build(&Pose::named(PoseName::T), 0.02);
+    let input = dir.join("man.obj");
+    fs::write(&input, m.mesh.to_obj()).unwrap();
+    let out = isorig(&["rig".as_ref(), input.as_os_str()], None);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let glb = dir.join("man.glb");
+    let bytes = fs::read(&glb).unwrap();
+    assert_eq!(&bytes[..4], b"glTF");
+    let summary = err.lines().last().unwrap();
+    assert!(
+        summary.contains("vertices") && summary.contains("weights") && summary.contains("man.glb"),
+        "{summary}"
+    );
+
+    let mut files = vec![glb];
+    for names in ["mixamo", "vrm"] {
+        let path = dir.join(format!("man.{names}.glb"));
+        let out = isorig(
+            &[
+                "rig".as_ref(),
+                input.as_os_str(),
+                "-o".as_ref(),
+                path.as_os_str(),
+                "--bones".as_ref(),
+                names.as_ref(),
+                "-q".as_ref(),
+            ],
+            None,
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(out.stderr.is_empty());
+        files.push(path);
+    }
+    let uv_input = dir.join("man_uv.obj");
+    fs::write(&uv_input, obj_text_with_uvs(&m.mesh, m.height)).unwrap();
+    let out = isorig(&["rig".as_ref(), uv_input.as_os_str(), "-q".as_ref()], None);
+    assert!(out.status.success());
+    files.push(dir.join("man_uv.glb"));
+
+    match validate(&files) {
+        None => println!(
+            "note: node_modules/gltf-validator or node not found; the validator check is skipped"
+        ),
+        Some((ok, report)) => {
+            println!("{report}");
+            assert!(ok, "{report}");
+            assert_eq!(
+                report.matches("errors 0, warnings 0").count(),
+                files.len(),
+                "{report}"
+            );
+        }
+    }
+}
+
+#[test]
+fn isorig_rig_refuses_bad_input_in_one_line_and_writes_nothing() {
+    let s = Scratch::new("rigbad");
+    let dir = &s.dir;
+    let input = dir.join("empty.obj");
+    fs::write(&input, "").unwrap();
+    let out = isorig(&["rig".as_ref(), input.as_os_str()], None);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("isorig: ") && err.contains("empty"),
+        "{err}"
+    );
+    assert!(!dir.join("empty.glb").exists());
+    let out = isorig(
+        &[
+            "rig".as_ref(),
+            input.as_os_str(),
+            "--bones".as_ref(),
+            "unreal".as_ref(),
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2));
 }

@@ -1,70 +1,22 @@
-//! Skin weights and the rigged GLB on the procedural mannequin: invariants of
-//! the weights, no bleed between legs or from the forearm into the chest,
-//! pieces binding to their own limb, a linear-blend-skinning check, a GLB
-//! round trip, the `isorig rig` binary, and the Khronos validator (when
-//! `node` and `node_modules/gltf-validator` are there).
-//!
-//! Weights are computed against the mannequin's exact joints, so these tests
-//! measure the binding, not the skeleton extraction; the GLB and CLI tests run
-//! the whole pipeline.
+//! Skin weights on the procedural mannequin: invariants of the weights, no
+//! bleed between legs or from the forearm into the chest, pieces binding to
+//! their own limb, a linear-blend-skinning check. Weights are computed
+//! against the mannequin's exact joints, so these tests measure the binding,
+//! not the skeleton extraction. Two measurements (ignored, not asserted):
+//! reposing the bench models, and timing.
 
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test may stop at the first surprise
 
+mod common;
+
+use common::{bind, blend, j, repo_root, t_pose, weight_from};
 use glam::{Mat4, Quat, Vec3};
-use isorig_core::gltf::{self, parse_glb, rig_obj, BoneNames, RigOptions};
-use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
+use isorig_core::gltf;
+use isorig_core::mannequin::{self, Pose, PoseName};
 use isorig_core::skeleton::joint_index;
 use isorig_core::skin::{skin_weights, Rig, SkinOptions, SkinWeights};
-use isorig_core::TriMesh;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn t_pose() -> Mannequin {
-    mannequin::build(&Pose::named(PoseName::T), 0.02)
-}
-
-fn bind(m: &Mannequin) -> SkinWeights {
-    skin_weights(&m.mesh, &Rig::canonical(&m.joints), &SkinOptions::default()).unwrap()
-}
-
-fn j(name: &str) -> usize {
-    joint_index(name).unwrap()
-}
-
-/// Sum of the weights `v` takes from the named joints.
-fn weight_from(skin: &SkinWeights, v: usize, names: &[&str]) -> f32 {
-    names.iter().map(|n| skin.weight(v, j(n))).sum()
-}
-
-/// The mesh with cylindrical texture coordinates around the vertical axis,
-/// per corner, so that triangles across the seam at the back carry u > 1 on
-/// some corners: the vertices there are split in the GLB.
-fn obj_text_with_uvs(mesh: &TriMesh, height: f32) -> String {
-    let mut s = String::new();
-    for p in &mesh.positions {
-        s += &format!("v {} {} {}\n", p.x, p.y, p.z);
-    }
-    let u_of = |p: Vec3| p.x.atan2(p.z) / std::f32::consts::TAU + 0.5;
-    let mut vt = 0;
-    let mut faces = String::new();
-    for t in &mesh.triangles {
-        let u = t.map(|v| u_of(mesh.positions[v as usize]));
-        let wrap = u.iter().cloned().fold(f32::MIN, f32::max)
-            - u.iter().cloned().fold(f32::MAX, f32::min)
-            > 0.5;
-        faces += "f";
-        for k in 0..3 {
-            let p = mesh.positions[t[k] as usize];
-            let uu = if wrap && u[k] < 0.5 { u[k] + 1.0 } else { u[k] };
-            s += &format!("vt {} {}\n", uu, p.y / height);
-            vt += 1;
-            faces += &format!(" {}/{}", t[k] + 1, vt);
-        }
-        faces += "\n";
-    }
-    s + &faces
-}
 
 #[test]
 fn weights_are_normalised_sparse_and_finite() {
@@ -268,14 +220,6 @@ fn weights_change_smoothly_across_edges_and_blend_at_the_elbow() {
     );
 }
 
-/// Linear blend skinning with per-joint transforms (world, applied to bind positions).
-fn blend(p: Vec3, js: &[u16; 4], ws: &[f32; 4], transforms: &[Mat4]) -> Vec3 {
-    js.iter()
-        .zip(ws)
-        .map(|(jj, w)| transforms[*jj as usize].transform_point3(p) * *w)
-        .sum()
-}
-
 #[test]
 fn bending_the_elbow_moves_the_forearm_and_not_the_body() {
     let m = t_pose();
@@ -325,283 +269,6 @@ fn bending_the_elbow_moves_the_forearm_and_not_the_body() {
         hand > 20 && upper > 20 && torso > 200,
         "{hand} {upper} {torso}"
     );
-}
-
-/// World matrix of every node from the glTF node tree (translations only here).
-fn node_worlds(json: &serde_json::Value) -> Vec<Mat4> {
-    let nodes = json["nodes"].as_array().unwrap();
-    let mut parent = vec![None; nodes.len()];
-    for (i, n) in nodes.iter().enumerate() {
-        for c in n["children"].as_array().into_iter().flatten() {
-            parent[c.as_u64().unwrap() as usize] = Some(i);
-        }
-    }
-    let local = |i: usize| {
-        let t = &nodes[i]["translation"];
-        if t.is_null() {
-            return Mat4::IDENTITY;
-        }
-        let t: Vec<f32> = t
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap() as f32)
-            .collect();
-        assert!(nodes[i]["rotation"].is_null() && nodes[i]["scale"].is_null());
-        Mat4::from_translation(Vec3::new(t[0], t[1], t[2]))
-    };
-    (0..nodes.len())
-        .map(|mut i| {
-            let mut m = local(i);
-            while let Some(p) = parent[i] {
-                m = local(p) * m;
-                i = p;
-            }
-            m
-        })
-        .collect()
-}
-
-fn accessor_f32(json: &serde_json::Value, bin: &[u8], index: usize) -> Vec<f32> {
-    let a = &json["accessors"][index];
-    assert_eq!(a["componentType"], 5126);
-    let view = &json["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
-    let start = view["byteOffset"].as_u64().unwrap() as usize;
-    let len = view["byteLength"].as_u64().unwrap() as usize;
-    bin[start..start + len]
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-        .collect()
-}
-
-#[test]
-fn glb_round_trip() {
-    let m = t_pose();
-    for names in BoneNames::ALL {
-        let options = RigOptions {
-            names,
-            ..RigOptions::default()
-        };
-        let rigged = rig_obj(m.mesh.to_obj().as_bytes(), &options).unwrap();
-        let (json, bin) = parse_glb(&rigged.glb).unwrap();
-        let n = m.mesh.positions.len();
-        let prim = &json["meshes"][0]["primitives"][0];
-        for attr in ["POSITION", "NORMAL", "JOINTS_0", "WEIGHTS_0"] {
-            let a = prim["attributes"][attr].as_u64().unwrap() as usize;
-            assert_eq!(
-                json["accessors"][a]["count"].as_u64().unwrap() as usize,
-                n,
-                "{attr}"
-            );
-        }
-        assert!(prim["attributes"]["TEXCOORD_0"].is_null());
-        let idx = prim["indices"].as_u64().unwrap() as usize;
-        assert_eq!(
-            json["accessors"][idx]["count"].as_u64().unwrap() as usize,
-            3 * m.mesh.triangles.len()
-        );
-        // Positions come back in the input's order.
-        let pos = accessor_f32(
-            &json,
-            &bin,
-            prim["attributes"]["POSITION"].as_u64().unwrap() as usize,
-        );
-        for (k, p) in m.mesh.positions.iter().enumerate().step_by(97) {
-            assert!(Vec3::new(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]).distance(*p) < 1e-6);
-        }
-        // Inverse bind × world bind = identity for every joint.
-        let skin = &json["skins"][0];
-        let joints: Vec<usize> = skin["joints"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_u64().unwrap() as usize)
-            .collect();
-        assert_eq!(joints.len(), rigged.rig.joints.len());
-        let ibm = accessor_f32(
-            &json,
-            &bin,
-            skin["inverseBindMatrices"].as_u64().unwrap() as usize,
-        );
-        let worlds = node_worlds(&json);
-        for (k, &node) in joints.iter().enumerate() {
-            let inv = Mat4::from_cols_slice(&ibm[16 * k..16 * k + 16]);
-            let product = inv * worlds[node];
-            assert!(
-                product.abs_diff_eq(Mat4::IDENTITY, 1e-5),
-                "{names:?} joint {k}: {product}"
-            );
-            assert_eq!(
-                json["nodes"][node]["name"],
-                rigged.rig.joints[k].name.as_str()
-            );
-        }
-        // The joint nodes' world positions are the rig's bind positions.
-        for (k, &node) in joints.iter().enumerate() {
-            let w = worlds[node].transform_point3(Vec3::ZERO);
-            assert!(w.distance(rigged.rig.joints[k].position) < 1e-5);
-        }
-        // The mesh node is a root of the scene, with no transform.
-        assert_eq!(json["scenes"][0]["nodes"][0], 0);
-        assert!(json["nodes"][0]["translation"].is_null());
-    }
-}
-
-#[test]
-fn texture_coordinates_survive_and_split_seams() {
-    let m = mannequin::build(&Pose::named(PoseName::A), 0.03);
-    let text = obj_text_with_uvs(&m.mesh, m.height);
-    let rigged = rig_obj(text.as_bytes(), &RigOptions::default()).unwrap();
-    let n = m.mesh.positions.len();
-    assert!(rigged.mesh.positions.len() > n, "the seam splits vertices");
-    assert_eq!(
-        &rigged.mesh.source[..n],
-        &(0..n as u32).collect::<Vec<_>>()[..]
-    );
-    let (json, _) = parse_glb(&rigged.glb).unwrap();
-    let prim = &json["meshes"][0]["primitives"][0];
-    let uv = prim["attributes"]["TEXCOORD_0"].as_u64().unwrap() as usize;
-    assert_eq!(
-        json["accessors"][uv]["count"].as_u64().unwrap() as usize,
-        rigged.mesh.positions.len()
-    );
-    // A split copy has its source's weights.
-    for (k, &s) in rigged.mesh.source.iter().enumerate().skip(n) {
-        assert_eq!(rigged.skin.weights[k], rigged.skin.weights[s as usize]);
-    }
-}
-
-// ------------------------------------------------------------ the binary
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("isorig-rig-test-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn isorig(args: &[&std::ffi::OsStr]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_isorig"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// Run the validator script on `files`; `None` when node or the package is missing.
-fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
-    let root = repo_root();
-    if !root.join("node_modules/gltf-validator").exists() {
-        return None;
-    }
-    let out = Command::new("node")
-        .arg(root.join("scripts/validate-gltf.mjs"))
-        .args(files)
-        .output()
-        .ok()?;
-    Some((
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-    ))
-}
-
-#[test]
-fn isorig_rig_writes_a_valid_glb_beside_the_input() {
-    let dir = scratch("cli");
-    let m = t_pose();
-    let input = dir.join("man.obj");
-    fs::write(&input, m.mesh.to_obj()).unwrap();
-    let out = isorig(&["rig".as_ref(), input.as_os_str()]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
-    let glb = dir.join("man.glb");
-    let bytes = fs::read(&glb).unwrap();
-    assert_eq!(&bytes[..4], b"glTF");
-    let summary = err.lines().last().unwrap();
-    assert!(
-        summary.contains("vertices") && summary.contains("weights") && summary.contains("man.glb"),
-        "{summary}"
-    );
-
-    let mut files = vec![glb];
-    for names in ["mixamo", "vrm"] {
-        let path = dir.join(format!("man.{names}.glb"));
-        let out = isorig(&[
-            "rig".as_ref(),
-            input.as_os_str(),
-            "-o".as_ref(),
-            path.as_os_str(),
-            "--bones".as_ref(),
-            names.as_ref(),
-            "-q".as_ref(),
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        assert!(out.stderr.is_empty());
-        files.push(path);
-    }
-    let uv_input = dir.join("man_uv.obj");
-    fs::write(&uv_input, obj_text_with_uvs(&m.mesh, m.height)).unwrap();
-    let out = isorig(&["rig".as_ref(), uv_input.as_os_str(), "-q".as_ref()]);
-    assert!(out.status.success());
-    files.push(dir.join("man_uv.glb"));
-
-    match validate(&files) {
-        None => println!(
-            "note: node_modules/gltf-validator or node not found; the validator check is skipped"
-        ),
-        Some((ok, report)) => {
-            println!("{report}");
-            assert!(ok, "{report}");
-            assert_eq!(
-                report.matches("errors 0, warnings 0").count(),
-                files.len(),
-                "{report}"
-            );
-        }
-    }
-    let _ = fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn isorig_rig_refuses_bad_input_in_one_line_and_writes_nothing() {
-    let dir = scratch("bad");
-    let input = dir.join("empty.obj");
-    fs::write(&input, "").unwrap();
-    let out = isorig(&["rig".as_ref(), input.as_os_str()]);
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(
-        err.starts_with("isorig: ") && err.contains("empty"),
-        "{err}"
-    );
-    assert!(!dir.join("empty.glb").exists());
-    let out = isorig(&[
-        "rig".as_ref(),
-        input.as_os_str(),
-        "--bones".as_ref(),
-        "unreal".as_ref(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let _ = fs::remove_dir_all(&dir);
-}
-
-#[test]
-fn the_exported_rig_uses_the_extracted_skeleton() {
-    // The GLB's joints are the skeleton the pipeline found, under the chosen names.
-    let m = t_pose();
-    let rigged = rig_obj(m.mesh.to_obj().as_bytes(), &RigOptions::default()).unwrap();
-    let rig = gltf::named_rig(&rigged.skeleton, BoneNames::Canonical).unwrap();
-    assert_eq!(rig, rigged.rig);
-    let error = m.joints[j("elbow_l")].distance(rig.joints[j("elbow_l")].position);
-    assert!(error < 0.05 * m.height, "elbow off by {error}");
 }
 
 // ------------------------------------------------ measurements (not asserted)
@@ -740,7 +407,7 @@ fn pose_transforms(
         .collect()
 }
 
-/// `cargo test --release -p isorig-cli --test rig -- --ignored repose --nocapture`:
+/// `cargo test --release -p isorig-core --test weights -- --ignored repose --nocapture`:
 /// repose each bench model's rest mesh to its other poses with our skeleton
 /// and weights; mean and max vertex error in % of height.
 #[test]
@@ -878,7 +545,7 @@ fn repose_bench() {
     }
 }
 
-/// `cargo test --release -p isorig-cli --test rig -- --ignored timing --nocapture`:
+/// `cargo test --release -p isorig-core --test weights -- --ignored timing --nocapture`:
 /// weights and export time against vertex count (median of 5 runs), on the
 /// mannequin meshed finer and finer.
 #[test]
