@@ -5,8 +5,8 @@ import { defineConfig } from '@playwright/test';
 const PORT = 4173;
 
 export default defineConfig({
-  testDir: 'web/e2e',
-  outputDir: 'web/e2e/results',
+  testDir: 'tests/e2e',
+  outputDir: 'tests/e2e/results',
   timeout: 120_000,
   expect: { timeout: 60_000 },
   fullyParallel: false,

@@ -61,7 +61,7 @@ export default defineConfig({
   server: { host: '127.0.0.1' },
   test: {
     root: '.',
-    include: ['web/test/**/*.test.js'],
+    include: ['tests/wasm/**/*.test.js'],
     environment: 'node',
     testTimeout: 60_000,
   },

@@ -4,7 +4,7 @@
 import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { test, expect } from '@playwright/test';
-import { initSync, mannequin } from '../pkg/isorig_wasm.js';
+import { initSync, mannequin } from '../../web/pkg/isorig_wasm.js';
 
 const RESULTS = new URL('./results/', import.meta.url);
 const shot = (name) => new URL(name, RESULTS).pathname;
@@ -20,7 +20,7 @@ const CANONICAL = [
 
 /** The wasm mannequin as binary STL, Z up in centimetres (a non-OBJ input in another frame). */
 function humanStl() {
-  initSync({ module: readFileSync(new URL('../pkg/isorig_wasm_bg.wasm', import.meta.url)) });
+  initSync({ module: readFileSync(new URL('../../web/pkg/isorig_wasm_bg.wasm', import.meta.url)) });
   const m = mannequin('t', 0.025);
   const p = m.positions;
   const t = m.indices;

@@ -2,11 +2,11 @@
 // real wasm extraction into the public result (what extractSkeleton resolves with).
 import { readFileSync } from 'node:fs';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { initSync, extract_arrays, joint_names, mannequin } from '../pkg/isorig_wasm.js';
-import { pack, toPublicResult, transferables } from '../lib/pack.js';
+import { initSync, extract_arrays, joint_names, mannequin } from '../../web/pkg/isorig_wasm.js';
+import { pack, toPublicResult, transferables } from '../../web/lib/pack.js';
 
 beforeAll(() => {
-  initSync({ module: readFileSync(new URL('../pkg/isorig_wasm_bg.wasm', import.meta.url)) });
+  initSync({ module: readFileSync(new URL('../../web/pkg/isorig_wasm_bg.wasm', import.meta.url)) });
 });
 
 describe('the isorig package', () => {
@@ -64,7 +64,7 @@ describe('pack and toPublicResult', () => {
 
 describe('progressOfRun', () => {
   it('says when another working surface is tried, and never moves the bar back', async () => {
-    const { progressOfRun, STAGES } = await import('../lib/stages.js');
+    const { progressOfRun, STAGES } = await import('../../web/lib/stages.js');
     const progress = progressOfRun();
     const seen = ['load', 'surface', 'geodesic', 'isolines', 'surface', 'geodesic', 'joints']
       .map((stage) => progress(stage));

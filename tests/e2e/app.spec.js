@@ -2,8 +2,8 @@
 // parameters, export, and no request leaving the origin.
 import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
-import { initSync, mannequin } from '../pkg/isorig_wasm.js';
-import { meshToObj } from '../obj.js';
+import { initSync, mannequin } from '../../web/pkg/isorig_wasm.js';
+import { meshToObj } from '../../web/obj.js';
 import validator from 'gltf-validator';
 
 const RESULTS = new URL('./results/', import.meta.url);
@@ -11,7 +11,7 @@ const shot = (name) => new URL(name, RESULTS).pathname;
 
 /** A human OBJ made at test time from the wasm mannequin (a pose the page does not open with). */
 function humanObj() {
-  initSync({ module: readFileSync(new URL('../pkg/isorig_wasm_bg.wasm', import.meta.url)) });
+  initSync({ module: readFileSync(new URL('../../web/pkg/isorig_wasm_bg.wasm', import.meta.url)) });
   const m = mannequin('stride', 0.02);
   return Buffer.from(meshToObj(m.positions, m.indices));
 }

@@ -3,8 +3,8 @@
 // distance-from-head view of the demo page.
 import { readFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
-import { initSync, mannequin } from '../pkg/isorig_wasm.js';
-import { meshToObj } from '../obj.js';
+import { initSync, mannequin } from '../../web/pkg/isorig_wasm.js';
+import { meshToObj } from '../../web/obj.js';
 
 const RESULTS = new URL('./results/', import.meta.url);
 const shot = (name) => new URL(name, RESULTS).pathname;
@@ -12,7 +12,7 @@ const shot = (name) => new URL(name, RESULTS).pathname;
 let sittingObj;
 test.beforeAll(() => {
   mkdirSync(RESULTS, { recursive: true });
-  initSync({ module: readFileSync(new URL('../pkg/isorig_wasm_bg.wasm', import.meta.url)) });
+  initSync({ module: readFileSync(new URL('../../web/pkg/isorig_wasm_bg.wasm', import.meta.url)) });
   const m = mannequin('sitting', 0.03);
   sittingObj = meshToObj(m.positions, m.indices);
 });

@@ -11,8 +11,8 @@ import {
   rig_arrays,
   rig_arrays_with_joints,
   rig_with_joints,
-} from '../pkg/isorig_wasm.js';
-import { meshToObj } from '../obj.js';
+} from '../../web/pkg/isorig_wasm.js';
+import { meshToObj } from '../../web/obj.js';
 
 const NAMES = [
   'pelvis', 'spine', 'chest', 'neck', 'head', 'head_top',
@@ -23,7 +23,7 @@ const NAMES = [
 ];
 
 beforeAll(() => {
-  const bytes = readFileSync(new URL('../pkg/isorig_wasm_bg.wasm', import.meta.url));
+  const bytes = readFileSync(new URL('../../web/pkg/isorig_wasm_bg.wasm', import.meta.url));
   initSync({ module: bytes });
 });
 
