@@ -4,8 +4,8 @@
 //! `isorig rig` writing GLBs that the Khronos validator accepts (when `node`
 //! and `node_modules/gltf-validator` are there).
 //!
-//! Some cases (one triangle, a cube, a sphere) need the whole pipeline: they fail
-//! until the core can tell a human from a box.
+//! Some cases (one triangle, a cube, a sphere) go through the whole pipeline:
+//! they are refused because the core tells a human from a box.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 

@@ -56,8 +56,8 @@ fn hands_on_the_hips_are_rigged() {
             let (name, tip) = worst(&e, &["hand_tip"]);
             assert!(tip < 6.0, "{what}: {name} is {tip:.2} % of height off");
             // 2.07-2.14 here. With one hand on the hip, the whole arm says
-            // the cut took a little more than the hand: the wrist goes on
-            // past the cut (2.31 when it stayed at the cut).
+            // the cut took a little more than the hand, so the wrist goes on
+            // past the cut; a wrist left at the cut is 2.31 off.
             assert!(
                 mean("wrist") < 2.2,
                 "{what}: wrists {:.2} % off",
@@ -78,8 +78,8 @@ fn hands_on_the_hips_are_rigged() {
 
 /// In pieces, a hand on a hip lies along the hip's side: the tree of pieces
 /// that joins pieces at their ends first keeps the wrist and cuts the hand
-/// from the hip, where the plain tree (and the proxy) left the arm joined to
-/// the body and the figure was refused.
+/// from the hip; the plain tree (and the proxy) leaves the arm joined to the
+/// body, and the figure would be refused.
 #[test]
 fn hands_on_the_hips_of_a_figure_in_pieces_are_rigged() {
     for both in [true, false] {
@@ -174,8 +174,8 @@ fn hands_pressed_on_the_thighs_of_a_figure_in_pieces_are_freed_by_the_opened_pro
 /// Arms hanging down with the hands against the thighs: the contact can make a
 /// hand look like part of the leg. The tool may refuse such a body, but it must
 /// never name a hand as the head or swap limbs. (At 48°, in pieces, a hand
-/// was named the head, 60 % of the height off, until a trunk far too short
-/// for the legs was refused.)
+/// can pass for the head, 60 % of the height off; a trunk far too short for
+/// the legs is refused for that reason.)
 #[test]
 fn hands_resting_on_the_thighs_are_rigged_right_or_refused() {
     for extra_deg in [30.0f32, 38.0, 44.0, 48.0] {

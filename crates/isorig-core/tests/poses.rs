@@ -160,7 +160,7 @@ fn coarse_and_fine_meshes_agree() {
 /// arm's isolines stop at the elbow, where it parts from the body, and the
 /// elbow is placed on the forearm's line carried on, as far from the wrist
 /// as from the shoulder. (Halfway along the straight line from the wrist to
-/// the shoulder, it was 8 % of the height off, in front of the arm.)
+/// the shoulder, it would be 8 % of the height off, in front of the arm.)
 #[test]
 fn an_elbow_the_isolines_stop_short_of_lies_on_the_forearms_line() {
     let mut pose = Pose::rest();

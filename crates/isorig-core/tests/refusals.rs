@@ -40,10 +40,9 @@ fn shapes_that_are_not_human_are_refused() {
     }
 }
 
-/// Forty balls a few centimetres apart, as an OBJ file: the links between
-/// pieces apart string them into a tree whose ends passed for limbs, and
-/// these very balls were rigged as a human; nothing touches, and the refusal
-/// says so.
+/// Forty balls a few centimetres apart, as an OBJ file: links between pieces
+/// lying apart would string them into a tree whose ends pass for limbs, and
+/// rig the balls as a human; nothing touches, and the refusal says so.
 #[test]
 fn pieces_lying_apart_are_not_a_figure() {
     let obj = balls_apart_obj();
@@ -59,7 +58,8 @@ fn pieces_lying_apart_are_not_a_figure() {
 }
 
 /// An 8 × 5 grid of balls 0.1 in radius, 0.25 apart, each 50 quads round and
-/// 29 from pole to pole, written with 5 decimals (the file that was rigged).
+/// 29 from pole to pole, written with 5 decimals (as in the file the case
+/// comes from).
 fn balls_apart_obj() -> String {
     use std::f64::consts::PI;
     let (around, rings) = (50u32, 29u32);
