@@ -24,6 +24,7 @@ pub mod joints;
 pub mod mannequin;
 pub mod mesh;
 pub mod pipeline;
+pub mod rig;
 pub mod skeleton;
 pub mod skin;
 pub mod volume;

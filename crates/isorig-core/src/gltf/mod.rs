@@ -1,0 +1,531 @@
+//! A rigged binary glTF 2.0 file (GLB), written by hand: the mesh, a skin and
+//! the joint hierarchy, ready for Blender, three.js or a retargeting tool.
+//!
+//! The layout is the plainest that the Khronos validator passes without a
+//! warning:
+//!
+//! - node 0 is the mesh (no transform, at the scene root, as glTF asks of a
+//!   skinned mesh); nodes 1.. are the joints, parents first, each translated
+//!   from its parent and not rotated, so every joint's bind matrix is a pure
+//!   translation and its inverse bind matrix is the opposite translation;
+//! - one primitive with `POSITION` (with min/max), `NORMAL` (area-weighted,
+//!   smooth across UV seams), `TEXCOORD_0` when the OBJ has `vt`, `JOINTS_0`
+//!   (unsigned byte, or short past 256 joints), `WEIGHTS_0` (float) and
+//!   indices (unsigned short below 65 535 vertices, else unsigned int);
+//! - every buffer view starts on a 4-byte boundary; one buffer, the BIN chunk.
+//!
+//! Vertices keep the input's order; a vertex that carries different texture
+//! coordinates on different faces is split, its copies appended at the end.
+//!
+//! Bone names follow one of three conventions ([`BoneNames`]): the project's
+//! canonical names, Mixamo's or VRM 1.0's humanoid names. Mixamo and VRM rigs
+//! have a clavicle between the chest and each upper arm and Mixamo has one
+//! more spine joint than the canonical skeleton; those joints are placed by
+//! the proportions in [`CLAVICLE_TOWARDS_NECK`] and [`MIXAMO_SPINE`] (measured
+//! on the Mixamo rigs of the bench) and take part in the skinning like any
+//! other.
+//!
+//! The rig stage that extracts a skeleton, skins the mesh and calls this
+//! writer is [`crate::rig`]; its entry points are re-exported here.
+
+mod bones;
+mod parse;
+
+pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};
+pub use parse::parse_glb;
+// The rig stage's entry points, under the paths the CLI, the wasm crate and
+// the tests call.
+pub use crate::rig::{
+    bind_loaded, joint_positions, load_arrays, rig_arrays, rig_arrays_with_joints, rig_obj,
+    rig_obj_with, rig_obj_with_joints, Bound, RigOptions, Rigged,
+};
+
+use crate::mesh::{FastMap, LoadedMesh, TexCoords};
+use crate::skin::{Rig, SkinWeights};
+use crate::Error;
+use glam::{Mat4, Vec3};
+use serde_json::{json, Map, Value};
+
+/// The mesh as exported: the input's vertices in the input's order, plus the
+/// copies a UV seam needs.
+#[derive(Debug, Clone, Default)]
+pub struct ExportMesh {
+    pub positions: Vec<Vec3>,
+    /// Unit normals.
+    pub normals: Vec<Vec3>,
+    /// glTF texture coordinates (v grows downwards), when the input has any.
+    pub uvs: Option<Vec<[f32; 2]>>,
+    pub triangles: Vec<[u32; 3]>,
+    /// The input vertex each exported vertex comes from (`i` for the first
+    /// `input_positions.len()`).
+    pub source: Vec<u32>,
+}
+
+/// Build the exported mesh from a loaded OBJ (and its texture coordinates, as
+/// [`crate::mesh::parse_obj_with_uvs`] gave them). Triangles that repeat a vertex are
+/// dropped; normals come from the welded mesh, so they are smooth across seams.
+pub fn export_mesh(loaded: &LoadedMesh, uvs: Option<&TexCoords>) -> ExportMesh {
+    let n = loaded.input_positions.len();
+    let uvs = uvs.filter(|t| t.triangles.len() == loaded.input_triangles.len());
+    let mut out = ExportMesh {
+        positions: loaded.input_positions.clone(),
+        normals: Vec::new(),
+        uvs: None,
+        triangles: Vec::with_capacity(loaded.input_triangles.len()),
+        source: (0..n as u32).collect(),
+    };
+    match uvs {
+        None => {
+            out.triangles.extend(
+                loaded
+                    .input_triangles
+                    .iter()
+                    .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+                    .copied(),
+            );
+        }
+        Some(tex) => {
+            // The first coordinates each vertex is seen with stay on it; other
+            // coordinates get a copy of the vertex.
+            let mut first: Vec<u32> = vec![u32::MAX; n];
+            let mut copies: FastMap<(u32, u32), u32> = FastMap::default();
+            let mut uv_of: Vec<[f32; 2]> = vec![[0.0, 0.0]; n];
+            for (t, ut) in loaded.input_triangles.iter().zip(&tex.triangles) {
+                if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                    continue;
+                }
+                let mut tri = [0u32; 3];
+                for k in 0..3 {
+                    let (v, u) = (t[k], ut[k]);
+                    let uv = tex.uvs.get(u as usize).copied().unwrap_or([0.0, 0.0]);
+                    let f = first[v as usize];
+                    tri[k] = if f == u32::MAX {
+                        first[v as usize] = u;
+                        uv_of[v as usize] = uv;
+                        v
+                    } else if f == u || uv_of[v as usize] == uv {
+                        v
+                    } else {
+                        *copies.entry((v, u)).or_insert_with(|| {
+                            out.positions.push(loaded.input_positions[v as usize]);
+                            out.source.push(v);
+                            uv_of.push(uv);
+                            (out.positions.len() - 1) as u32
+                        })
+                    };
+                }
+                out.triangles.push(tri);
+            }
+            out.uvs = Some(uv_of.iter().map(|&[u, v]| [u, 1.0 - v]).collect());
+        }
+    }
+    // Smooth normals on the welded mesh, area-weighted.
+    let welded = &loaded.mesh;
+    let mut acc = vec![Vec3::ZERO; welded.positions.len()];
+    for t in &welded.triangles {
+        let [a, b, c] = t.map(|v| welded.positions[v as usize]);
+        let n = (b - a).cross(c - a);
+        for &v in t {
+            acc[v as usize] += n;
+        }
+    }
+    out.normals = out
+        .source
+        .iter()
+        .map(|&s| {
+            let w = loaded.welded_from_input[s as usize] as usize;
+            acc.get(w)
+                .and_then(|n| n.try_normalize())
+                .unwrap_or(Vec3::Y)
+        })
+        .collect();
+    out
+}
+
+/// Binary buffer under construction, with its views and accessors.
+struct Bin {
+    data: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+}
+
+const FLOAT: u32 = 5126;
+const UNSIGNED_BYTE: u32 = 5121;
+const UNSIGNED_SHORT: u32 = 5123;
+const UNSIGNED_INT: u32 = 5125;
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+
+impl Bin {
+    /// Append `bytes` as a new buffer view starting on a 4-byte boundary.
+    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+        while self.data.len() % 4 != 0 {
+            self.data.push(0);
+        }
+        let mut v = json!({
+            "buffer": 0,
+            "byteOffset": self.data.len(),
+            "byteLength": bytes.len(),
+        });
+        if let (Some(t), Value::Object(m)) = (target, &mut v) {
+            m.insert("target".into(), json!(t));
+        }
+        self.data.extend_from_slice(bytes);
+        self.views.push(v);
+        self.views.len() - 1
+    }
+
+    /// A buffer view and an accessor over it.
+    fn accessor(
+        &mut self,
+        bytes: &[u8],
+        target: Option<u32>,
+        component: u32,
+        count: usize,
+        kind: &str,
+        bounds: Option<(Vec<f32>, Vec<f32>)>,
+    ) -> usize {
+        let view = self.view(bytes, target);
+        let mut a = Map::new();
+        a.insert("bufferView".into(), json!(view));
+        a.insert("componentType".into(), json!(component));
+        a.insert("count".into(), json!(count));
+        a.insert("type".into(), json!(kind));
+        if let Some((lo, hi)) = bounds {
+            a.insert("min".into(), json!(lo));
+            a.insert("max".into(), json!(hi));
+        }
+        self.accessors.push(Value::Object(a));
+        self.accessors.len() - 1
+    }
+}
+
+fn f32_bytes(values: impl Iterator<Item = f32>) -> Vec<u8> {
+    values.flat_map(f32::to_le_bytes).collect()
+}
+
+/// Write the GLB: `mesh` bound to `rig` with `skin` (one entry per exported
+/// vertex, joint indices into `rig.joints`). `name` names the mesh node.
+pub fn write_glb(
+    mesh: &ExportMesh,
+    rig: &Rig,
+    skin: &SkinWeights,
+    name: &str,
+) -> Result<Vec<u8>, Error> {
+    rig.validate()?;
+    let n = mesh.positions.len();
+    if n == 0 || mesh.triangles.is_empty() {
+        return Err(Error::NoFaces);
+    }
+    if mesh.normals.len() != n
+        || skin.joints.len() != n
+        || skin.weights.len() != n
+        || mesh.uvs.as_ref().is_some_and(|u| u.len() != n)
+    {
+        return Err(Error::BadOption(
+            "the exported mesh, its normals, UVs and skin weights differ in length".into(),
+        ));
+    }
+    if n > u32::MAX as usize - 1 {
+        return Err(Error::TooLarge {
+            what: "vertices",
+            count: n,
+            limit: u32::MAX as usize - 1,
+        });
+    }
+    if let Some(t) = mesh
+        .triangles
+        .iter()
+        .find(|t| t.iter().any(|&v| v as usize >= n))
+    {
+        return Err(Error::BadIndex(format!(
+            "triangle {t:?} but only {n} vertices"
+        )));
+    }
+    let joint_count = rig.joints.len();
+    if skin
+        .joints
+        .iter()
+        .any(|j| j.iter().any(|&k| k as usize >= joint_count))
+    {
+        return Err(Error::BadOption(
+            "a skin weight names a joint the rig lacks".into(),
+        ));
+    }
+
+    let mut bin = Bin {
+        data: Vec::new(),
+        views: Vec::new(),
+        accessors: Vec::new(),
+    };
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for p in &mesh.positions {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let mut attributes = Map::new();
+    let position = bin.accessor(
+        &f32_bytes(mesh.positions.iter().flat_map(|p| p.to_array())),
+        Some(ARRAY_BUFFER),
+        FLOAT,
+        n,
+        "VEC3",
+        Some((lo.to_array().to_vec(), hi.to_array().to_vec())),
+    );
+    attributes.insert("POSITION".into(), json!(position));
+    let normal = bin.accessor(
+        &f32_bytes(mesh.normals.iter().flat_map(|p| p.to_array())),
+        Some(ARRAY_BUFFER),
+        FLOAT,
+        n,
+        "VEC3",
+        None,
+    );
+    attributes.insert("NORMAL".into(), json!(normal));
+    if let Some(uvs) = &mesh.uvs {
+        let uv = bin.accessor(
+            &f32_bytes(uvs.iter().flatten().copied()),
+            Some(ARRAY_BUFFER),
+            FLOAT,
+            n,
+            "VEC2",
+            None,
+        );
+        attributes.insert("TEXCOORD_0".into(), json!(uv));
+    }
+    let joints = if joint_count <= 256 {
+        let bytes: Vec<u8> = skin.joints.iter().flatten().map(|&j| j as u8).collect();
+        bin.accessor(&bytes, Some(ARRAY_BUFFER), UNSIGNED_BYTE, n, "VEC4", None)
+    } else {
+        let bytes: Vec<u8> = skin
+            .joints
+            .iter()
+            .flatten()
+            .flat_map(|j| j.to_le_bytes())
+            .collect();
+        bin.accessor(&bytes, Some(ARRAY_BUFFER), UNSIGNED_SHORT, n, "VEC4", None)
+    };
+    attributes.insert("JOINTS_0".into(), json!(joints));
+    let weights = bin.accessor(
+        &f32_bytes(skin.weights.iter().flatten().copied()),
+        Some(ARRAY_BUFFER),
+        FLOAT,
+        n,
+        "VEC4",
+        None,
+    );
+    attributes.insert("WEIGHTS_0".into(), json!(weights));
+    let index_count = mesh.triangles.len() * 3;
+    // 65 535 is the primitive-restart value of unsigned short indices.
+    let indices = if n <= 65_535 {
+        let bytes: Vec<u8> = mesh
+            .triangles
+            .iter()
+            .flatten()
+            .flat_map(|&v| (v as u16).to_le_bytes())
+            .collect();
+        bin.accessor(
+            &bytes,
+            Some(ELEMENT_ARRAY_BUFFER),
+            UNSIGNED_SHORT,
+            index_count,
+            "SCALAR",
+            None,
+        )
+    } else {
+        let bytes: Vec<u8> = mesh
+            .triangles
+            .iter()
+            .flatten()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        bin.accessor(
+            &bytes,
+            Some(ELEMENT_ARRAY_BUFFER),
+            UNSIGNED_INT,
+            index_count,
+            "SCALAR",
+            None,
+        )
+    };
+    let inverse_bind = bin.accessor(
+        &f32_bytes(
+            rig.joints
+                .iter()
+                .flat_map(|j| Mat4::from_translation(-j.position).to_cols_array()),
+        ),
+        None,
+        FLOAT,
+        joint_count,
+        "MAT4",
+        None,
+    );
+
+    // Nodes: the mesh, then the joints (node 1 + joint index).
+    let mut nodes = vec![json!({ "name": name, "mesh": 0, "skin": 0 })];
+    for (k, j) in rig.joints.iter().enumerate() {
+        let local = match j.parent {
+            Some(p) => j.position - rig.joints[p].position,
+            None => j.position,
+        };
+        let children: Vec<usize> = rig
+            .joints
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.parent == Some(k))
+            .map(|(c, _)| c + 1)
+            .collect();
+        let mut node = Map::new();
+        node.insert("name".into(), json!(j.name));
+        node.insert("translation".into(), json!(local.to_array()));
+        if !children.is_empty() {
+            node.insert("children".into(), json!(children));
+        }
+        nodes.push(Value::Object(node));
+    }
+    let gltf = json!({
+        "asset": {
+            "version": "2.0",
+            "generator": concat!("isorig ", env!("CARGO_PKG_VERSION")),
+        },
+        "scene": 0,
+        "scenes": [{ "name": "isorig", "nodes": [0, 1] }],
+        "nodes": nodes,
+        "meshes": [{
+            "name": name,
+            "primitives": [{ "attributes": attributes, "indices": indices, "mode": 4 }],
+        }],
+        "skins": [{
+            "name": "skeleton",
+            "inverseBindMatrices": inverse_bind,
+            "skeleton": 1,
+            "joints": (1..=joint_count).collect::<Vec<usize>>(),
+        }],
+        "accessors": bin.accessors,
+        "bufferViews": bin.views,
+        "buffers": [{ "byteLength": bin.data.len() }],
+    });
+    let json_text = serde_json::to_string(&gltf)
+        .map_err(|e| Error::BadOption(format!("cannot encode the glTF JSON: {e}")))?;
+    Ok(assemble_glb(json_text.into_bytes(), bin.data))
+}
+
+const GLB_MAGIC: u32 = 0x4654_6C67; // "glTF"
+const CHUNK_JSON: u32 = 0x4E4F_534A; // "JSON"
+const CHUNK_BIN: u32 = 0x004E_4942; // "BIN\0"
+
+fn assemble_glb(mut json: Vec<u8>, mut bin: Vec<u8>) -> Vec<u8> {
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + json.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    for word in [GLB_MAGIC, 2, total as u32, json.len() as u32, CHUNK_JSON] {
+        out.extend_from_slice(&word.to_le_bytes());
+    }
+    out.extend_from_slice(&json);
+    for word in [bin.len() as u32, CHUNK_BIN] {
+        out.extend_from_slice(&word.to_le_bytes());
+    }
+    out.extend_from_slice(&bin);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{load_obj, parse_obj_with_uvs, LoadLimits};
+    use crate::skin::RigJoint;
+
+    /// A quad of two triangles whose shared edge carries two different UVs
+    /// on one of its vertices.
+    const SEAMED_QUAD: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n\
+        vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n\
+        f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n";
+
+    fn two_joint_rig() -> Rig {
+        Rig {
+            joints: vec![
+                RigJoint {
+                    name: "root".into(),
+                    parent: None,
+                    position: Vec3::new(0.0, 0.5, 0.0),
+                },
+                RigJoint {
+                    name: "tip".into(),
+                    parent: Some(0),
+                    position: Vec3::new(1.0, 0.5, 0.0),
+                },
+            ],
+        }
+    }
+
+    fn one_bone_skin(n: usize) -> SkinWeights {
+        SkinWeights {
+            joints: vec![[0; 4]; n],
+            weights: vec![[1.0, 0.0, 0.0, 0.0]; n],
+            ..SkinWeights::default()
+        }
+    }
+
+    #[test]
+    fn a_uv_seam_splits_only_its_vertex() {
+        let (input, uvs) =
+            parse_obj_with_uvs(SEAMED_QUAD.as_bytes(), LoadLimits::default()).unwrap();
+        let uvs = uvs.unwrap();
+        assert_eq!(uvs.triangles.len(), input.triangles.len());
+        let loaded = crate::mesh::clean(input).unwrap();
+        let m = export_mesh(&loaded, Some(&uvs));
+        assert_eq!(m.positions.len(), 5, "vertex 1 is split once");
+        assert_eq!(m.source, vec![0, 1, 2, 3, 0]);
+        let tex = m.uvs.as_ref().unwrap();
+        // glTF flips v.
+        assert_eq!(tex[2], [1.0, 0.0]);
+        assert_eq!(tex[4], [0.5, 0.5]);
+        assert!(m.normals.iter().all(|n| (n.z - 1.0).abs() < 1e-6));
+    }
+
+    #[test]
+    fn glb_round_trip_keeps_layout_and_alignment() {
+        let loaded = load_obj(SEAMED_QUAD.as_bytes(), LoadLimits::default()).unwrap();
+        let m = export_mesh(&loaded, None);
+        let glb = write_glb(
+            &m,
+            &two_joint_rig(),
+            &one_bone_skin(m.positions.len()),
+            "quad",
+        )
+        .unwrap();
+        assert_eq!(glb.len() % 4, 0);
+        let (json, bin) = parse_glb(&glb).unwrap();
+        assert_eq!(json["asset"]["version"], "2.0");
+        assert_eq!(
+            json["buffers"][0]["byteLength"].as_u64().unwrap() as usize,
+            bin.len()
+        );
+        for view in json["bufferViews"].as_array().unwrap() {
+            assert_eq!(view["byteOffset"].as_u64().unwrap() % 4, 0);
+        }
+        let prim = &json["meshes"][0]["primitives"][0];
+        let pos = &json["accessors"][prim["attributes"]["POSITION"].as_u64().unwrap() as usize];
+        assert_eq!(pos["count"], 4);
+        assert_eq!(pos["max"][0].as_f64().unwrap(), 1.0);
+        assert_eq!(json["nodes"][2]["translation"][0].as_f64().unwrap(), 1.0);
+        assert_eq!(json["nodes"][1]["children"], json!([2]));
+    }
+
+    #[test]
+    fn inconsistent_inputs_are_refused() {
+        let loaded = load_obj(SEAMED_QUAD.as_bytes(), LoadLimits::default()).unwrap();
+        let m = export_mesh(&loaded, None);
+        assert!(write_glb(&m, &two_joint_rig(), &one_bone_skin(3), "x").is_err());
+        let mut skin = one_bone_skin(4);
+        skin.joints[0][0] = 7;
+        assert!(write_glb(&m, &two_joint_rig(), &skin, "x").is_err());
+        assert!(parse_glb(b"glTF").is_err());
+    }
+}
