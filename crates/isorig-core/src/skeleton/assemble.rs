@@ -1,140 +1,14 @@
-//! The named humanoid skeleton: the 22 canonical joints of the bench protocol,
-//! their parents, and the skeleton file format.
+//! Placing the 22 named joints from what the earlier stages found: the
+//! limbs' joints, the torso's centreline and the levels where the arms and
+//! legs branch off.
 
+use super::proportions::proportion_warnings;
+use super::{joint_index, Features};
 use crate::centreline::Centreline;
 use crate::joints::Rule;
 use crate::pipeline::Limb;
 use crate::Error;
 use glam::Vec3;
-use serde::Serialize;
-use std::collections::BTreeMap;
-
-/// The canonical joints, parents before children. `parent` of each is in [`JOINT_PARENTS`].
-pub const JOINT_NAMES: [&str; 22] = [
-    "pelvis",
-    "spine",
-    "chest",
-    "neck",
-    "head",
-    "head_top",
-    "shoulder_l",
-    "elbow_l",
-    "wrist_l",
-    "hand_tip_l",
-    "shoulder_r",
-    "elbow_r",
-    "wrist_r",
-    "hand_tip_r",
-    "hip_l",
-    "knee_l",
-    "ankle_l",
-    "toe_tip_l",
-    "hip_r",
-    "knee_r",
-    "ankle_r",
-    "toe_tip_r",
-];
-
-/// Parent of each entry of [`JOINT_NAMES`] (same order).
-pub const JOINT_PARENTS: [Option<&str>; 22] = [
-    None,
-    Some("pelvis"),
-    Some("spine"),
-    Some("chest"),
-    Some("neck"),
-    Some("head"),
-    Some("chest"),
-    Some("shoulder_l"),
-    Some("elbow_l"),
-    Some("wrist_l"),
-    Some("chest"),
-    Some("shoulder_r"),
-    Some("elbow_r"),
-    Some("wrist_r"),
-    Some("pelvis"),
-    Some("hip_l"),
-    Some("knee_l"),
-    Some("ankle_l"),
-    Some("pelvis"),
-    Some("hip_r"),
-    Some("knee_r"),
-    Some("ankle_r"),
-];
-
-/// Index of a canonical joint in [`JOINT_NAMES`].
-pub fn joint_index(name: &str) -> Option<usize> {
-    JOINT_NAMES.iter().position(|n| *n == name)
-}
-
-/// One joint of the output skeleton.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Joint {
-    pub name: &'static str,
-    pub parent: Option<&'static str>,
-    /// In the input's frame and units.
-    pub position: [f32; 3],
-}
-
-/// The five extremities found on the surface, in the input's frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Features {
-    pub head: [f32; 3],
-    pub hand_l: [f32; 3],
-    pub hand_r: [f32; 3],
-    pub foot_l: [f32; 3],
-    pub foot_r: [f32; 3],
-}
-
-/// The skeleton file of the bench protocol (`format: isorig-skeleton`, version 1).
-#[derive(Debug, Clone, Serialize)]
-pub struct Skeleton {
-    pub format: &'static str,
-    pub version: u32,
-    pub units: &'static str,
-    pub joints: Vec<Joint>,
-    pub features: Features,
-    pub timings_ms: BTreeMap<String, f64>,
-    /// Things that went less than well but did not stop the extraction.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub warnings: Vec<String>,
-}
-
-impl Skeleton {
-    /// Build from joint positions in [`JOINT_NAMES`] order.
-    pub fn from_positions(positions: &[Vec3; 22], features: Features) -> Skeleton {
-        let joints = JOINT_NAMES
-            .iter()
-            .zip(JOINT_PARENTS.iter())
-            .zip(positions.iter())
-            .map(|((name, parent), p)| Joint {
-                name,
-                parent: *parent,
-                position: p.to_array(),
-            })
-            .collect();
-        Skeleton {
-            format: "isorig-skeleton",
-            version: 1,
-            units: "same as the input",
-            joints,
-            features,
-            timings_ms: BTreeMap::new(),
-            warnings: Vec::new(),
-        }
-    }
-
-    pub fn joint(&self, name: &str) -> Option<Vec3> {
-        self.joints
-            .iter()
-            .find(|j| j.name == name)
-            .map(|j| Vec3::from_array(j.position))
-    }
-
-    pub fn to_json(&self) -> String {
-        // Serialising plain numbers and strings cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-}
 
 /// Proportions that place the joints the isolines do not mark, measured on
 /// artist rigs (Mixamo and MakeHuman characters, many poses) and kept as named
@@ -183,7 +57,8 @@ pub struct BodyParts<'a> {
     pub elbows_by_proportion: bool,
 }
 
-/// Joint positions in [`JOINT_NAMES`] order, the named extremities, and warnings.
+/// Joint positions in [`JOINT_NAMES`](super::JOINT_NAMES) order, the named
+/// extremities, and warnings.
 pub struct Assembled {
     pub joints: [Vec3; 22],
     pub features: Features,
@@ -583,158 +458,9 @@ fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
 /// at 0.18; straight legs are near 0.
 const KNEES_BENT: f32 = 0.1;
 
-/// Left and right limbs of a human are equally long, and the arms (shoulder
-/// to wrist) are 0.54–0.69 as long as the legs (hip to ankle) in the artists'
-/// rigs of the bench (skeletons found by isorig that are right come out at
-/// 0.41–0.68). A skeleton far outside that is likely wrong somewhere the
-/// checks on the extremities cannot see (armour taken for a hand, hands that
-/// cross or rest on the body and end short). Lengths are summed over the
-/// bones, so they do not change with the pose.
-struct Proportions {
-    /// How much the left and right arms, then legs, differ, as a share of the longer.
-    sides_differ: [f32; 2],
-    arms_to_legs: f32,
-    /// The trunk (pelvis to neck, through the spine and chest) over a leg.
-    trunk_to_legs: f32,
-}
-
-impl Proportions {
-    fn of(joints: &[Vec3; 22]) -> Proportions {
-        // A name that is not a joint's gives NaN, which no skeleton passes.
-        let at = |name: &str| joint_index(name).map_or(Vec3::NAN, |i| joints[i]);
-        let chain = |names: [&str; 3]| {
-            at(names[0]).distance(at(names[1])) + at(names[1]).distance(at(names[2]))
-        };
-        let arms = [
-            chain(["shoulder_l", "elbow_l", "wrist_l"]),
-            chain(["shoulder_r", "elbow_r", "wrist_r"]),
-        ];
-        let legs = [
-            chain(["hip_l", "knee_l", "ankle_l"]),
-            chain(["hip_r", "knee_r", "ankle_r"]),
-        ];
-        let differ = |pair: [f32; 2]| {
-            (pair[0] - pair[1]).abs() / pair[0].max(pair[1]).max(f32::MIN_POSITIVE)
-        };
-        let trunk = chain(["pelvis", "spine", "chest"]) + at("chest").distance(at("neck"));
-        Proportions {
-            sides_differ: [differ(arms), differ(legs)],
-            arms_to_legs: (arms[0] + arms[1]) / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
-            trunk_to_legs: 2.0 * trunk / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
-        }
-    }
-
-    /// How far outside a human's proportions, 0 inside them; infinite for
-    /// lengths that are not numbers.
-    fn excess(&self) -> f32 {
-        let all = [
-            self.sides_differ[0],
-            self.sides_differ[1],
-            self.arms_to_legs,
-        ];
-        if !all.iter().all(|x| x.is_finite()) {
-            return f32::INFINITY;
-        }
-        let sides: f32 = self
-            .sides_differ
-            .iter()
-            .map(|d| (d - SIDES_DIFFER).max(0.0))
-            .sum();
-        let ratio = (ARMS_TO_LEGS.0 - self.arms_to_legs).max(0.0)
-            + (self.arms_to_legs - ARMS_TO_LEGS.1).max(0.0);
-        sides + ratio
-    }
-}
-
-/// How far a skeleton's limbs are from a human's proportions (see
-/// [`proportion_warnings`]): 0 when they are within them, more the farther out.
-pub fn disproportion(joints: &[Vec3; 22]) -> f32 {
-    Proportions::of(joints).excess()
-}
-
-/// Why a skeleton cannot be a human's, if it cannot: a trunk far too short
-/// for its legs, which no pose changes, means the extremities were named
-/// wrong (arms lying against the body along their length hid the hands, and
-/// a hand was taken for the head).
-pub fn implausible(joints: &[Vec3; 22]) -> Option<String> {
-    let p = Proportions::of(joints);
-    (p.trunk_to_legs < TRUNK_TO_LEGS).then(|| {
-        format!(
-            "its trunk comes out {:.0} % as long as its legs, where a human's is about 60 %: arms lying against the body may hide the hands",
-            100.0 * p.trunk_to_legs
-        )
-    })
-}
-
-/// See [`implausible`]: the shortest trunk (pelvis to neck) for a leg (hip
-/// to ankle). Skeletons that are right come out at 0.43-0.94 on the bench
-/// and 0.53-0.69 on the mannequin bench; the mannequin in pieces with its
-/// arms lowered 48° onto its sides, a hand named the head, at 0.27.
-const TRUNK_TO_LEGS: f32 = 0.3;
-
-/// What is said when a skeleton's limbs are far from a human's proportions,
-/// so the user is told to look.
-pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
-    let p = Proportions::of(joints);
-    let mut warnings = Vec::new();
-    let limbs = [
-        (
-            "arms",
-            "shoulder to wrist",
-            "a hand may have been found on armour or clothing, or an elbow misplaced",
-        ),
-        (
-            "legs",
-            "hip to ankle",
-            "a foot may have been found on clothing, or a knee misplaced",
-        ),
-    ];
-    for (difference, (limb, span, cause)) in p.sides_differ.into_iter().zip(limbs) {
-        if difference > SIDES_DIFFER {
-            warnings.push(format!(
-                "the left and right {limb} differ in length by {:.0} % ({span}): {cause}; check the {limb}",
-                100.0 * difference
-            ));
-        }
-    }
-    if p.arms_to_legs < ARMS_TO_LEGS.0 {
-        warnings.push(format!(
-            "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): the hands may be joined or resting on the body and found short of their ends; check the hands",
-            100.0 * p.arms_to_legs
-        ));
-    } else if p.arms_to_legs > ARMS_TO_LEGS.1 {
-        warnings.push(format!(
-            "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): check the hands and feet",
-            100.0 * p.arms_to_legs
-        ));
-    }
-    warnings
-}
-
-/// See [`proportion_warnings`]: the largest difference between the left and
-/// right limbs, as a share of the longer, before a warning. Rigs that are
-/// right come out within 0.23 on the bench (a soldier of armour plates).
-const SIDES_DIFFER: f32 = 0.35;
-
-/// See [`proportion_warnings`]: the arms' length over the legs' outside which
-/// a warning is given. The artists' rigs of the bench are at 0.54-0.69, the
-/// skeletons isorig finds right on it at 0.41-0.68.
-const ARMS_TO_LEGS: (f32, f32) = (0.35, 1.0);
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn every_parent_comes_before_its_child() {
-        for (i, parent) in JOINT_PARENTS.iter().enumerate() {
-            if let Some(p) = parent {
-                let pi = joint_index(p).unwrap();
-                assert!(pi < i, "{} before {}", p, JOINT_NAMES[i]);
-            }
-        }
-        assert_eq!(JOINT_PARENTS.iter().filter(|p| p.is_none()).count(), 1);
-    }
 
     /// An arm along +X from the hand tip at 0 to the shoulder at 0.6: its
     /// centreline has a section every 0.02, the wrist at 0.1 and a bend
@@ -827,31 +553,6 @@ mod tests {
         assert!((trunk_armpit(0.7, 1.05, 1.18) - 0.7).abs() < 1e-6);
     }
 
-    /// A standing figure 1.8 tall (y up, x to its left), arms hanging: arms
-    /// 0.55 long from shoulder to wrist, legs 0.85 from hip to ankle.
-    fn standing() -> [Vec3; 22] {
-        let mut joints = [Vec3::ZERO; 22];
-        for (side, x) in [("l", 1.0f32), ("r", -1.0)] {
-            let at = [
-                ("shoulder", 0.18, 1.45),
-                ("elbow", 0.2, 1.15),
-                ("wrist", 0.21, 0.9),
-                ("hip", 0.1, 0.95),
-                ("knee", 0.1, 0.52),
-                ("ankle", 0.1, 0.1),
-            ];
-            for (name, out, height) in at {
-                let i = joint_index(&format!("{name}_{side}")).unwrap();
-                joints[i] = Vec3::new(x * out, height, 0.0);
-            }
-        }
-        joints
-    }
-
-    fn set(joints: &mut [Vec3; 22], name: &str, p: Vec3) {
-        joints[joint_index(name).unwrap()] = p;
-    }
-
     #[test]
     fn a_runner_faces_the_way_its_knees_bend_when_its_feet_disagree() {
         // Facing -z, y up, in mid-stride: the front leg reaches forward with
@@ -904,111 +605,6 @@ mod tests {
         assert!(
             forward.angle_between(Vec3::NEG_Z).to_degrees() < 1.0,
             "{forward:?}"
-        );
-    }
-
-    #[test]
-    fn a_well_proportioned_figure_gets_no_warning_in_any_pose_or_size() {
-        assert!(proportion_warnings(&standing()).is_empty());
-        // The left elbow bent 90 degrees, the right arm raised: the same bones.
-        let mut posed = standing();
-        let elbow = Vec3::new(0.2, 1.15, 0.0);
-        set(&mut posed, "wrist_l", elbow + Vec3::new(0.0, 0.0, 0.25));
-        set(&mut posed, "elbow_r", Vec3::new(-0.18, 1.75, 0.0));
-        set(&mut posed, "wrist_r", Vec3::new(-0.18, 2.0, 0.0));
-        let turned = glam::Quat::from_rotation_z(1.0);
-        let far = posed.map(|p| turned * p * 40.0 + Vec3::splat(7.0));
-        assert!(proportion_warnings(&posed).is_empty());
-        assert!(proportion_warnings(&far).is_empty());
-    }
-
-    #[test]
-    fn an_arm_much_shorter_than_the_other_is_told() {
-        // The right "hand" found on a shoulder plate: its wrist just below the shoulder.
-        let mut joints = standing();
-        set(&mut joints, "elbow_r", Vec3::new(-0.2, 1.35, 0.0));
-        set(&mut joints, "wrist_r", Vec3::new(-0.2, 1.25, 0.0));
-        let warnings = proportion_warnings(&joints);
-        assert_eq!(warnings.len(), 1, "{warnings:?}");
-        assert!(
-            warnings[0].contains("left and right arms differ in length by 6"),
-            "{warnings:?}"
-        );
-    }
-
-    #[test]
-    fn arms_too_short_for_the_legs_are_told() {
-        // Hands crossed over the head, both found where the forearms cross.
-        let mut joints = standing();
-        for (side, x) in [("l", 1.0f32), ("r", -1.0)] {
-            set(
-                &mut joints,
-                &format!("elbow_{side}"),
-                Vec3::new(x * 0.25, 1.55, 0.0),
-            );
-            set(
-                &mut joints,
-                &format!("wrist_{side}"),
-                Vec3::new(x * 0.25, 1.6, 0.0),
-            );
-        }
-        let warnings = proportion_warnings(&joints);
-        assert_eq!(warnings.len(), 1, "{warnings:?}");
-        assert!(
-            warnings[0].starts_with("the arms come out 20 %"),
-            "{warnings:?}"
-        );
-    }
-
-    #[test]
-    fn disproportion_grows_with_how_far_out_the_limbs_are() {
-        assert_eq!(disproportion(&standing()), 0.0);
-        let mut lost = standing();
-        set(&mut lost, "knee_l", Vec3::NAN);
-        assert_eq!(disproportion(&lost), f32::INFINITY);
-        let with_forearm = |wrist_height: f32| {
-            let mut joints = standing();
-            set(&mut joints, "wrist_r", Vec3::new(-0.2, wrist_height, 0.0));
-            disproportion(&joints)
-        };
-        // The right arm 0.55 long, then 0.35 (36 % shorter), then 0.31.
-        assert_eq!(with_forearm(0.9), 0.0);
-        assert!(with_forearm(1.1) > 0.0);
-        assert!(with_forearm(1.14) > with_forearm(1.1));
-    }
-
-    #[test]
-    fn a_trunk_far_too_short_for_the_legs_is_no_human() {
-        let mut joints = standing();
-        for (name, height) in [
-            ("pelvis", 0.95),
-            ("spine", 1.1),
-            ("chest", 1.3),
-            ("neck", 1.5),
-        ] {
-            set(&mut joints, name, Vec3::new(0.0, height, 0.0));
-        }
-        // Trunk 0.55, legs 0.85.
-        assert_eq!(implausible(&joints), None);
-        // Trunk 0.2: a hand taken for the head leaves the neck low.
-        for (name, height) in [("spine", 1.0), ("chest", 1.05), ("neck", 1.15)] {
-            set(&mut joints, name, Vec3::new(0.0, height, 0.0));
-        }
-        let why = implausible(&joints).expect("refused");
-        assert!(why.starts_with("its trunk comes out 24 %"), "{why}");
-    }
-
-    #[test]
-    fn a_leg_much_shorter_than_the_other_is_told() {
-        let mut joints = standing();
-        set(&mut joints, "knee_r", Vec3::new(-0.1, 0.8, 0.0));
-        set(&mut joints, "ankle_r", Vec3::new(-0.1, 0.6, 0.0));
-        let warnings = proportion_warnings(&joints);
-        assert!(
-            warnings
-                .iter()
-                .any(|w| w.contains("left and right legs differ")),
-            "{warnings:?}"
         );
     }
 }
