@@ -212,40 +212,123 @@ const ARMPITS_APART: f32 = 0.2;
 /// (facing +Z with +Y up, its left hand is at +X). Each limb takes the side its
 /// root lies on, so crossed hands or feet do not swap names.
 pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
-    use proportion::*;
     let mut warnings = Vec::new();
     let limbs = parts.limbs;
     if limbs.len() != 4 {
         return Err(Error::NotHuman("it does not have four limbs".into()));
     }
-    let tip = |i: usize| limbs[i].tip_point;
-    let [first_armpit, second_armpit] = {
-        let [a, b] = parts.arm_separation;
-        [a.min(b), a.max(b)]
+    let line = TrunkLine::new(parts);
+    let trunk = trunk_joints(&line)?;
+    let left = left_of(limbs, trunk.up, &mut warnings);
+    let sides = Sides {
+        arms: left_then_right(limbs, left, 0, 1),
+        legs: left_then_right(limbs, left, 2, 3),
     };
-    let crotch = parts.leg_separation;
-    let armpit = trunk_armpit(first_armpit, second_armpit, crotch);
-    // Between the two armpits the torso's cut still holds one arm, and its centre
-    // swings towards it; across that stretch (with a margin) the line is taken
-    // straight from just above the first armpit to just below the second.
-    let (calm_above, calm_below) = (
-        0.95 * first_armpit,
-        second_armpit + 0.08 * (crotch - second_armpit),
-    );
-    let line_at = |level: f32| {
+    let shoulders = shoulders(parts, &line, &trunk, left, &sides);
+    let hips = hips(limbs, &trunk, left, &sides);
+    let head_top = head_top(parts, &trunk, line.crotch);
+    let joints = named_joints(parts, &trunk, head_top, &shoulders, &hips, &sides);
+    let tip = |i: usize| limbs[i].tip_point;
+    let features = Features {
+        head: head_top.to_array(),
+        hand_l: tip(sides.arms[0]).to_array(),
+        hand_r: tip(sides.arms[1]).to_array(),
+        foot_l: tip(sides.legs[0]).to_array(),
+        foot_r: tip(sides.legs[1]).to_array(),
+    };
+    let limb_names = limb_names(&sides);
+    warnings.extend(limb_warnings(limbs, limb_names));
+    warnings.extend(proportion_warnings(&joints));
+    Ok(Assembled {
+        joints,
+        features,
+        limb_names,
+        warnings,
+    })
+}
+
+/// The torso's centreline, read at levels of the head's distance field
+/// relative to the armpits and the crotch.
+struct TrunkLine<'a> {
+    torso: &'a Centreline,
+    /// Head-field level of the legs' separation.
+    crotch: f32,
+    /// Head-field level of the armpits for the trunk's proportions ([`trunk_armpit`]).
+    armpit: f32,
+    /// The stretch between the two armpits across which the line is straight
+    /// (see [`TrunkLine::new`]).
+    calm_above: f32,
+    calm_below: f32,
+}
+
+impl<'a> TrunkLine<'a> {
+    fn new(parts: &BodyParts<'a>) -> TrunkLine<'a> {
+        let [first_armpit, second_armpit] = {
+            let [a, b] = parts.arm_separation;
+            [a.min(b), a.max(b)]
+        };
+        let crotch = parts.leg_separation;
+        let armpit = trunk_armpit(first_armpit, second_armpit, crotch);
+        // Between the two armpits the torso's cut still holds one arm, and its centre
+        // swings towards it; across that stretch (with a margin) the line is taken
+        // straight from just above the first armpit to just below the second.
+        let (calm_above, calm_below) = (
+            0.95 * first_armpit,
+            second_armpit + 0.08 * (crotch - second_armpit),
+        );
+        TrunkLine {
+            torso: parts.torso,
+            crotch,
+            armpit,
+            calm_above,
+            calm_below,
+        }
+    }
+
+    /// The point of the line at a head-field level.
+    fn at(&self, level: f32) -> Option<Vec3> {
+        let (calm_above, calm_below) = (self.calm_above, self.calm_below);
         if level > calm_above && level < calm_below {
             let (a, b) = (
-                point_at(parts.torso, calm_above)?,
-                point_at(parts.torso, calm_below)?,
+                point_at(self.torso, calm_above)?,
+                point_at(self.torso, calm_below)?,
             );
             Some(a.lerp(b, (level - calm_above) / (calm_below - calm_above)))
         } else {
-            point_at(parts.torso, level)
+            point_at(self.torso, level)
         }
-    };
-    let torso_at = |fraction: f32| line_at(fraction * crotch);
-    let below_armpit = |fraction: f32| line_at(armpit + fraction * (crotch - armpit));
-    let (Some(neck), Some(pelvis)) = (torso_at(NECK), below_armpit(PELVIS_ARMPIT_TO_CROTCH)) else {
+    }
+
+    /// The point at a fraction of the crotch's level.
+    fn of_crotch(&self, fraction: f32) -> Option<Vec3> {
+        self.at(fraction * self.crotch)
+    }
+
+    /// The point a fraction of the way from the armpits to the crotch.
+    fn below_armpit(&self, fraction: f32) -> Option<Vec3> {
+        self.at(self.armpit + fraction * (self.crotch - self.armpit))
+    }
+}
+
+/// The joints on the torso's centreline, the trunk's up and its length.
+struct Trunk {
+    pelvis: Vec3,
+    spine: Vec3,
+    chest: Vec3,
+    neck: Vec3,
+    head: Vec3,
+    /// From the pelvis to the neck, unit length.
+    up: Vec3,
+    /// Pelvis to neck, straight-line.
+    torso_length: f32,
+}
+
+fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
+    use proportion::*;
+    let (Some(neck), Some(pelvis)) = (
+        line.of_crotch(NECK),
+        line.below_armpit(PELVIS_ARMPIT_TO_CROTCH),
+    ) else {
         return Err(Error::NotHuman(
             "no torso was found between the arms and the legs".into(),
         ));
@@ -254,16 +337,33 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     let up = (neck - pelvis)
         .try_normalize()
         .ok_or_else(|| Error::NotHuman("its torso has no length".into()))?;
-    let head = torso_at(HEAD).unwrap_or(neck);
-    let chest = line_at(CHEST_OF_ARMPIT * armpit).unwrap_or(neck.lerp(pelvis, 0.4));
-    let spine = below_armpit(SPINE_ARMPIT_TO_CROTCH).unwrap_or(neck.lerp(pelvis, 0.7));
-    let flat = |v: Vec3| v - up * v.dot(up);
+    let head = line.of_crotch(HEAD).unwrap_or(neck);
+    let chest = line
+        .at(CHEST_OF_ARMPIT * line.armpit)
+        .unwrap_or(neck.lerp(pelvis, 0.4));
+    let spine = line
+        .below_armpit(SPINE_ARMPIT_TO_CROTCH)
+        .unwrap_or(neck.lerp(pelvis, 0.7));
+    Ok(Trunk {
+        pelvis,
+        spine,
+        chest,
+        neck,
+        head,
+        up,
+        torso_length,
+    })
+}
 
+/// The character's left: up × forward, forward from the legs
+/// ([`forward_of_legs`]). Where the legs give no forward, any direction
+/// across `up`, and a warning.
+fn left_of(limbs: &[Limb], up: Vec3, warnings: &mut Vec<String>) -> Vec3 {
     let legs = [2, 3].map(|i| LegPoints {
         root: limbs[i].root,
         knee: limbs[i].proximal.position,
         ankle: limbs[i].distal.position,
-        tip: tip(i),
+        tip: limbs[i].tip_point,
     });
     let forward = forward_of_legs(&legs, up);
     let forward = forward.try_normalize().unwrap_or_else(|| {
@@ -271,25 +371,47 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             .push("the feet give no forward direction; left and right may be swapped".to_string());
         up.any_orthonormal_vector()
     });
-    let left = up.cross(forward);
-    // Each limb takes the side its root (where it leaves the trunk) lies on.
-    let side_of = |a: usize, b: usize| {
-        if (limbs[a].root - limbs[b].root).dot(left) >= 0.0 {
-            [a, b]
-        } else {
-            [b, a]
-        }
-    };
-    let arm_left = side_of(0, 1);
-    let leg_left = side_of(2, 3);
+    up.cross(forward)
+}
 
-    // Shoulders and hips sit at fixed places on the trunk, out to either side:
-    // they are pivots, so they do not follow where the arm or thigh points.
-    let shoulder_base = line_at(SHOULDER_OF_ARMPIT * armpit).unwrap_or(neck);
-    let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
-    let lateral = |base: Vec3, side: Vec3, sign: f32, fraction: f32| {
-        base + side * sign * fraction * torso_length
-    };
+/// Indices into `BodyParts::limbs` of the arms and of the legs, left first.
+struct Sides {
+    arms: [usize; 2],
+    legs: [usize; 2],
+}
+
+/// Limbs `a` and `b`, left first: each limb takes the side its root (where
+/// it leaves the trunk) lies on.
+fn left_then_right(limbs: &[Limb], left: Vec3, a: usize, b: usize) -> [usize; 2] {
+    if (limbs[a].root - limbs[b].root).dot(left) >= 0.0 {
+        [a, b]
+    } else {
+        [b, a]
+    }
+}
+
+/// A point out to one side of the trunk. Shoulders and hips sit at fixed
+/// places on the trunk, out to either side: they are pivots, so they do not
+/// follow where the arm or thigh points.
+fn lateral(base: Vec3, side: Vec3, sign: f32, fraction: f32, torso_length: f32) -> Vec3 {
+    base + side * sign * fraction * torso_length
+}
+
+/// The two shoulders, in the order of the arms in `BodyParts::limbs`.
+fn shoulders(
+    parts: &BodyParts,
+    line: &TrunkLine,
+    trunk: &Trunk,
+    left: Vec3,
+    sides: &Sides,
+) -> [Vec3; 2] {
+    use proportion::*;
+    let (limbs, up, torso_length) = (parts.limbs, trunk.up, trunk.torso_length);
+    let arm_left = sides.arms;
+    let flat = |v: Vec3| v - up * v.dot(up);
+    let shoulder_base = line
+        .at(SHOULDER_OF_ARMPIT * line.armpit)
+        .unwrap_or(trunk.neck);
     // The shoulders' line also follows the arms' roots: a trunk that twists
     // or bends sideways turns the shoulders away from the feet's frame. Half
     // and half, since either alone can be thrown (the roots by a shoulder
@@ -299,8 +421,20 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         .try_normalize()
         .unwrap_or(left);
     let mut shoulders = [Vec3::ZERO; 2];
-    shoulders[arm_left[0]] = lateral(shoulder_base, shoulder_side, 1.0, SHOULDER_LATERAL);
-    shoulders[arm_left[1]] = lateral(shoulder_base, shoulder_side, -1.0, SHOULDER_LATERAL);
+    shoulders[arm_left[0]] = lateral(
+        shoulder_base,
+        shoulder_side,
+        1.0,
+        SHOULDER_LATERAL,
+        torso_length,
+    );
+    shoulders[arm_left[1]] = lateral(
+        shoulder_base,
+        shoulder_side,
+        -1.0,
+        SHOULDER_LATERAL,
+        torso_length,
+    );
     // Then each is moved onto its upper arm's axis, where the arm gives one
     // (see [`on_upper_arm`]).
     for (arm, shoulder) in shoulders.iter_mut().enumerate() {
@@ -312,9 +446,17 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             *shoulder += step;
         }
     }
+    shoulders
+}
+
+/// The two hips, in the order of the legs in `BodyParts::limbs`.
+fn hips(limbs: &[Limb], trunk: &Trunk, left: Vec3, sides: &Sides) -> [Vec3; 2] {
+    use proportion::*;
+    let leg_left = sides.legs;
+    let hip_base = trunk.pelvis + trunk.up * HIP_HEIGHT * trunk.torso_length;
     let mut hips = [Vec3::ZERO; 2];
-    hips[leg_left[0] - 2] = lateral(hip_base, left, 1.0, HIP_LATERAL);
-    hips[leg_left[1] - 2] = lateral(hip_base, left, -1.0, HIP_LATERAL);
+    hips[leg_left[0] - 2] = lateral(hip_base, left, 1.0, HIP_LATERAL, trunk.torso_length);
+    hips[leg_left[1] - 2] = lateral(hip_base, left, -1.0, HIP_LATERAL, trunk.torso_length);
     // The thigh is about as long as the shank (on every rig measured the knee
     // is 0.48-0.51 of the way from the ankle to the hip), which gives a second
     // hip: at the shank's length from the knee, towards the first. The trunk's
@@ -329,36 +471,59 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         let by_thigh = knee + (*hip - knee).normalize_or_zero() * knee.distance(ankle);
         *hip = hip.lerp(by_thigh, HIP_BY_THIGH);
     }
+    hips
+}
 
+/// The top of the head: the point of the head (above the neck's level)
+/// farthest along the line from the chest to the head. The extremity the
+/// geodesics found is the head's farthest point from the body's middle,
+/// which on a helmet with a visor, or a face with a long chin, can be the chin.
+fn head_top(parts: &BodyParts, trunk: &Trunk, crotch: f32) -> Vec3 {
+    let dir = (trunk.head - trunk.chest)
+        .try_normalize()
+        .unwrap_or(trunk.up);
+    let neck_level = proportion::NECK * crotch;
+    parts
+        .positions
+        .iter()
+        .zip(parts.from_head)
+        .filter(|(_, f)| **f < neck_level)
+        .map(|(p, _)| *p)
+        .max_by(|a, b| {
+            (*a - trunk.neck)
+                .dot(dir)
+                .total_cmp(&(*b - trunk.neck).dot(dir))
+        })
+        .unwrap_or(parts.head_top)
+}
+
+/// All 22 joints in [`JOINT_NAMES`](super::JOINT_NAMES) order.
+fn named_joints(
+    parts: &BodyParts,
+    trunk: &Trunk,
+    head_top: Vec3,
+    shoulders: &[Vec3; 2],
+    hips: &[Vec3; 2],
+    sides: &Sides,
+) -> [Vec3; 22] {
+    let limbs = parts.limbs;
+    let tip = |i: usize| limbs[i].tip_point;
     let mut joints = [Vec3::ZERO; 22];
     let mut set = |name: &str, p: Vec3| {
         if let Some(i) = joint_index(name) {
             joints[i] = p;
         }
     };
-    set("pelvis", pelvis);
-    set("spine", spine);
-    set("chest", chest);
-    set("neck", neck);
-    set("head", head);
-    // The top of the head: the point of the head (above the neck's level)
-    // farthest along the line from the chest to the head. The extremity the
-    // geodesics found is the head's farthest point from the body's middle,
-    // which on a helmet with a visor, or a face with a long chin, can be the chin.
-    let head_top = {
-        let dir = (head - chest).try_normalize().unwrap_or(up);
-        let neck_level = NECK * crotch;
-        parts
-            .positions
-            .iter()
-            .zip(parts.from_head)
-            .filter(|(_, f)| **f < neck_level)
-            .map(|(p, _)| *p)
-            .max_by(|a, b| (*a - neck).dot(dir).total_cmp(&(*b - neck).dot(dir)))
-            .unwrap_or(parts.head_top)
-    };
+    set("pelvis", trunk.pelvis);
+    set("spine", trunk.spine);
+    set("chest", trunk.chest);
+    set("neck", trunk.neck);
+    set("head", trunk.head);
     set("head_top", head_top);
-    for (side, (arm, leg)) in ["l", "r"].iter().zip(arm_left.iter().zip(leg_left.iter())) {
+    for (side, (arm, leg)) in ["l", "r"]
+        .iter()
+        .zip(sides.arms.iter().zip(sides.legs.iter()))
+    {
         let (a, l) = (&limbs[*arm], &limbs[*leg]);
         set(&format!("shoulder_{side}"), shoulders[*arm]);
         let elbow = if parts.elbows_by_proportion {
@@ -374,21 +539,25 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         set(&format!("ankle_{side}"), l.distal.position);
         set(&format!("toe_tip_{side}"), tip(*leg));
     }
-    let features = Features {
-        head: head_top.to_array(),
-        hand_l: tip(arm_left[0]).to_array(),
-        hand_r: tip(arm_left[1]).to_array(),
-        foot_l: tip(leg_left[0]).to_array(),
-        foot_r: tip(leg_left[1]).to_array(),
-    };
+    joints
+}
+
+/// The name of each of `BodyParts::limbs`: `arm_l`, `arm_r`, `leg_l` or `leg_r`.
+fn limb_names(sides: &Sides) -> [&'static str; 4] {
     let mut limb_names = [""; 4];
-    limb_names[arm_left[0]] = "arm_l";
-    limb_names[arm_left[1]] = "arm_r";
-    limb_names[leg_left[0]] = "leg_l";
-    limb_names[leg_left[1]] = "leg_r";
-    // A joint whose limb's centreline does not reach its search range was placed
-    // by proportion alone: say so. (A straight elbow placed by proportion, on a
-    // full centreline, is the rule working as meant.)
+    limb_names[sides.arms[0]] = "arm_l";
+    limb_names[sides.arms[1]] = "arm_r";
+    limb_names[sides.legs[0]] = "leg_l";
+    limb_names[sides.legs[1]] = "leg_r";
+    limb_names
+}
+
+/// A joint whose limb's centreline does not reach its search range was placed
+/// by proportion alone: say so. (A straight elbow placed by proportion, on a
+/// full centreline, is the rule working as meant.) A limb cut free where it
+/// rests on the body has an estimated tip: say that too.
+fn limb_warnings(limbs: &[Limb], limb_names: [&'static str; 4]) -> Vec<String> {
+    let mut warnings = Vec::new();
     for (limb, name) in limbs.iter().zip(limb_names) {
         let side = if name.ends_with('l') { "left" } else { "right" };
         let (limb_name, end, distal, proximal) = if name.starts_with("arm") {
@@ -409,13 +578,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             }
         }
     }
-    warnings.extend(proportion_warnings(&joints));
-    Ok(Assembled {
-        joints,
-        features,
-        limb_names,
-        warnings,
-    })
+    warnings
 }
 
 /// Where a leg leaves the trunk, its knee, ankle and toe tip.
