@@ -51,7 +51,7 @@ pub struct BodyParts<'a> {
     pub leg_separation: f32,
     /// Head-field levels at which the two arms separate (the armpits).
     pub arm_separation: [f32; 2],
-    /// Weigh each elbow with the arm's proportions (see [`elbow`]); off for
+    /// Weigh each elbow with the arm's proportions (see `elbow`); off for
     /// the paper's method and its baselines, which place the elbow by the
     /// centreline alone.
     pub elbows_by_proportion: bool,
@@ -124,7 +124,7 @@ fn elbow(arm: &Limb, shoulder: Vec3) -> Vec3 {
     let bend = arm.proximal.position;
     let Some(halfway) = halfway_along(arm, shoulder) else {
         // A centreline that stops short of the elbow (the arm hangs joined
-        // to the body above it) left the bend at its last section: the
+        // to the body above it) leaves the bend at its last section: the
         // point as far from the wrist as from the shoulder on the forearm's
         // line, carried on past its end, is nearer; without a forearm
         // pointing back towards the shoulder, the halfway point of the
@@ -183,8 +183,9 @@ fn forearm_carried_on(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
 /// wrist, as a share of the way from the wrist to the shoulder, whose line
 /// is carried on. The mannequin with its upper arm against its side traces
 /// 0.44-0.45; a soldier walking, its arm joined to its armour, 0.18, and
-/// that short stretch curves in towards the body (carried on, it put the
-/// elbow inside the chest, 8 % off; halfway to the shoulder, 1 %).
+/// that short stretch curves in towards the body: carried on, its line puts
+/// the elbow inside the chest, while the halfway point to the shoulder lies
+/// near the true elbow.
 const FOREARM_TRACED: f32 = 0.3;
 
 /// The level of the armpits for the trunk's proportions: midway between the
@@ -415,7 +416,7 @@ fn shoulders(
     // The shoulders' line also follows the arms' roots: a trunk that twists
     // or bends sideways turns the shoulders away from the feet's frame. Half
     // and half, since either alone can be thrown (the roots by a shoulder
-    // pad, the feet by a kick); on the bench the mix is the closer of the three.
+    // pad, the feet by a kick); on the bench the mix comes closer than either.
     let between_arms = flat(limbs[arm_left[0]].root - limbs[arm_left[1]].root);
     let shoulder_side = (left + between_arms.normalize_or_zero())
         .try_normalize()
@@ -595,9 +596,10 @@ struct LegPoints {
 /// a bent knee sticks out forward of the line from the leg's root to its
 /// ankle. Where the feet point opposite ways and the knees are bent, a foot
 /// that points against the knees (a runner's back foot, kicked up behind) is
-/// not heard: summed, the cues left a runner's forward 34 degrees to one side
-/// and its legs on the wrong sides. Feet turned out in a V, knees straight,
-/// also point more than 90 degrees apart, and both are heard.
+/// not heard: summed with it, the cues can turn a runner's forward 34
+/// degrees to one side, enough to put its legs on the wrong sides. Feet
+/// turned out in a V, knees straight, also point more than 90 degrees
+/// apart, and both are heard.
 fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
     let flat = |v: Vec3| v - up * v.dot(up);
     let feet = legs.each_ref().map(|leg| {

@@ -74,9 +74,9 @@ pub fn disproportion(joints: &[Vec3; 22]) -> f32 {
 }
 
 /// Why a skeleton cannot be a human's, if it cannot: a trunk far too short
-/// for its legs, which no pose changes, means the extremities were named
-/// wrong (arms lying against the body along their length hid the hands, and
-/// a hand was taken for the head).
+/// for its legs, which no pose changes, means the extremities are named
+/// wrong (arms lying against the body along their length hide the hands, and
+/// a hand is taken for the head).
 pub fn implausible(joints: &[Vec3; 22]) -> Option<String> {
     let p = Proportions::of(joints);
     (p.trunk_to_legs < TRUNK_TO_LEGS).then(|| {
