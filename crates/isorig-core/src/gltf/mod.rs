@@ -212,6 +212,46 @@ pub fn write_glb(
     skin: &SkinWeights,
     name: &str,
 ) -> Result<Vec<u8>, Error> {
+    check_inputs(mesh, rig, skin)?;
+    let mut bin = Bin {
+        data: Vec::new(),
+        views: Vec::new(),
+        accessors: Vec::new(),
+    };
+    let attributes = vertex_attributes(&mut bin, mesh, skin, rig.joints.len());
+    let indices = index_accessor(&mut bin, mesh);
+    let inverse_bind = inverse_bind_accessor(&mut bin, rig);
+    let nodes = nodes(rig, name);
+    let joint_count = rig.joints.len();
+    let gltf = json!({
+        "asset": {
+            "version": "2.0",
+            "generator": concat!("isorig ", env!("CARGO_PKG_VERSION")),
+        },
+        "scene": 0,
+        "scenes": [{ "name": "isorig", "nodes": [0, 1] }],
+        "nodes": nodes,
+        "meshes": [{
+            "name": name,
+            "primitives": [{ "attributes": attributes, "indices": indices, "mode": 4 }],
+        }],
+        "skins": [{
+            "name": "skeleton",
+            "inverseBindMatrices": inverse_bind,
+            "skeleton": 1,
+            "joints": (1..=joint_count).collect::<Vec<usize>>(),
+        }],
+        "accessors": bin.accessors,
+        "bufferViews": bin.views,
+        "buffers": [{ "byteLength": bin.data.len() }],
+    });
+    let json_text = serde_json::to_string(&gltf)
+        .map_err(|e| Error::BadOption(format!("cannot encode the glTF JSON: {e}")))?;
+    Ok(assemble_glb(json_text.into_bytes(), bin.data))
+}
+
+/// Refuse a rig, mesh and skin that do not fit together or do not fit a GLB.
+fn check_inputs(mesh: &ExportMesh, rig: &Rig, skin: &SkinWeights) -> Result<(), Error> {
     rig.validate()?;
     let n = mesh.positions.len();
     if n == 0 || mesh.triangles.is_empty() {
@@ -252,12 +292,19 @@ pub fn write_glb(
             "a skin weight names a joint the rig lacks".into(),
         ));
     }
+    Ok(())
+}
 
-    let mut bin = Bin {
-        data: Vec::new(),
-        views: Vec::new(),
-        accessors: Vec::new(),
-    };
+/// The primitive's attributes, each an accessor appended to `bin`:
+/// `POSITION`, `NORMAL`, `TEXCOORD_0` when there are UVs, `JOINTS_0`,
+/// `WEIGHTS_0`, in that order.
+fn vertex_attributes(
+    bin: &mut Bin,
+    mesh: &ExportMesh,
+    skin: &SkinWeights,
+    joint_count: usize,
+) -> Map<String, Value> {
+    let n = mesh.positions.len();
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
     for p in &mesh.positions {
@@ -316,9 +363,16 @@ pub fn write_glb(
         None,
     );
     attributes.insert("WEIGHTS_0".into(), json!(weights));
+    attributes
+}
+
+/// The triangle indices' accessor: unsigned short below 65 535 vertices,
+/// else unsigned int.
+fn index_accessor(bin: &mut Bin, mesh: &ExportMesh) -> usize {
+    let n = mesh.positions.len();
     let index_count = mesh.triangles.len() * 3;
     // 65 535 is the primitive-restart value of unsigned short indices.
-    let indices = if n <= 65_535 {
+    if n <= 65_535 {
         let bytes: Vec<u8> = mesh
             .triangles
             .iter()
@@ -348,8 +402,12 @@ pub fn write_glb(
             "SCALAR",
             None,
         )
-    };
-    let inverse_bind = bin.accessor(
+    }
+}
+
+/// The skin's inverse bind matrices: each joint's opposite translation.
+fn inverse_bind_accessor(bin: &mut Bin, rig: &Rig) -> usize {
+    bin.accessor(
         &f32_bytes(
             rig.joints
                 .iter()
@@ -357,12 +415,15 @@ pub fn write_glb(
         ),
         None,
         FLOAT,
-        joint_count,
+        rig.joints.len(),
         "MAT4",
         None,
-    );
+    )
+}
 
-    // Nodes: the mesh, then the joints (node 1 + joint index).
+/// Nodes: the mesh, then the joints (node 1 + joint index), each translated
+/// from its parent.
+fn nodes(rig: &Rig, name: &str) -> Vec<Value> {
     let mut nodes = vec![json!({ "name": name, "mesh": 0, "skin": 0 })];
     for (k, j) in rig.joints.iter().enumerate() {
         let local = match j.parent {
@@ -384,31 +445,7 @@ pub fn write_glb(
         }
         nodes.push(Value::Object(node));
     }
-    let gltf = json!({
-        "asset": {
-            "version": "2.0",
-            "generator": concat!("isorig ", env!("CARGO_PKG_VERSION")),
-        },
-        "scene": 0,
-        "scenes": [{ "name": "isorig", "nodes": [0, 1] }],
-        "nodes": nodes,
-        "meshes": [{
-            "name": name,
-            "primitives": [{ "attributes": attributes, "indices": indices, "mode": 4 }],
-        }],
-        "skins": [{
-            "name": "skeleton",
-            "inverseBindMatrices": inverse_bind,
-            "skeleton": 1,
-            "joints": (1..=joint_count).collect::<Vec<usize>>(),
-        }],
-        "accessors": bin.accessors,
-        "bufferViews": bin.views,
-        "buffers": [{ "byteLength": bin.data.len() }],
-    });
-    let json_text = serde_json::to_string(&gltf)
-        .map_err(|e| Error::BadOption(format!("cannot encode the glTF JSON: {e}")))?;
-    Ok(assemble_glb(json_text.into_bytes(), bin.data))
+    nodes
 }
 
 const GLB_MAGIC: u32 = 0x4654_6C67; // "glTF"
