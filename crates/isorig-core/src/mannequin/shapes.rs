@@ -67,11 +67,33 @@ struct Part {
     blend: f32,
 }
 
-/// The rest-pose parts of the body (left side; the right mirrors it).
+/// The rest-pose parts of the body (left side; the right mirrors it), in the
+/// order they are blended: the torso and the head, then each side's arm and
+/// leg.
 fn rest_parts() -> Vec<Part> {
-    use Segment as S;
     let j = rest_joints();
     let mut parts = Vec::new();
+    torso_and_head(&mut parts);
+    for (side, s) in [(0usize, 1.0f32), (1, -1.0)] {
+        arm_and_leg(&mut parts, &j, side, s);
+    }
+    parts
+}
+
+fn ell(c: [f32; 3], r: [f32; 3]) -> Shape {
+    Shape::Ellipsoid {
+        centre: Vec3::from_array(c),
+        radii: Vec3::from_array(r),
+    }
+}
+
+fn cone(a: Vec3, b: Vec3, ra: f32, rb: f32) -> Shape {
+    Shape::Cone { a, b, ra, rb }
+}
+
+/// The pelvis, abdomen, chest, neck and head.
+fn torso_and_head(parts: &mut Vec<Part>) {
+    use Segment as S;
     let mut add = |shape, bone, segment, blend| {
         parts.push(Part {
             shape,
@@ -80,11 +102,6 @@ fn rest_parts() -> Vec<Part> {
             blend,
         })
     };
-    let ell = |c: [f32; 3], r: [f32; 3]| Shape::Ellipsoid {
-        centre: Vec3::from_array(c),
-        radii: Vec3::from_array(r),
-    };
-    let cone = |a: Vec3, b: Vec3, ra: f32, rb: f32| Shape::Cone { a, b, ra, rb };
     // Torso.
     add(
         ell([0.0, 0.93, -0.01], [0.165, 0.115, 0.11]),
@@ -153,92 +170,103 @@ fn rest_parts() -> Vec<Part> {
         S::Head,
         0.012,
     );
-    for (side, s) in [(0usize, 1.0f32), (1, -1.0)] {
-        let mx = |v: Vec3| v * Vec3::new(s, 1.0, 1.0);
-        let (sh, el, wr, hip, kn, an) = if side == 0 {
-            (SHOULDER_L, ELBOW_L, WRIST_L, HIP_L, KNEE_L, ANKLE_L)
-        } else {
-            (SHOULDER_R, ELBOW_R, WRIST_R, HIP_R, KNEE_R, ANKLE_R)
-        };
-        let seg = |l: Segment, r: Segment| if side == 0 { l } else { r };
-        // Arm: deltoid, upper arm, forearm with its muscle, hand paddle and thumb.
-        add(
-            ell([0.185 * s, 1.435, -0.01], [0.075, 0.066, 0.066]),
-            sh,
-            seg(S::UpperArmL, S::UpperArmR),
-            0.04,
-        );
-        add(
-            cone(j[sh], j[el], 0.052, 0.038),
-            sh,
-            seg(S::UpperArmL, S::UpperArmR),
-            0.03,
-        );
-        add(
-            cone(j[el], j[wr], 0.040, 0.026),
-            el,
-            seg(S::ForearmL, S::ForearmR),
-            0.02,
-        );
-        add(
-            ell([0.54 * s, 1.432, -0.012], [0.08, 0.042, 0.044]),
-            el,
-            seg(S::ForearmL, S::ForearmR),
-            0.02,
-        );
-        let hand_half_x = 0.5 * (HAND_END - HAND_START) - HAND_ROUND;
-        add(
-            Shape::RoundBox {
-                centre: Vec3::new(0.5 * (HAND_START + HAND_END) * s, 1.43, -0.01),
-                half: Vec3::new(hand_half_x, 0.011, 0.036),
-                round: HAND_ROUND,
-            },
-            wr,
-            seg(S::HandL, S::HandR),
-            0.015,
-        );
-        add(
-            cone(
-                mx(Vec3::new(0.74, 1.425, 0.02)),
-                mx(Vec3::new(0.785, 1.422, 0.056)),
-                0.017,
-                0.014,
-            ),
-            wr,
-            seg(S::HandL, S::HandR),
-            0.025,
-        );
-        // Leg: thigh, shin with calf, foot.
-        add(
-            cone(j[hip], j[kn], 0.085, 0.052),
-            hip,
-            seg(S::ThighL, S::ThighR),
-            0.03,
-        );
-        add(
-            cone(j[kn], j[an], 0.05, 0.034),
-            kn,
-            seg(S::ShinL, S::ShinR),
-            0.02,
-        );
-        add(
-            ell([0.105 * s, 0.36, -0.028], [0.05, 0.10, 0.05]),
-            kn,
-            seg(S::ShinL, S::ShinR),
-            0.03,
-        );
-        add(
-            Shape::RoundBox {
-                centre: Vec3::new(0.105 * s, FOOT_Y, FOOT_Z),
-                half: FOOT_HALF,
-                round: FOOT_ROUND,
-            },
-            an,
-            seg(S::FootL, S::FootR),
-            0.025,
-        );
-    }
-    parts
+}
+
+/// One side's arm and leg: `side` 0 is the left (`s` = 1), 1 the right
+/// (`s` = -1, mirroring x).
+fn arm_and_leg(parts: &mut Vec<Part>, j: &[Vec3; 22], side: usize, s: f32) {
+    use Segment as S;
+    let mut add = |shape, bone, segment, blend| {
+        parts.push(Part {
+            shape,
+            bone,
+            segment,
+            blend,
+        })
+    };
+    let mx = |v: Vec3| v * Vec3::new(s, 1.0, 1.0);
+    let (sh, el, wr, hip, kn, an) = if side == 0 {
+        (SHOULDER_L, ELBOW_L, WRIST_L, HIP_L, KNEE_L, ANKLE_L)
+    } else {
+        (SHOULDER_R, ELBOW_R, WRIST_R, HIP_R, KNEE_R, ANKLE_R)
+    };
+    let seg = |l: Segment, r: Segment| if side == 0 { l } else { r };
+    // Arm: deltoid, upper arm, forearm with its muscle, hand paddle and thumb.
+    add(
+        ell([0.185 * s, 1.435, -0.01], [0.075, 0.066, 0.066]),
+        sh,
+        seg(S::UpperArmL, S::UpperArmR),
+        0.04,
+    );
+    add(
+        cone(j[sh], j[el], 0.052, 0.038),
+        sh,
+        seg(S::UpperArmL, S::UpperArmR),
+        0.03,
+    );
+    add(
+        cone(j[el], j[wr], 0.040, 0.026),
+        el,
+        seg(S::ForearmL, S::ForearmR),
+        0.02,
+    );
+    add(
+        ell([0.54 * s, 1.432, -0.012], [0.08, 0.042, 0.044]),
+        el,
+        seg(S::ForearmL, S::ForearmR),
+        0.02,
+    );
+    let hand_half_x = 0.5 * (HAND_END - HAND_START) - HAND_ROUND;
+    add(
+        Shape::RoundBox {
+            centre: Vec3::new(0.5 * (HAND_START + HAND_END) * s, 1.43, -0.01),
+            half: Vec3::new(hand_half_x, 0.011, 0.036),
+            round: HAND_ROUND,
+        },
+        wr,
+        seg(S::HandL, S::HandR),
+        0.015,
+    );
+    add(
+        cone(
+            mx(Vec3::new(0.74, 1.425, 0.02)),
+            mx(Vec3::new(0.785, 1.422, 0.056)),
+            0.017,
+            0.014,
+        ),
+        wr,
+        seg(S::HandL, S::HandR),
+        0.025,
+    );
+    // Leg: thigh, shin with calf, foot.
+    add(
+        cone(j[hip], j[kn], 0.085, 0.052),
+        hip,
+        seg(S::ThighL, S::ThighR),
+        0.03,
+    );
+    add(
+        cone(j[kn], j[an], 0.05, 0.034),
+        kn,
+        seg(S::ShinL, S::ShinR),
+        0.02,
+    );
+    add(
+        ell([0.105 * s, 0.36, -0.028], [0.05, 0.10, 0.05]),
+        kn,
+        seg(S::ShinL, S::ShinR),
+        0.03,
+    );
+    add(
+        Shape::RoundBox {
+            centre: Vec3::new(0.105 * s, FOOT_Y, FOOT_Z),
+            half: FOOT_HALF,
+            round: FOOT_ROUND,
+        },
+        an,
+        seg(S::FootL, S::FootR),
+        0.025,
+    );
 }
 
 /// Eyes, only in the pieces version: half sunk into the face.
