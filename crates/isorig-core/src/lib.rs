@@ -26,6 +26,7 @@ pub mod mannequin;
 pub mod mesh;
 pub mod options;
 pub mod pipeline;
+pub mod rig;
 pub mod skeleton;
 pub mod skin;
 pub mod surfaces;

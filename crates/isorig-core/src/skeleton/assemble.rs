@@ -1,140 +1,14 @@
-//! The named humanoid skeleton: the 22 canonical joints of the bench protocol,
-//! their parents, and the skeleton file format.
+//! Placing the 22 named joints from what the earlier stages found: the
+//! limbs' joints, the torso's centreline and the levels where the arms and
+//! legs branch off.
 
+use super::proportions::proportion_warnings;
+use super::{joint_index, Features};
 use crate::centreline::Centreline;
 use crate::error::{Error, Refusal};
 use crate::limbs::joints::Rule;
 use crate::limbs::Limb;
 use glam::Vec3;
-use serde::Serialize;
-use std::collections::BTreeMap;
-
-/// The canonical joints, parents before children. `parent` of each is in [`JOINT_PARENTS`].
-pub const JOINT_NAMES: [&str; 22] = [
-    "pelvis",
-    "spine",
-    "chest",
-    "neck",
-    "head",
-    "head_top",
-    "shoulder_l",
-    "elbow_l",
-    "wrist_l",
-    "hand_tip_l",
-    "shoulder_r",
-    "elbow_r",
-    "wrist_r",
-    "hand_tip_r",
-    "hip_l",
-    "knee_l",
-    "ankle_l",
-    "toe_tip_l",
-    "hip_r",
-    "knee_r",
-    "ankle_r",
-    "toe_tip_r",
-];
-
-/// Parent of each entry of [`JOINT_NAMES`] (same order).
-pub const JOINT_PARENTS: [Option<&str>; 22] = [
-    None,
-    Some("pelvis"),
-    Some("spine"),
-    Some("chest"),
-    Some("neck"),
-    Some("head"),
-    Some("chest"),
-    Some("shoulder_l"),
-    Some("elbow_l"),
-    Some("wrist_l"),
-    Some("chest"),
-    Some("shoulder_r"),
-    Some("elbow_r"),
-    Some("wrist_r"),
-    Some("pelvis"),
-    Some("hip_l"),
-    Some("knee_l"),
-    Some("ankle_l"),
-    Some("pelvis"),
-    Some("hip_r"),
-    Some("knee_r"),
-    Some("ankle_r"),
-];
-
-/// Index of a canonical joint in [`JOINT_NAMES`].
-pub fn joint_index(name: &str) -> Option<usize> {
-    JOINT_NAMES.iter().position(|n| *n == name)
-}
-
-/// One joint of the output skeleton.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Joint {
-    pub name: &'static str,
-    pub parent: Option<&'static str>,
-    /// In the input's frame and units.
-    pub position: [f32; 3],
-}
-
-/// The five extremities found on the surface, in the input's frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Features {
-    pub head: [f32; 3],
-    pub hand_l: [f32; 3],
-    pub hand_r: [f32; 3],
-    pub foot_l: [f32; 3],
-    pub foot_r: [f32; 3],
-}
-
-/// The skeleton file of the bench protocol (`format: isorig-skeleton`, version 1).
-#[derive(Debug, Clone, Serialize)]
-pub struct Skeleton {
-    pub format: &'static str,
-    pub version: u32,
-    pub units: &'static str,
-    pub joints: Vec<Joint>,
-    pub features: Features,
-    pub timings_ms: BTreeMap<String, f64>,
-    /// Things that went less than well but did not stop the extraction.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub warnings: Vec<String>,
-}
-
-impl Skeleton {
-    /// Build from joint positions in [`JOINT_NAMES`] order.
-    pub fn from_positions(positions: &[Vec3; 22], features: Features) -> Skeleton {
-        let joints = JOINT_NAMES
-            .iter()
-            .zip(JOINT_PARENTS.iter())
-            .zip(positions.iter())
-            .map(|((name, parent), p)| Joint {
-                name,
-                parent: *parent,
-                position: p.to_array(),
-            })
-            .collect();
-        Skeleton {
-            format: "isorig-skeleton",
-            version: 1,
-            units: "same as the input",
-            joints,
-            features,
-            timings_ms: BTreeMap::new(),
-            warnings: Vec::new(),
-        }
-    }
-
-    pub fn joint(&self, name: &str) -> Option<Vec3> {
-        self.joints
-            .iter()
-            .find(|j| j.name == name)
-            .map(|j| Vec3::from_array(j.position))
-    }
-
-    pub fn to_json(&self) -> String {
-        // Serialising plain numbers and strings cannot fail.
-        serde_json::to_string_pretty(self).unwrap_or_default()
-    }
-}
 
 /// Proportions that place the joints the isolines do not mark, measured on
 /// artist rigs (Mixamo and MakeHuman characters, many poses) and kept as named
@@ -177,13 +51,14 @@ pub struct BodyParts<'a> {
     pub leg_separation: f32,
     /// Head-field levels at which the two arms separate (the armpits).
     pub arm_separation: [f32; 2],
-    /// Weigh each elbow with the arm's proportions (see [`elbow`]); off for
+    /// Weigh each elbow with the arm's proportions (see `elbow`); off for
     /// the paper's method and its baselines, which place the elbow by the
     /// centreline alone.
     pub elbows_by_proportion: bool,
 }
 
-/// Joint positions in [`JOINT_NAMES`] order, the named extremities, and warnings.
+/// Joint positions in [`JOINT_NAMES`](super::JOINT_NAMES) order, the named
+/// extremities, and warnings.
 pub struct Assembled {
     pub joints: [Vec3; 22],
     pub features: Features,
@@ -239,7 +114,7 @@ const UPPER_ARM_SKIP: f32 = 0.025;
 /// halfway from the wrist to the shoulder (0.48–0.51 of the way), so one
 /// estimate is the point of the centreline past the wrist that is as far from
 /// the wrist as from the shoulder. The other is where the centreline bends
-/// ([`crate::joints`]). A straight arm shows no bend, and its elbow is the
+/// ([`crate::limbs::joints`]). A straight arm shows no bend, and its elbow is the
 /// halfway point. A bent arm's elbow is the mean of the two, since each
 /// alone can be thrown: the bend by armour plates, which make the centreline
 /// zigzag, and the halfway point by an error in the shoulder or the wrist.
@@ -249,7 +124,7 @@ fn elbow(arm: &Limb, shoulder: Vec3) -> Vec3 {
     let bend = arm.proximal.position;
     let Some(halfway) = halfway_along(arm, shoulder) else {
         // A centreline that stops short of the elbow (the arm hangs joined
-        // to the body above it) left the bend at its last section: the
+        // to the body above it) leaves the bend at its last section: the
         // point as far from the wrist as from the shoulder on the forearm's
         // line, carried on past its end, is nearer; without a forearm
         // pointing back towards the shoulder, the halfway point of the
@@ -308,8 +183,9 @@ fn forearm_carried_on(arm: &Limb, shoulder: Vec3) -> Option<Vec3> {
 /// wrist, as a share of the way from the wrist to the shoulder, whose line
 /// is carried on. The mannequin with its upper arm against its side traces
 /// 0.44-0.45; a soldier walking, its arm joined to its armour, 0.18, and
-/// that short stretch curves in towards the body (carried on, it put the
-/// elbow inside the chest, 8 % off; halfway to the shoulder, 1 %).
+/// that short stretch curves in towards the body: carried on, its line puts
+/// the elbow inside the chest, while the halfway point to the shoulder lies
+/// near the true elbow.
 const FOREARM_TRACED: f32 = 0.3;
 
 /// The level of the armpits for the trunk's proportions: midway between the
@@ -337,56 +213,156 @@ const ARMPITS_APART: f32 = 0.2;
 /// (facing +Z with +Y up, its left hand is at +X). Each limb takes the side its
 /// root lies on, so crossed hands or feet do not swap names.
 pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
-    use proportion::*;
     let mut warnings = Vec::new();
     let limbs = parts.limbs;
     if limbs.len() != 4 {
         return Err(Error::NotHuman(Refusal::NotFourLimbs));
     }
-    let tip = |i: usize| limbs[i].tip_point;
-    let [first_armpit, second_armpit] = {
-        let [a, b] = parts.arm_separation;
-        [a.min(b), a.max(b)]
+    let line = TrunkLine::new(parts);
+    let trunk = trunk_joints(&line)?;
+    let left = left_of(limbs, trunk.up, &mut warnings);
+    let sides = Sides {
+        arms: left_then_right(limbs, left, 0, 1),
+        legs: left_then_right(limbs, left, 2, 3),
     };
-    let crotch = parts.leg_separation;
-    let armpit = trunk_armpit(first_armpit, second_armpit, crotch);
-    // Between the two armpits the torso's cut still holds one arm, and its centre
-    // swings towards it; across that stretch (with a margin) the line is taken
-    // straight from just above the first armpit to just below the second.
-    let (calm_above, calm_below) = (
-        0.95 * first_armpit,
-        second_armpit + 0.08 * (crotch - second_armpit),
-    );
-    let line_at = |level: f32| {
+    let shoulders = shoulders(parts, &line, &trunk, left, &sides);
+    let hips = hips(limbs, &trunk, left, &sides);
+    let head_top = head_top(parts, &trunk, line.crotch);
+    let joints = named_joints(parts, &trunk, head_top, &shoulders, &hips, &sides);
+    let tip = |i: usize| limbs[i].tip_point;
+    let features = Features {
+        head: head_top.to_array(),
+        hand_l: tip(sides.arms[0]).to_array(),
+        hand_r: tip(sides.arms[1]).to_array(),
+        foot_l: tip(sides.legs[0]).to_array(),
+        foot_r: tip(sides.legs[1]).to_array(),
+    };
+    let limb_names = limb_names(&sides);
+    warnings.extend(limb_warnings(limbs, limb_names));
+    warnings.extend(proportion_warnings(&joints));
+    Ok(Assembled {
+        joints,
+        features,
+        limb_names,
+        warnings,
+    })
+}
+
+/// The torso's centreline, read at levels of the head's distance field
+/// relative to the armpits and the crotch.
+struct TrunkLine<'a> {
+    torso: &'a Centreline,
+    /// Head-field level of the legs' separation.
+    crotch: f32,
+    /// Head-field level of the armpits for the trunk's proportions ([`trunk_armpit`]).
+    armpit: f32,
+    /// The stretch between the two armpits across which the line is straight
+    /// (see [`TrunkLine::new`]).
+    calm_above: f32,
+    calm_below: f32,
+}
+
+impl<'a> TrunkLine<'a> {
+    fn new(parts: &BodyParts<'a>) -> TrunkLine<'a> {
+        let [first_armpit, second_armpit] = {
+            let [a, b] = parts.arm_separation;
+            [a.min(b), a.max(b)]
+        };
+        let crotch = parts.leg_separation;
+        let armpit = trunk_armpit(first_armpit, second_armpit, crotch);
+        // Between the two armpits the torso's cut still holds one arm, and its centre
+        // swings towards it; across that stretch (with a margin) the line is taken
+        // straight from just above the first armpit to just below the second.
+        let (calm_above, calm_below) = (
+            0.95 * first_armpit,
+            second_armpit + 0.08 * (crotch - second_armpit),
+        );
+        TrunkLine {
+            torso: parts.torso,
+            crotch,
+            armpit,
+            calm_above,
+            calm_below,
+        }
+    }
+
+    /// The point of the line at a head-field level.
+    fn at(&self, level: f32) -> Option<Vec3> {
+        let (calm_above, calm_below) = (self.calm_above, self.calm_below);
         if level > calm_above && level < calm_below {
             let (a, b) = (
-                point_at(parts.torso, calm_above)?,
-                point_at(parts.torso, calm_below)?,
+                point_at(self.torso, calm_above)?,
+                point_at(self.torso, calm_below)?,
             );
             Some(a.lerp(b, (level - calm_above) / (calm_below - calm_above)))
         } else {
-            point_at(parts.torso, level)
+            point_at(self.torso, level)
         }
-    };
-    let torso_at = |fraction: f32| line_at(fraction * crotch);
-    let below_armpit = |fraction: f32| line_at(armpit + fraction * (crotch - armpit));
-    let (Some(neck), Some(pelvis)) = (torso_at(NECK), below_armpit(PELVIS_ARMPIT_TO_CROTCH)) else {
+    }
+
+    /// The point at a fraction of the crotch's level.
+    fn of_crotch(&self, fraction: f32) -> Option<Vec3> {
+        self.at(fraction * self.crotch)
+    }
+
+    /// The point a fraction of the way from the armpits to the crotch.
+    fn below_armpit(&self, fraction: f32) -> Option<Vec3> {
+        self.at(self.armpit + fraction * (self.crotch - self.armpit))
+    }
+}
+
+/// The joints on the torso's centreline, the trunk's up and its length.
+struct Trunk {
+    pelvis: Vec3,
+    spine: Vec3,
+    chest: Vec3,
+    neck: Vec3,
+    head: Vec3,
+    /// From the pelvis to the neck, unit length.
+    up: Vec3,
+    /// Pelvis to neck, straight-line.
+    torso_length: f32,
+}
+
+fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
+    use proportion::*;
+    let (Some(neck), Some(pelvis)) = (
+        line.of_crotch(NECK),
+        line.below_armpit(PELVIS_ARMPIT_TO_CROTCH),
+    ) else {
         return Err(Error::NotHuman(Refusal::NoTorso));
     };
     let torso_length = neck.distance(pelvis);
     let up = (neck - pelvis)
         .try_normalize()
         .ok_or(Error::NotHuman(Refusal::TorsoWithoutLength))?;
-    let head = torso_at(HEAD).unwrap_or(neck);
-    let chest = line_at(CHEST_OF_ARMPIT * armpit).unwrap_or(neck.lerp(pelvis, 0.4));
-    let spine = below_armpit(SPINE_ARMPIT_TO_CROTCH).unwrap_or(neck.lerp(pelvis, 0.7));
-    let flat = |v: Vec3| v - up * v.dot(up);
+    let head = line.of_crotch(HEAD).unwrap_or(neck);
+    let chest = line
+        .at(CHEST_OF_ARMPIT * line.armpit)
+        .unwrap_or(neck.lerp(pelvis, 0.4));
+    let spine = line
+        .below_armpit(SPINE_ARMPIT_TO_CROTCH)
+        .unwrap_or(neck.lerp(pelvis, 0.7));
+    Ok(Trunk {
+        pelvis,
+        spine,
+        chest,
+        neck,
+        head,
+        up,
+        torso_length,
+    })
+}
 
+/// The character's left: up × forward, forward from the legs
+/// ([`forward_of_legs`]). Where the legs give no forward, any direction
+/// across `up`, and a warning.
+fn left_of(limbs: &[Limb], up: Vec3, warnings: &mut Vec<String>) -> Vec3 {
     let legs = [2, 3].map(|i| LegPoints {
         root: limbs[i].root,
         knee: limbs[i].proximal.position,
         ankle: limbs[i].distal.position,
-        tip: tip(i),
+        tip: limbs[i].tip_point,
     });
     let forward = forward_of_legs(&legs, up);
     let forward = forward.try_normalize().unwrap_or_else(|| {
@@ -394,36 +370,70 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             .push("the feet give no forward direction; left and right may be swapped".to_string());
         up.any_orthonormal_vector()
     });
-    let left = up.cross(forward);
-    // Each limb takes the side its root (where it leaves the trunk) lies on.
-    let side_of = |a: usize, b: usize| {
-        if (limbs[a].root - limbs[b].root).dot(left) >= 0.0 {
-            [a, b]
-        } else {
-            [b, a]
-        }
-    };
-    let arm_left = side_of(0, 1);
-    let leg_left = side_of(2, 3);
+    up.cross(forward)
+}
 
-    // Shoulders and hips sit at fixed places on the trunk, out to either side:
-    // they are pivots, so they do not follow where the arm or thigh points.
-    let shoulder_base = line_at(SHOULDER_OF_ARMPIT * armpit).unwrap_or(neck);
-    let hip_base = pelvis + up * HIP_HEIGHT * torso_length;
-    let lateral = |base: Vec3, side: Vec3, sign: f32, fraction: f32| {
-        base + side * sign * fraction * torso_length
-    };
+/// Indices into `BodyParts::limbs` of the arms and of the legs, left first.
+struct Sides {
+    arms: [usize; 2],
+    legs: [usize; 2],
+}
+
+/// Limbs `a` and `b`, left first: each limb takes the side its root (where
+/// it leaves the trunk) lies on.
+fn left_then_right(limbs: &[Limb], left: Vec3, a: usize, b: usize) -> [usize; 2] {
+    if (limbs[a].root - limbs[b].root).dot(left) >= 0.0 {
+        [a, b]
+    } else {
+        [b, a]
+    }
+}
+
+/// A point out to one side of the trunk. Shoulders and hips sit at fixed
+/// places on the trunk, out to either side: they are pivots, so they do not
+/// follow where the arm or thigh points.
+fn lateral(base: Vec3, side: Vec3, sign: f32, fraction: f32, torso_length: f32) -> Vec3 {
+    base + side * sign * fraction * torso_length
+}
+
+/// The two shoulders, in the order of the arms in `BodyParts::limbs`.
+fn shoulders(
+    parts: &BodyParts,
+    line: &TrunkLine,
+    trunk: &Trunk,
+    left: Vec3,
+    sides: &Sides,
+) -> [Vec3; 2] {
+    use proportion::*;
+    let (limbs, up, torso_length) = (parts.limbs, trunk.up, trunk.torso_length);
+    let arm_left = sides.arms;
+    let flat = |v: Vec3| v - up * v.dot(up);
+    let shoulder_base = line
+        .at(SHOULDER_OF_ARMPIT * line.armpit)
+        .unwrap_or(trunk.neck);
     // The shoulders' line also follows the arms' roots: a trunk that twists
     // or bends sideways turns the shoulders away from the feet's frame. Half
     // and half, since either alone can be thrown (the roots by a shoulder
-    // pad, the feet by a kick); on the bench the mix is the closer of the three.
+    // pad, the feet by a kick); on the bench the mix comes closer than either.
     let between_arms = flat(limbs[arm_left[0]].root - limbs[arm_left[1]].root);
     let shoulder_side = (left + between_arms.normalize_or_zero())
         .try_normalize()
         .unwrap_or(left);
     let mut shoulders = [Vec3::ZERO; 2];
-    shoulders[arm_left[0]] = lateral(shoulder_base, shoulder_side, 1.0, SHOULDER_LATERAL);
-    shoulders[arm_left[1]] = lateral(shoulder_base, shoulder_side, -1.0, SHOULDER_LATERAL);
+    shoulders[arm_left[0]] = lateral(
+        shoulder_base,
+        shoulder_side,
+        1.0,
+        SHOULDER_LATERAL,
+        torso_length,
+    );
+    shoulders[arm_left[1]] = lateral(
+        shoulder_base,
+        shoulder_side,
+        -1.0,
+        SHOULDER_LATERAL,
+        torso_length,
+    );
     // Then each is moved onto its upper arm's axis, where the arm gives one
     // (see [`on_upper_arm`]).
     for (arm, shoulder) in shoulders.iter_mut().enumerate() {
@@ -435,9 +445,17 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             *shoulder += step;
         }
     }
+    shoulders
+}
+
+/// The two hips, in the order of the legs in `BodyParts::limbs`.
+fn hips(limbs: &[Limb], trunk: &Trunk, left: Vec3, sides: &Sides) -> [Vec3; 2] {
+    use proportion::*;
+    let leg_left = sides.legs;
+    let hip_base = trunk.pelvis + trunk.up * HIP_HEIGHT * trunk.torso_length;
     let mut hips = [Vec3::ZERO; 2];
-    hips[leg_left[0] - 2] = lateral(hip_base, left, 1.0, HIP_LATERAL);
-    hips[leg_left[1] - 2] = lateral(hip_base, left, -1.0, HIP_LATERAL);
+    hips[leg_left[0] - 2] = lateral(hip_base, left, 1.0, HIP_LATERAL, trunk.torso_length);
+    hips[leg_left[1] - 2] = lateral(hip_base, left, -1.0, HIP_LATERAL, trunk.torso_length);
     // The thigh is about as long as the shank (on every rig measured the knee
     // is 0.48-0.51 of the way from the ankle to the hip), which gives a second
     // hip: at the shank's length from the knee, towards the first. The trunk's
@@ -452,36 +470,59 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         let by_thigh = knee + (*hip - knee).normalize_or_zero() * knee.distance(ankle);
         *hip = hip.lerp(by_thigh, HIP_BY_THIGH);
     }
+    hips
+}
 
+/// The top of the head: the point of the head (above the neck's level)
+/// farthest along the line from the chest to the head. The extremity the
+/// geodesics found is the head's farthest point from the body's middle,
+/// which on a helmet with a visor, or a face with a long chin, can be the chin.
+fn head_top(parts: &BodyParts, trunk: &Trunk, crotch: f32) -> Vec3 {
+    let dir = (trunk.head - trunk.chest)
+        .try_normalize()
+        .unwrap_or(trunk.up);
+    let neck_level = proportion::NECK * crotch;
+    parts
+        .positions
+        .iter()
+        .zip(parts.from_head)
+        .filter(|(_, f)| **f < neck_level)
+        .map(|(p, _)| *p)
+        .max_by(|a, b| {
+            (*a - trunk.neck)
+                .dot(dir)
+                .total_cmp(&(*b - trunk.neck).dot(dir))
+        })
+        .unwrap_or(parts.head_top)
+}
+
+/// All 22 joints in [`JOINT_NAMES`](super::JOINT_NAMES) order.
+fn named_joints(
+    parts: &BodyParts,
+    trunk: &Trunk,
+    head_top: Vec3,
+    shoulders: &[Vec3; 2],
+    hips: &[Vec3; 2],
+    sides: &Sides,
+) -> [Vec3; 22] {
+    let limbs = parts.limbs;
+    let tip = |i: usize| limbs[i].tip_point;
     let mut joints = [Vec3::ZERO; 22];
     let mut set = |name: &str, p: Vec3| {
         if let Some(i) = joint_index(name) {
             joints[i] = p;
         }
     };
-    set("pelvis", pelvis);
-    set("spine", spine);
-    set("chest", chest);
-    set("neck", neck);
-    set("head", head);
-    // The top of the head: the point of the head (above the neck's level)
-    // farthest along the line from the chest to the head. The extremity the
-    // geodesics found is the head's farthest point from the body's middle,
-    // which on a helmet with a visor, or a face with a long chin, can be the chin.
-    let head_top = {
-        let dir = (head - chest).try_normalize().unwrap_or(up);
-        let neck_level = NECK * crotch;
-        parts
-            .positions
-            .iter()
-            .zip(parts.from_head)
-            .filter(|(_, f)| **f < neck_level)
-            .map(|(p, _)| *p)
-            .max_by(|a, b| (*a - neck).dot(dir).total_cmp(&(*b - neck).dot(dir)))
-            .unwrap_or(parts.head_top)
-    };
+    set("pelvis", trunk.pelvis);
+    set("spine", trunk.spine);
+    set("chest", trunk.chest);
+    set("neck", trunk.neck);
+    set("head", trunk.head);
     set("head_top", head_top);
-    for (side, (arm, leg)) in ["l", "r"].iter().zip(arm_left.iter().zip(leg_left.iter())) {
+    for (side, (arm, leg)) in ["l", "r"]
+        .iter()
+        .zip(sides.arms.iter().zip(sides.legs.iter()))
+    {
         let (a, l) = (&limbs[*arm], &limbs[*leg]);
         set(&format!("shoulder_{side}"), shoulders[*arm]);
         let elbow = if parts.elbows_by_proportion {
@@ -497,21 +538,25 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         set(&format!("ankle_{side}"), l.distal.position);
         set(&format!("toe_tip_{side}"), tip(*leg));
     }
-    let features = Features {
-        head: head_top.to_array(),
-        hand_l: tip(arm_left[0]).to_array(),
-        hand_r: tip(arm_left[1]).to_array(),
-        foot_l: tip(leg_left[0]).to_array(),
-        foot_r: tip(leg_left[1]).to_array(),
-    };
+    joints
+}
+
+/// The name of each of `BodyParts::limbs`: `arm_l`, `arm_r`, `leg_l` or `leg_r`.
+fn limb_names(sides: &Sides) -> [&'static str; 4] {
     let mut limb_names = [""; 4];
-    limb_names[arm_left[0]] = "arm_l";
-    limb_names[arm_left[1]] = "arm_r";
-    limb_names[leg_left[0]] = "leg_l";
-    limb_names[leg_left[1]] = "leg_r";
-    // A joint whose limb's centreline does not reach its search range was placed
-    // by proportion alone: say so. (A straight elbow placed by proportion, on a
-    // full centreline, is the rule working as meant.)
+    limb_names[sides.arms[0]] = "arm_l";
+    limb_names[sides.arms[1]] = "arm_r";
+    limb_names[sides.legs[0]] = "leg_l";
+    limb_names[sides.legs[1]] = "leg_r";
+    limb_names
+}
+
+/// A joint whose limb's centreline does not reach its search range was placed
+/// by proportion alone: say so. (A straight elbow placed by proportion, on a
+/// full centreline, is the rule working as meant.) A limb cut free where it
+/// rests on the body has an estimated tip: say that too.
+fn limb_warnings(limbs: &[Limb], limb_names: [&'static str; 4]) -> Vec<String> {
+    let mut warnings = Vec::new();
     for (limb, name) in limbs.iter().zip(limb_names) {
         let side = if name.ends_with('l') { "left" } else { "right" };
         let (limb_name, end, distal, proximal) = if name.starts_with("arm") {
@@ -532,13 +577,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
             }
         }
     }
-    warnings.extend(proportion_warnings(&joints));
-    Ok(Assembled {
-        joints,
-        features,
-        limb_names,
-        warnings,
-    })
+    warnings
 }
 
 /// Where a leg leaves the trunk, its knee, ankle and toe tip.
@@ -555,9 +594,10 @@ struct LegPoints {
 /// a bent knee sticks out forward of the line from the leg's root to its
 /// ankle. Where the feet point opposite ways and the knees are bent, a foot
 /// that points against the knees (a runner's back foot, kicked up behind) is
-/// not heard: summed, the cues left a runner's forward 34 degrees to one side
-/// and its legs on the wrong sides. Feet turned out in a V, knees straight,
-/// also point more than 90 degrees apart, and both are heard.
+/// not heard: summed with it, the cues can turn a runner's forward 34
+/// degrees to one side, enough to put its legs on the wrong sides. Feet
+/// turned out in a V, knees straight, also point more than 90 degrees
+/// apart, and both are heard.
 fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
     let flat = |v: Vec3| v - up * v.dot(up);
     let feet = legs.each_ref().map(|leg| {
@@ -581,153 +621,9 @@ fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
 /// at 0.18; straight legs are near 0.
 const KNEES_BENT: f32 = 0.1;
 
-/// Left and right limbs of a human are equally long, and the arms (shoulder
-/// to wrist) are 0.54–0.69 as long as the legs (hip to ankle) in the artists'
-/// rigs of the bench (skeletons found by isorig that are right come out at
-/// 0.41–0.68). A skeleton far outside that is likely wrong somewhere the
-/// checks on the extremities cannot see (armour taken for a hand, hands that
-/// cross or rest on the body and end short). Lengths are summed over the
-/// bones, so they do not change with the pose.
-struct Proportions {
-    /// How much the left and right arms, then legs, differ, as a share of the longer.
-    sides_differ: [f32; 2],
-    arms_to_legs: f32,
-    /// The trunk (pelvis to neck, through the spine and chest) over a leg.
-    trunk_to_legs: f32,
-}
-
-impl Proportions {
-    fn of(joints: &[Vec3; 22]) -> Proportions {
-        // A name that is not a joint's gives NaN, which no skeleton passes.
-        let at = |name: &str| joint_index(name).map_or(Vec3::NAN, |i| joints[i]);
-        let chain = |names: [&str; 3]| {
-            at(names[0]).distance(at(names[1])) + at(names[1]).distance(at(names[2]))
-        };
-        let arms = [
-            chain(["shoulder_l", "elbow_l", "wrist_l"]),
-            chain(["shoulder_r", "elbow_r", "wrist_r"]),
-        ];
-        let legs = [
-            chain(["hip_l", "knee_l", "ankle_l"]),
-            chain(["hip_r", "knee_r", "ankle_r"]),
-        ];
-        let differ = |pair: [f32; 2]| {
-            (pair[0] - pair[1]).abs() / pair[0].max(pair[1]).max(f32::MIN_POSITIVE)
-        };
-        let trunk = chain(["pelvis", "spine", "chest"]) + at("chest").distance(at("neck"));
-        Proportions {
-            sides_differ: [differ(arms), differ(legs)],
-            arms_to_legs: (arms[0] + arms[1]) / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
-            trunk_to_legs: 2.0 * trunk / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
-        }
-    }
-
-    /// How far outside a human's proportions, 0 inside them; infinite for
-    /// lengths that are not numbers.
-    fn excess(&self) -> f32 {
-        let all = [
-            self.sides_differ[0],
-            self.sides_differ[1],
-            self.arms_to_legs,
-        ];
-        if !all.iter().all(|x| x.is_finite()) {
-            return f32::INFINITY;
-        }
-        let sides: f32 = self
-            .sides_differ
-            .iter()
-            .map(|d| (d - SIDES_DIFFER).max(0.0))
-            .sum();
-        let ratio = (ARMS_TO_LEGS.0 - self.arms_to_legs).max(0.0)
-            + (self.arms_to_legs - ARMS_TO_LEGS.1).max(0.0);
-        sides + ratio
-    }
-}
-
-/// How far a skeleton's limbs are from a human's proportions (see
-/// [`proportion_warnings`]): 0 when they are within them, more the farther out.
-pub fn disproportion(joints: &[Vec3; 22]) -> f32 {
-    Proportions::of(joints).excess()
-}
-
-/// Why a skeleton cannot be a human's, if it cannot: a trunk far too short
-/// for its legs, which no pose changes, means the extremities were named
-/// wrong (arms lying against the body along their length hid the hands, and
-/// a hand was taken for the head).
-pub fn implausible(joints: &[Vec3; 22]) -> Option<Refusal> {
-    let p = Proportions::of(joints);
-    (p.trunk_to_legs < TRUNK_TO_LEGS).then_some(Refusal::TrunkTooShort(p.trunk_to_legs))
-}
-
-/// See [`implausible`]: the shortest trunk (pelvis to neck) for a leg (hip
-/// to ankle). Skeletons that are right come out at 0.43-0.94 on the bench
-/// and 0.53-0.69 on the mannequin bench; the mannequin in pieces with its
-/// arms lowered 48° onto its sides, a hand named the head, at 0.27.
-const TRUNK_TO_LEGS: f32 = 0.3;
-
-/// What is said when a skeleton's limbs are far from a human's proportions,
-/// so the user is told to look.
-pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
-    let p = Proportions::of(joints);
-    let mut warnings = Vec::new();
-    let limbs = [
-        (
-            "arms",
-            "shoulder to wrist",
-            "a hand may have been found on armour or clothing, or an elbow misplaced",
-        ),
-        (
-            "legs",
-            "hip to ankle",
-            "a foot may have been found on clothing, or a knee misplaced",
-        ),
-    ];
-    for (difference, (limb, span, cause)) in p.sides_differ.into_iter().zip(limbs) {
-        if difference > SIDES_DIFFER {
-            warnings.push(format!(
-                "the left and right {limb} differ in length by {:.0} % ({span}): {cause}; check the {limb}",
-                100.0 * difference
-            ));
-        }
-    }
-    if p.arms_to_legs < ARMS_TO_LEGS.0 {
-        warnings.push(format!(
-            "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): the hands may be joined or resting on the body and found short of their ends; check the hands",
-            100.0 * p.arms_to_legs
-        ));
-    } else if p.arms_to_legs > ARMS_TO_LEGS.1 {
-        warnings.push(format!(
-            "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): check the hands and feet",
-            100.0 * p.arms_to_legs
-        ));
-    }
-    warnings
-}
-
-/// See [`proportion_warnings`]: the largest difference between the left and
-/// right limbs, as a share of the longer, before a warning. Rigs that are
-/// right come out within 0.23 on the bench (a soldier of armour plates).
-const SIDES_DIFFER: f32 = 0.35;
-
-/// See [`proportion_warnings`]: the arms' length over the legs' outside which
-/// a warning is given. The artists' rigs of the bench are at 0.54-0.69, the
-/// skeletons isorig finds right on it at 0.41-0.68.
-const ARMS_TO_LEGS: (f32, f32) = (0.35, 1.0);
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn every_parent_comes_before_its_child() {
-        for (i, parent) in JOINT_PARENTS.iter().enumerate() {
-            if let Some(p) = parent {
-                let pi = joint_index(p).unwrap();
-                assert!(pi < i, "{} before {}", p, JOINT_NAMES[i]);
-            }
-        }
-        assert_eq!(JOINT_PARENTS.iter().filter(|p| p.is_none()).count(), 1);
-    }
 
     /// An arm along +X from the hand tip at 0 to the shoulder at 0.6: its
     /// centreline has a section every 0.02, the wrist at 0.1 and a bend
@@ -820,31 +716,6 @@ mod tests {
         assert!((trunk_armpit(0.7, 1.05, 1.18) - 0.7).abs() < 1e-6);
     }
 
-    /// A standing figure 1.8 tall (y up, x to its left), arms hanging: arms
-    /// 0.55 long from shoulder to wrist, legs 0.85 from hip to ankle.
-    fn standing() -> [Vec3; 22] {
-        let mut joints = [Vec3::ZERO; 22];
-        for (side, x) in [("l", 1.0f32), ("r", -1.0)] {
-            let at = [
-                ("shoulder", 0.18, 1.45),
-                ("elbow", 0.2, 1.15),
-                ("wrist", 0.21, 0.9),
-                ("hip", 0.1, 0.95),
-                ("knee", 0.1, 0.52),
-                ("ankle", 0.1, 0.1),
-            ];
-            for (name, out, height) in at {
-                let i = joint_index(&format!("{name}_{side}")).unwrap();
-                joints[i] = Vec3::new(x * out, height, 0.0);
-            }
-        }
-        joints
-    }
-
-    fn set(joints: &mut [Vec3; 22], name: &str, p: Vec3) {
-        joints[joint_index(name).unwrap()] = p;
-    }
-
     #[test]
     fn a_runner_faces_the_way_its_knees_bend_when_its_feet_disagree() {
         // Facing -z, y up, in mid-stride: the front leg reaches forward with
@@ -897,111 +768,6 @@ mod tests {
         assert!(
             forward.angle_between(Vec3::NEG_Z).to_degrees() < 1.0,
             "{forward:?}"
-        );
-    }
-
-    #[test]
-    fn a_well_proportioned_figure_gets_no_warning_in_any_pose_or_size() {
-        assert!(proportion_warnings(&standing()).is_empty());
-        // The left elbow bent 90 degrees, the right arm raised: the same bones.
-        let mut posed = standing();
-        let elbow = Vec3::new(0.2, 1.15, 0.0);
-        set(&mut posed, "wrist_l", elbow + Vec3::new(0.0, 0.0, 0.25));
-        set(&mut posed, "elbow_r", Vec3::new(-0.18, 1.75, 0.0));
-        set(&mut posed, "wrist_r", Vec3::new(-0.18, 2.0, 0.0));
-        let turned = glam::Quat::from_rotation_z(1.0);
-        let far = posed.map(|p| turned * p * 40.0 + Vec3::splat(7.0));
-        assert!(proportion_warnings(&posed).is_empty());
-        assert!(proportion_warnings(&far).is_empty());
-    }
-
-    #[test]
-    fn an_arm_much_shorter_than_the_other_is_told() {
-        // The right "hand" found on a shoulder plate: its wrist just below the shoulder.
-        let mut joints = standing();
-        set(&mut joints, "elbow_r", Vec3::new(-0.2, 1.35, 0.0));
-        set(&mut joints, "wrist_r", Vec3::new(-0.2, 1.25, 0.0));
-        let warnings = proportion_warnings(&joints);
-        assert_eq!(warnings.len(), 1, "{warnings:?}");
-        assert!(
-            warnings[0].contains("left and right arms differ in length by 6"),
-            "{warnings:?}"
-        );
-    }
-
-    #[test]
-    fn arms_too_short_for_the_legs_are_told() {
-        // Hands crossed over the head, both found where the forearms cross.
-        let mut joints = standing();
-        for (side, x) in [("l", 1.0f32), ("r", -1.0)] {
-            set(
-                &mut joints,
-                &format!("elbow_{side}"),
-                Vec3::new(x * 0.25, 1.55, 0.0),
-            );
-            set(
-                &mut joints,
-                &format!("wrist_{side}"),
-                Vec3::new(x * 0.25, 1.6, 0.0),
-            );
-        }
-        let warnings = proportion_warnings(&joints);
-        assert_eq!(warnings.len(), 1, "{warnings:?}");
-        assert!(
-            warnings[0].starts_with("the arms come out 20 %"),
-            "{warnings:?}"
-        );
-    }
-
-    #[test]
-    fn disproportion_grows_with_how_far_out_the_limbs_are() {
-        assert_eq!(disproportion(&standing()), 0.0);
-        let mut lost = standing();
-        set(&mut lost, "knee_l", Vec3::NAN);
-        assert_eq!(disproportion(&lost), f32::INFINITY);
-        let with_forearm = |wrist_height: f32| {
-            let mut joints = standing();
-            set(&mut joints, "wrist_r", Vec3::new(-0.2, wrist_height, 0.0));
-            disproportion(&joints)
-        };
-        // The right arm 0.55 long, then 0.35 (36 % shorter), then 0.31.
-        assert_eq!(with_forearm(0.9), 0.0);
-        assert!(with_forearm(1.1) > 0.0);
-        assert!(with_forearm(1.14) > with_forearm(1.1));
-    }
-
-    #[test]
-    fn a_trunk_far_too_short_for_the_legs_is_no_human() {
-        let mut joints = standing();
-        for (name, height) in [
-            ("pelvis", 0.95),
-            ("spine", 1.1),
-            ("chest", 1.3),
-            ("neck", 1.5),
-        ] {
-            set(&mut joints, name, Vec3::new(0.0, height, 0.0));
-        }
-        // Trunk 0.55, legs 0.85.
-        assert_eq!(implausible(&joints), None);
-        // Trunk 0.2: a hand taken for the head leaves the neck low.
-        for (name, height) in [("spine", 1.0), ("chest", 1.05), ("neck", 1.15)] {
-            set(&mut joints, name, Vec3::new(0.0, height, 0.0));
-        }
-        let why = implausible(&joints).expect("refused").to_string();
-        assert!(why.starts_with("its trunk comes out 24 %"), "{why}");
-    }
-
-    #[test]
-    fn a_leg_much_shorter_than_the_other_is_told() {
-        let mut joints = standing();
-        set(&mut joints, "knee_r", Vec3::new(-0.1, 0.8, 0.0));
-        set(&mut joints, "ankle_r", Vec3::new(-0.1, 0.6, 0.0));
-        let warnings = proportion_warnings(&joints);
-        assert!(
-            warnings
-                .iter()
-                .any(|w| w.contains("left and right legs differ")),
-            "{warnings:?}"
         );
     }
 }
