@@ -4,9 +4,9 @@
 //! the release profile). Prints markdown tables:
 //!
 //! 1. the T-pose mannequin at about 15k vertices, then midpoint-subdivided
-//!    (4 to 1) to about 60k, 250k and 1M vertices, through `extract_arrays`;
+//!    (4 to 1) to about 60k, 250k and 1M vertices, through `isorig_core::extract_with`;
 //! 2. the bench models `xbot/bind.obj` and `makehuman/rest.obj` through
-//!    `extract_obj`, when `../shared/bench` exists next to the workspace;
+//!    `isorig_core::extract`, when `../shared/bench` exists next to the workspace;
 //! 3. the machine.
 //!
 //! Peak heap is measured by a counting global allocator around `System`: the
@@ -14,8 +14,9 @@
 //! the peak minus that level (what the extraction itself added).
 
 use isorig_core::mannequin::{self, Pose, PoseName};
-use isorig_core::pipeline::{self, Extraction, Options, STAGES};
+use isorig_core::pipeline::STAGES;
 use isorig_core::{mesh, surfaces, TriMesh};
+use isorig_core::{Extraction, Input, Options};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -283,14 +284,29 @@ fn main() -> Result<(), BoxError> {
         let n = if v >= 200_000 { 3 } else { 7 };
         let (positions, indices) = arrays(m);
         // One untimed run to see which working surface the pipeline settled on.
-        let note =
-            pipeline::extract_arrays(&positions, &indices, &debug_options, &clock, &mut |_| {})?
-                .debug
-                .map(|d| d.surface)
-                .unwrap_or_default();
+        let note = isorig_core::extract_with(
+            Input::Arrays {
+                positions: &positions,
+                indices: &indices,
+            },
+            &debug_options,
+            &clock,
+            &mut |_| {},
+        )?
+        .debug
+        .map(|d| d.surface)
+        .unwrap_or_default();
         eprintln!("scaling: {v} vertices, {n} runs: {note}");
         let runs = repeat(n, 60_000.0, &mut || {
-            pipeline::extract_arrays(&positions, &indices, &options, &clock, &mut |_| {})
+            isorig_core::extract_with(
+                Input::Arrays {
+                    positions: &positions,
+                    indices: &indices,
+                },
+                &options,
+                &clock,
+                &mut |_| {},
+            )
         })?;
         rows.push((v, m.triangles.len(), surface_kind(&note), summarise(&runs)));
         // Only when the pipeline kept the full input above the limit: measure
@@ -310,7 +326,7 @@ fn main() -> Result<(), BoxError> {
         .iter()
         .any(|(v, _, surface, _)| *v > direct_limit && *surface != "proxy");
     println!(
-        "\nWall time is the whole `extract_arrays` call (median and min over the runs); \
+        "\nWall time is the whole `extract_with` call (median and min over the runs); \
          stage columns are medians of `timings_ms` (ms). Peak heap is the most the \
          extraction added above the heap in use before the call (input arrays not \
          counted), from a counting global allocator. Inputs above \
@@ -354,7 +370,7 @@ fn main() -> Result<(), BoxError> {
              proxy build = \
              `surfaces::working_surface(.., SurfaceKind::Proxy {{ closes_gaps: false }}, ..)` \
              (voxelise, marching tetrahedra, clustering), rest = median of \
-             `extract_arrays` on the proxy mesh minus its load stage (7 runs). Medians \
+             `extract_with` on the proxy mesh minus its load stage (7 runs). Medians \
              in ms: what the pipeline would cost if these inputs went to the proxy.\n"
         );
     }
@@ -380,17 +396,17 @@ fn main() -> Result<(), BoxError> {
                 loaded.mesh.triangles.len(),
             );
             drop(loaded);
-            let surface = pipeline::extract_obj(&bytes, &debug_options)?
+            let surface = isorig_core::extract(Input::Obj(&bytes), &debug_options)?
                 .debug
                 .map(|d| d.surface)
                 .unwrap_or_default();
             eprintln!("bench: {name}, {v} vertices, 9 runs: {surface}");
             let runs = repeat(9, f64::INFINITY, &mut || {
-                pipeline::extract_obj(&bytes, &options)
+                isorig_core::extract(Input::Obj(&bytes), &options)
             })?;
             rows.push((name, raw, v, t, surface, target, summarise(&runs)));
         }
-        println!("## Bench models (`extract_obj` on the file bytes)\n");
+        println!("## Bench models (`extract` on the file bytes)\n");
         println!(
             "| model | vertices (file) | vertices (welded) | triangles | runs | target ms | median ms | min ms | meets target | load | surface | geodesic | isolines | joints | peak heap MB |"
         );
@@ -476,7 +492,15 @@ fn proxy_path(
     }
     let (positions, indices) = arrays(&proxy);
     let runs = repeat(7, f64::INFINITY, &mut || {
-        pipeline::extract_arrays(&positions, &indices, options, clock, &mut |_| {})
+        isorig_core::extract_with(
+            Input::Arrays {
+                positions: &positions,
+                indices: &indices,
+            },
+            options,
+            clock,
+            &mut |_| {},
+        )
     })?;
     let rest = median(runs.iter().map(|r| r.wall_ms - r.stages[0]).collect());
     Ok(ProxyRow {

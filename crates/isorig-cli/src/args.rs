@@ -3,9 +3,7 @@
 //! Flags take their value as the next argument or after `=` (`--levels 150`,
 //! `--levels=150`); `--` ends the flags.
 
-use isorig_core::gltf::BoneNames;
 use isorig_core::options::{GeodesicSolver, Method, OptionSpec, Options, ValueSpec};
-use isorig_core::skin::SkinOptions;
 use std::ffi::OsString;
 use std::path::PathBuf;
 
@@ -43,9 +41,8 @@ pub struct RigArgs {
     pub input: PathBuf,
     /// `None`: IN's stem + `.glb`, beside IN.
     pub output: Option<Output>,
-    pub bones: BoneNames,
+    /// The extraction's settings, the skinning's and the bone names.
     pub options: Options,
-    pub skin: SkinOptions,
     pub quiet: bool,
 }
 
@@ -90,18 +87,6 @@ fn parse_methods(s: &str) -> Result<Vec<Method>, UsageError> {
         return Err(UsageError("--methods needs at least one method".into()));
     }
     Ok(out)
-}
-
-/// The skinning grid's resolution, in the range the core's table gives.
-fn parse_voxels(flag: &str, s: &str) -> Result<usize, UsageError> {
-    match OptionSpec::find(flag) {
-        Some(&OptionSpec {
-            flag,
-            value: ValueSpec::Whole(range),
-            ..
-        }) => range.parse(flag, s).map_err(|e| UsageError(e.to_string())),
-        _ => Err(UsageError(format!("unknown option '{flag}'"))),
-    }
 }
 
 pub fn main_usage() -> String {
@@ -219,14 +204,6 @@ stderr says why), 2 for a usage error.
         option_help("method"),
         pipeline_options_help()
     )
-}
-
-fn parse_bones(s: &str) -> Result<BoneNames, UsageError> {
-    BoneNames::from_name(s).ok_or_else(|| {
-        UsageError(format!(
-            "unknown bone names '{s}' (expected canonical, mixamo or vrm)"
-        ))
-    })
 }
 
 pub fn eval_usage() -> String {
@@ -414,9 +391,7 @@ fn parse_rig(mut c: Cursor) -> Result<Command, UsageError> {
     let mut flags_done = false;
     let mut input: Option<PathBuf> = None;
     let mut output = None;
-    let mut bones = BoneNames::Canonical;
     let mut options = Options::default();
-    let mut skin = SkinOptions::default();
     let mut quiet = false;
     while let Some(arg) = next_arg(&mut c, &mut flags_done)? {
         match arg {
@@ -439,8 +414,12 @@ fn parse_rig(mut c: Cursor) -> Result<Command, UsageError> {
                         Output::File(PathBuf::from(v))
                     });
                 }
-                "--bones" => bones = parse_bones(&c.str_value(&f)?)?,
-                "--voxels" => skin.resolution = parse_voxels(&f, &c.str_value(&f)?)?,
+                "--bones" | "--voxels" => {
+                    let value = c.str_value(&f)?;
+                    options
+                        .set(&f, &value)
+                        .map_err(|e| UsageError(e.to_string()))?;
+                }
                 "-q" | "--quiet" => quiet = true,
                 _ => {
                     if !pipeline_flag(&mut c, &f, &mut options)? {
@@ -455,9 +434,7 @@ fn parse_rig(mut c: Cursor) -> Result<Command, UsageError> {
     Ok(Command::Rig(RigArgs {
         input,
         output,
-        bones,
         options,
-        skin,
         quiet,
     }))
 }
@@ -511,6 +488,7 @@ fn parse_eval(mut c: Cursor) -> Result<Command, UsageError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use isorig_core::gltf::BoneNames;
     use isorig_core::options::SurfaceMode;
 
     fn parse_strs(args: &[&str]) -> Result<Command, UsageError> {
@@ -591,8 +569,8 @@ mod tests {
         ]) else {
             panic!("should parse");
         };
-        assert_eq!(a.bones, BoneNames::Mixamo);
-        assert_eq!(a.skin.resolution, 64);
+        assert_eq!(a.options.bones, BoneNames::Mixamo);
+        assert_eq!(a.options.skin.resolution, 64);
         assert_eq!(a.options.levels, 90);
         assert_eq!(a.output, Some(Output::File(PathBuf::from("x.glb"))));
         assert!(parse_strs(&["rig"]).is_err());

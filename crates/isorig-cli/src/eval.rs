@@ -10,8 +10,9 @@ use crate::files;
 use crate::score::{self, Joints, PoseScore, Stats, GROUPS, TABLE1_JOINTS};
 use crate::table::{num, Table};
 use crate::Failure;
-use isorig_core::pipeline::{extract_obj, Method, Options};
+use isorig_core::options::{Method, Options};
 use isorig_core::skeleton::JOINT_NAMES;
+use isorig_core::Input;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs;
@@ -181,8 +182,8 @@ fn extract_one(
     out_file: Option<&Path>,
 ) -> Result<Prediction, String> {
     let start = Instant::now();
-    let extraction =
-        files::catch_panic(|| extract_obj(bytes, options))?.map_err(|e| e.to_string())?;
+    let extraction = files::catch_panic(|| isorig_core::extract(Input::Obj(bytes), options))?
+        .map_err(|e| e.to_string())?;
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
     let skeleton = extraction.skeleton;
     if let Some(path) = out_file {

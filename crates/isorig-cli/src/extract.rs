@@ -4,8 +4,7 @@ use crate::args::{ExtractArgs, Output};
 use crate::files;
 use crate::Failure;
 use isorig_core::debug::DebugData;
-use isorig_core::pipeline::extract_obj;
-use isorig_core::Error;
+use isorig_core::{Error, Input};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -50,7 +49,7 @@ pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
     let start = Instant::now();
-    let extraction = files::catch_panic(|| extract_obj(&bytes, &a.options))
+    let extraction = files::catch_panic(|| isorig_core::extract(Input::Obj(&bytes), &a.options))
         .map_err(|why| fail(101, why))?
         .map_err(|e| fail(exit_code(&e), e.to_string()))?;
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;

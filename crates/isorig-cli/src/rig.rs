@@ -4,7 +4,7 @@ use crate::args::{Output, RigArgs};
 use crate::extract::exit_code;
 use crate::files;
 use crate::Failure;
-use isorig_core::gltf::{rig_obj, RigOptions};
+use isorig_core::Input;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -32,13 +32,8 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
     }
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
-    let options = RigOptions {
-        extract: a.options.clone(),
-        skin: a.skin.clone(),
-        names: a.bones,
-    };
     let start = Instant::now();
-    let rigged = files::catch_panic(|| rig_obj(&bytes, &options))
+    let rigged = files::catch_panic(|| isorig_core::rig(Input::Obj(&bytes), &a.options))
         .map_err(|why| fail(101, why))?
         .map_err(|e| fail(exit_code(&e), e.to_string()))?;
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
@@ -69,7 +64,7 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
              (skeleton {:.0} ms, weights {:.0} ms, export {:.0} ms) -> {out_label} ({:.0} KB)",
             rigged.mesh.positions.len(),
             rigged.rig.joints.len(),
-            a.bones.name(),
+            a.options.bones.name(),
             ms("load") + ms("extract"),
             ms("weights"),
             ms("export"),

@@ -158,7 +158,7 @@ pub fn debug_data(
 #[cfg(test)]
 mod tests {
     use crate::mannequin::{self, Pose, PoseName};
-    use crate::pipeline::{extract_arrays, Options};
+    use crate::{Input, Options};
 
     fn arrays(mesh: &crate::TriMesh) -> (Vec<f32>, Vec<u32>) {
         (
@@ -175,10 +175,11 @@ mod tests {
             keep_debug: true,
             ..Options::default()
         };
-        let debug = extract_arrays(&positions, &indices, &options, &|| 0.0, &mut |_| {})
-            .unwrap()
-            .debug
-            .unwrap();
+        let arrays = Input::Arrays {
+            positions: &positions,
+            indices: &indices,
+        };
+        let debug = crate::extract(arrays, &options).unwrap().debug.unwrap();
         assert!(debug.head_isolines.len() > 50);
         assert_eq!(debug.centrelines.len(), 5, "four limbs and the torso");
         assert!(debug

@@ -1,13 +1,21 @@
 //! isorig-core: pose-independent skeleton extraction from a human triangle mesh.
 //!
-//! The pipeline reads as the module list, in the order it runs:
-//! [`mesh`] (load, weld, clean) → [`volume`] (a watertight working surface for
-//! many-piece inputs; [`contacts`] cuts open the loops a hand resting on the
-//! body makes) → [`geodesic`] → [`features`] (five extremities, left and
+//! Three entry points, over one [`Input`] (OBJ bytes or arrays) and one
+//! [`Options`]: [`extract`] (the named skeleton), [`rig`] (the skeleton, skin
+//! weights and a rigged GLB) and [`bind`] (skin weights and a GLB for joints
+//! the caller gives). Each has a `_with` form that takes a clock and a
+//! progress callback.
+//!
+//! The stages are modules, in the order they run: [`mesh`] (load, weld,
+//! clean) → [`surfaces`] (the working surfaces tried, in order; the solid
+//! proxy of [`volume`]; [`contacts`] cuts open the loops a hand resting on
+//! the body makes) → [`geodesic`] → [`features`] (five extremities, left and
 //! right) → [`isolines`] → [`centreline`] (with [`fused`] for legs pressed
-//! together) → [`joints`] → [`skeleton`]; [`pipeline`]
-//! runs them in order and times each stage. [`mannequin`] builds procedural test
-//! humans with known joints.
+//! together) → [`limbs`] (limb joints by the method's rules) → [`skeleton`]
+//! → [`skin`] → [`rig`] → [`gltf`]. [`pipeline`] runs them on each surface
+//! the search tries and times them; [`debug`] keeps what the viewer draws;
+//! [`options`] holds every setting, with its range, in one place.
+//! [`mannequin`] builds procedural test humans with known joints.
 //!
 //! The crate knows nothing of files or the web: it takes bytes or arrays and
 //! returns plain data.
@@ -34,3 +42,124 @@ pub mod volume;
 
 pub use error::{Error, Refusal};
 pub use mesh::TriMesh;
+pub use options::Options;
+pub use pipeline::{Clock, Extraction};
+pub use rig::{Bound, Rigged};
+
+use glam::Vec3;
+use mesh::{LoadLimits, LoadedMesh, TexCoords};
+
+/// What to rig: the bytes of an OBJ file, or a mesh as a renderer holds it.
+#[derive(Debug, Clone, Copy)]
+pub enum Input<'a> {
+    Obj(&'a [u8]),
+    /// Vertex positions (xyz) and triangle indices (three per triangle).
+    Arrays {
+        positions: &'a [f32],
+        indices: &'a [u32],
+    },
+}
+
+impl Input<'_> {
+    /// The mesh, read and cleaned within `limits`.
+    pub(crate) fn load(self, limits: LoadLimits) -> Result<LoadedMesh, Error> {
+        match self {
+            Input::Obj(bytes) => mesh::load_obj(bytes, limits),
+            Input::Arrays { positions, indices } => load_arrays(positions, indices, limits),
+        }
+    }
+
+    /// The mesh, and an OBJ's texture coordinates (kept in the rigged file).
+    pub(crate) fn load_with_uvs(
+        self,
+        limits: LoadLimits,
+    ) -> Result<(LoadedMesh, Option<TexCoords>), Error> {
+        match self {
+            Input::Obj(bytes) => {
+                let (input, uvs) = mesh::parse_obj_with_uvs(bytes, limits)?;
+                Ok((mesh::clean(input)?, uvs))
+            }
+            Input::Arrays { positions, indices } => {
+                Ok((load_arrays(positions, indices, limits)?, None))
+            }
+        }
+    }
+}
+
+/// A mesh given as arrays, within the same limits as an OBJ.
+fn load_arrays(
+    positions: &[f32],
+    indices: &[u32],
+    limits: LoadLimits,
+) -> Result<LoadedMesh, Error> {
+    if positions.len() % 3 != 0 || indices.len() % 3 != 0 {
+        return Err(Error::BadIndex(
+            "positions and indices must come in threes".into(),
+        ));
+    }
+    if positions.len() / 3 > limits.max_vertices {
+        return Err(Error::TooLarge {
+            what: "vertices",
+            count: positions.len() / 3,
+            limit: limits.max_vertices,
+        });
+    }
+    if indices.len() / 3 > limits.max_faces {
+        return Err(Error::TooLarge {
+            what: "faces",
+            count: indices.len() / 3,
+            limit: limits.max_faces,
+        });
+    }
+    mesh::clean(TriMesh {
+        positions: positions
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect(),
+        triangles: indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+    })
+}
+
+/// The named skeleton of a human mesh.
+pub fn extract(input: Input, options: &Options) -> Result<Extraction, Error> {
+    let clock = pipeline::native_clock();
+    extract_with(input, options, &clock, &mut |_| {})
+}
+
+/// [`extract`] with a caller's clock (milliseconds; `std::time` is not there
+/// in wasm) and a progress callback told the name of each stage as it starts
+/// ([`pipeline::STAGES`]).
+pub fn extract_with(
+    input: Input,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Extraction, Error> {
+    pipeline::extract(input, options, clock, progress)
+}
+
+/// The skeleton, skin weights and a rigged GLB of a human mesh.
+pub fn rig(input: Input, options: &Options) -> Result<Rigged, Error> {
+    let clock = pipeline::native_clock();
+    rig_with(input, options, &clock, &mut |_| {})
+}
+
+/// [`rig`] with a caller's clock and a progress callback: the skeleton's
+/// stages, then `weights` and `export`.
+pub fn rig_with(
+    input: Input,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Rigged, Error> {
+    rig::rig(input, options, clock, progress)
+}
+
+/// Skin weights and a rigged GLB for joints the caller gives (22 canonical
+/// joints in [`skeleton::JOINT_NAMES`] order): an edited or imported skeleton.
+pub fn bind(input: Input, joints: &[Vec3; 22], options: &Options) -> Result<Bound, Error> {
+    rig::bind(input, joints, options)
+}

@@ -4,7 +4,9 @@
 //! its flags and prints its help from the table; the page reads its ranges
 //! from it through the wasm module; [`Options::validate`] checks them.
 
+use crate::gltf::BoneNames;
 use crate::mesh::LoadLimits;
+use crate::skin::SkinOptions;
 use crate::Error;
 use std::str::FromStr;
 
@@ -99,7 +101,7 @@ fn one_of(names: &[&str]) -> String {
     }
 }
 
-fn parse_named<T: Copy>(
+pub(crate) fn parse_named<T: Copy>(
     what: &str,
     text: &str,
     all: &[T],
@@ -168,6 +170,10 @@ pub struct Options {
     pub limits: LoadLimits,
     /// Keep the isolines and centrelines for inspection.
     pub keep_debug: bool,
+    /// How the mesh is bound to its skeleton ([`crate::rig`], [`crate::bind`]).
+    pub skin: SkinOptions,
+    /// The bone names of the rigged file.
+    pub bones: BoneNames,
 }
 
 /// The defaults of the settings in [`OPTION_SPECS`].
@@ -209,6 +215,8 @@ impl Default for Options {
             max_direct_vertices: 60_000,
             limits: LoadLimits::default(),
             keep_debug: false,
+            skin: SkinOptions::default(),
+            bones: BoneNames::Canonical,
         }
     }
 }
@@ -254,12 +262,9 @@ impl Options {
     }
 
     /// Set one setting of [`OPTION_SPECS`] by its key or its flag, from text
-    /// (as typed on the command line). A value out of range is refused here,
-    /// with the same words as [`Options::validate`].
+    /// (as typed on the command line). A value out of range is refused.
     pub fn set(&mut self, key: &str, text: &str) -> Result<(), OptionError> {
-        let spec = OptionSpec::find(key)
-            .filter(|s| s.applies_to_extraction())
-            .ok_or_else(|| OptionError::Unknown(key.to_string()))?;
+        let spec = OptionSpec::find(key).ok_or_else(|| OptionError::Unknown(key.to_string()))?;
         let bad = |why: String| OptionError::BadValue {
             flag: spec.flag,
             why,
@@ -273,6 +278,8 @@ impl Options {
             "angleThresholdDeg" => {
                 self.angle_threshold_deg = ANGLE_THRESHOLD.parse(spec.flag, text)? as f32
             }
+            "voxels" => self.skin.resolution = SKIN_VOXELS.parse(spec.flag, text)?,
+            "bones" => self.bones = text.parse().map_err(|e: UnknownName| bad(e.0))?,
             _ => return Err(OptionError::Unknown(key.to_string())),
         }
         Ok(())
@@ -388,10 +395,12 @@ pub struct OptionSpec {
 const METHODS: [&str; 4] = ["isorig", "paper", "circularity", "perimeter"];
 const SOLVERS: [&str; 2] = ["unfolding", "dijkstra"];
 const SURFACES: [&str; 2] = ["auto", "proxy"];
+const BONES: [&str; 3] = ["canonical", "mixamo", "vrm"];
 
 /// The settings a person chooses, in the order the help lists them. `voxels`
-/// is the skinning's (`isorig rig`); the others are the extraction's.
-pub const OPTION_SPECS: [OptionSpec; 7] = [
+/// and `bones` are the rigged file's (`isorig rig`); the others are the
+/// extraction's.
+pub const OPTION_SPECS: [OptionSpec; 8] = [
     OptionSpec {
         key: "method",
         flag: "--method",
@@ -450,6 +459,16 @@ pub const OPTION_SPECS: [OptionSpec; 7] = [
         help: "skinning grid: voxels along the mesh's longest side",
         value: ValueSpec::Whole(SKIN_VOXELS),
     },
+    OptionSpec {
+        key: "bones",
+        flag: "--bones",
+        metavar: "NAMES",
+        help: "the bone names of the rigged file",
+        value: ValueSpec::Choice {
+            choices: &BONES,
+            default: "canonical",
+        },
+    },
 ];
 
 impl OptionSpec {
@@ -460,9 +479,9 @@ impl OptionSpec {
             .find(|s| s.key == key_or_flag || s.flag == key_or_flag)
     }
 
-    /// Whether [`Options`] holds it (the others are the skinning's).
+    /// Whether the extraction reads it (the others are the rigged file's).
     pub fn applies_to_extraction(&self) -> bool {
-        self.key != "voxels"
+        !matches!(self.key, "voxels" | "bones")
     }
 
     /// The default, as text.
@@ -520,10 +539,8 @@ mod tests {
             text("angleThresholdDeg"),
             Some(d.angle_threshold_deg.to_string())
         );
-        assert_eq!(
-            text("voxels"),
-            Some(crate::skin::SkinOptions::default().resolution.to_string())
-        );
+        assert_eq!(text("voxels"), Some(d.skin.resolution.to_string()));
+        assert_eq!(text("bones").as_deref(), Some(d.bones.name()));
         for (choices, all) in [
             (METHODS.to_vec(), Method::ALL.map(Method::name).to_vec()),
             (
@@ -558,7 +575,8 @@ mod tests {
             ("--angle-threshold", "45"),
             ("--angle-threshold", "nan"),
             ("method", "guess"),
-            ("voxels", "96"),
+            ("voxels", "8"),
+            ("bones", "unreal"),
             ("bogus", "1"),
         ] {
             let mut o = Options::default();

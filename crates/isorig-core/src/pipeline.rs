@@ -18,14 +18,13 @@ use crate::geodesic::Geodesic;
 use crate::limbs::cut_ends::end_cut_limbs;
 use crate::limbs::rules::Rules;
 use crate::limbs::{self, Limb};
-use crate::mesh::{self, LoadedMesh};
+use crate::mesh::LoadedMesh;
 use crate::skeleton::{self, Skeleton};
 use crate::surfaces::{self, Outcome, Search, SurfaceKind, WorkingSurface};
-use crate::TriMesh;
-use glam::Vec3;
+use crate::{Input, TriMesh};
 use std::collections::BTreeMap;
 
-pub use crate::options::{GeodesicSolver, Method, Options, SurfaceMode};
+use crate::options::Options;
 
 /// The result of one extraction.
 #[derive(Debug, Clone)]
@@ -42,63 +41,20 @@ pub const STAGES: [&str; 5] = ["load", "surface", "geodesic", "isolines", "joint
 /// the caller supplies it. Returns milliseconds.
 pub type Clock<'a> = &'a dyn Fn() -> f64;
 
-/// Extract a skeleton from OBJ bytes.
-pub fn extract_obj(bytes: &[u8], options: &Options) -> Result<Extraction, Error> {
-    let clock = native_clock();
-    extract_obj_with(bytes, options, &clock, &mut |_| {})
-}
-
-/// Extract from OBJ bytes with a caller's clock and a progress callback that is
-/// told the name of each stage as it starts.
-pub fn extract_obj_with(
-    bytes: &[u8],
+/// Load the input and extract its skeleton (see [`crate::extract_with`]).
+pub(crate) fn extract(
+    input: Input,
     options: &Options,
     clock: Clock,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Extraction, Error> {
-    extract_timed(options, clock, progress, || {
-        mesh::load_obj(bytes, options.limits)
-    })
-}
-
-/// Extract from arrays (positions xyz, triangle indices), for non-OBJ inputs.
-pub fn extract_arrays(
-    positions: &[f32],
-    indices: &[u32],
-    options: &Options,
-    clock: Clock,
-    progress: &mut dyn FnMut(&str),
-) -> Result<Extraction, Error> {
-    extract_timed(options, clock, progress, || {
-        if positions.len() % 3 != 0 || indices.len() % 3 != 0 {
-            return Err(Error::BadIndex(
-                "positions and indices must come in threes".into(),
-            ));
-        }
-        if positions.len() / 3 > options.limits.max_vertices {
-            return Err(Error::TooLarge {
-                what: "vertices",
-                count: positions.len() / 3,
-                limit: options.limits.max_vertices,
-            });
-        }
-        mesh::clean(TriMesh {
-            positions: positions
-                .chunks_exact(3)
-                .map(|c| Vec3::new(c[0], c[1], c[2]))
-                .collect(),
-            triangles: indices
-                .chunks_exact(3)
-                .map(|c| [c[0], c[1], c[2]])
-                .collect(),
-        })
-    })
+    extract_timed(options, clock, progress, || input.load(options.limits))
 }
 
 /// Extract from a mesh the caller has loaded and cleaned already (the rigging
 /// path, which keeps the loaded mesh for the export). Its load time is the
 /// caller's to report.
-pub fn extract_from_loaded(
+pub(crate) fn extract_from_loaded(
     loaded: &LoadedMesh,
     options: &Options,
     clock: Clock,
@@ -470,13 +426,13 @@ mod tests {
             tick.set(tick.get() + 1.0);
             tick.get()
         };
-        let result = extract_arrays(
-            &positions,
-            &indices,
-            &Options::default(),
-            &clock,
-            &mut |s| seen.push(s.to_string()),
-        )
+        let arrays = Input::Arrays {
+            positions: &positions,
+            indices: &indices,
+        };
+        let result = crate::extract_with(arrays, &Options::default(), &clock, &mut |s| {
+            seen.push(s.to_string())
+        })
         .unwrap();
         assert_eq!(seen, STAGES.to_vec());
         for stage in STAGES.iter().chain(["total"].iter()) {
@@ -513,7 +469,7 @@ mod tests {
         ];
         for options in bad {
             assert!(matches!(
-                extract_obj(b"v 0 0 0\n", &options),
+                crate::extract(Input::Obj(b"v 0 0 0\n"), &options),
                 Err(Error::BadOption(_))
             ));
         }

@@ -2,32 +2,14 @@
 //! rigged GLB ([`crate::gltf`]), or bind a mesh to joints given by the caller.
 
 use crate::gltf::{export_mesh, rig_from_positions, write_glb, BoneNames, ExportMesh};
-use crate::mesh::{self, LoadedMesh, TexCoords};
-use crate::pipeline::{self, Clock, Options};
+use crate::mesh::{LoadedMesh, TexCoords};
+use crate::options::Options;
+use crate::pipeline::{self, Clock};
 use crate::skeleton::{Skeleton, JOINT_NAMES};
 use crate::skin::{self, Rig, SkinOptions, SkinWeights};
-use crate::Error;
+use crate::{Error, Input};
 use glam::Vec3;
 use std::collections::BTreeMap;
-
-/// Settings of [`rig_obj`].
-#[derive(Debug, Clone)]
-pub struct RigOptions {
-    /// How the skeleton is extracted.
-    pub extract: Options,
-    pub skin: SkinOptions,
-    pub names: BoneNames,
-}
-
-impl Default for RigOptions {
-    fn default() -> Self {
-        RigOptions {
-            extract: Options::default(),
-            skin: SkinOptions::default(),
-            names: BoneNames::Canonical,
-        }
-    }
-}
 
 /// A rigged mesh: the GLB bytes and what went into them.
 #[derive(Debug, Clone)]
@@ -45,25 +27,33 @@ pub struct Rigged {
     pub warnings: Vec<String>,
 }
 
-/// Extract the skeleton of an OBJ, bind the mesh to it and write a GLB.
-pub fn rig_obj(bytes: &[u8], options: &RigOptions) -> Result<Rigged, Error> {
-    let clock = native_clock();
-    rig_obj_with(bytes, options, &clock, &mut |_| {})
-}
-
-/// [`rig_obj`] with a caller's clock (milliseconds) and a progress callback
-/// told each stage as it starts: the skeleton's stages, then `weights`, `export`.
-pub fn rig_obj_with(
-    bytes: &[u8],
-    options: &RigOptions,
+/// Extract the skeleton, bind the mesh to it and write a GLB; `progress` is
+/// told each stage as it starts: the skeleton's stages, then `weights`,
+/// `export`. An OBJ's texture coordinates are kept.
+pub fn rig(
+    input: Input,
+    options: &Options,
     clock: Clock,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Rigged, Error> {
     let start = clock();
     progress("load");
-    let (input, uvs) = mesh::parse_obj_with_uvs(bytes, options.extract.limits)?;
-    let loaded = mesh::clean(input)?;
+    let (loaded, uvs) = input.load_with_uvs(options.limits)?;
     rig_loaded(&loaded, uvs.as_ref(), options, clock, progress, start)
+}
+
+/// Bind a mesh to given canonical joint positions (no extraction): an edited
+/// or imported skeleton. An OBJ's texture coordinates are kept.
+pub fn bind(input: Input, joints: &[Vec3; 22], options: &Options) -> Result<Bound, Error> {
+    let (loaded, uvs) = input.load_with_uvs(options.limits)?;
+    bind_loaded(
+        &loaded,
+        uvs.as_ref(),
+        joints,
+        options.bones,
+        &options.skin,
+        &mut |_| {},
+    )
 }
 
 /// Extract the skeleton of a loaded mesh, bind it and write the GLB; `start`
@@ -71,13 +61,13 @@ pub fn rig_obj_with(
 fn rig_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
-    options: &RigOptions,
+    options: &Options,
     clock: Clock,
     progress: &mut dyn FnMut(&str),
     start: f64,
 ) -> Result<Rigged, Error> {
     let loaded_at = clock();
-    let extraction = pipeline::extract_from_loaded(loaded, &options.extract, clock, progress)?;
+    let extraction = pipeline::extract_from_loaded(loaded, options, clock, progress)?;
     let extracted_at = clock();
     progress("weights");
     let positions = skeleton_positions(&extraction.skeleton)?;
@@ -85,7 +75,7 @@ fn rig_loaded(
         loaded,
         uvs,
         &positions,
-        options.names,
+        options.bones,
         &options.skin,
         &mut |stage| progress(stage),
     )?;
@@ -161,7 +151,7 @@ pub struct Bound {
 /// Bind a loaded mesh to canonical joint positions (`joints`, [`JOINT_NAMES`]
 /// order, the mesh's frame and units) under a naming convention and write
 /// the GLB. `progress` hears `export` before the file is written.
-pub fn bind_loaded(
+pub(crate) fn bind_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
     joints: &[Vec3; 22],
@@ -179,7 +169,7 @@ pub fn bind_loaded(
         .collect();
     let skin = welded_skin.remap(&welded_source);
     progress("export");
-    let clock = native_clock();
+    let clock = pipeline::native_clock();
     let export_start = clock();
     let glb = write_glb(&exported, &rig, &skin, "body")?;
     let export_ms = clock() - export_start;
@@ -200,121 +190,29 @@ pub fn bind_loaded(
     })
 }
 
-/// A mesh given as arrays (`positions` xyz per vertex, `indices` three per
-/// triangle), checked against `limits`, welded and analysed.
-pub fn load_arrays(
-    positions: &[f32],
-    indices: &[u32],
-    limits: mesh::LoadLimits,
-) -> Result<LoadedMesh, Error> {
-    if positions.len() % 3 != 0 || indices.len() % 3 != 0 {
-        return Err(Error::BadIndex(
-            "positions and indices must come in threes".into(),
-        ));
-    }
-    if positions.len() / 3 > limits.max_vertices {
-        return Err(Error::TooLarge {
-            what: "vertices",
-            count: positions.len() / 3,
-            limit: limits.max_vertices,
-        });
-    }
-    if indices.len() / 3 > limits.max_faces {
-        return Err(Error::TooLarge {
-            what: "faces",
-            count: indices.len() / 3,
-            limit: limits.max_faces,
-        });
-    }
-    mesh::clean(mesh::TriMesh {
-        positions: positions
-            .chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
-            .collect(),
-        triangles: indices
-            .chunks_exact(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect(),
-    })
-}
-
-/// [`rig_obj_with`] for a mesh given as arrays (glTF, PLY, STL read by the
-/// page): no texture coordinates, vertices in the given order.
-pub fn rig_arrays(
-    positions: &[f32],
-    indices: &[u32],
-    options: &RigOptions,
-    clock: Clock,
-    progress: &mut dyn FnMut(&str),
-) -> Result<Rigged, Error> {
-    let start = clock();
-    progress("load");
-    let loaded = load_arrays(positions, indices, options.extract.limits)?;
-    rig_loaded(&loaded, None, options, clock, progress, start)
-}
-
-/// Bind an OBJ to given canonical joint positions (no extraction): an edited
-/// or imported skeleton. UVs are kept as in [`rig_obj`].
-pub fn rig_obj_with_joints(
-    bytes: &[u8],
-    joints: &[Vec3; 22],
-    names: BoneNames,
-    options: &SkinOptions,
-    limits: mesh::LoadLimits,
-) -> Result<Bound, Error> {
-    let (input, uvs) = mesh::parse_obj_with_uvs(bytes, limits)?;
-    let loaded = mesh::clean(input)?;
-    bind_loaded(&loaded, uvs.as_ref(), joints, names, options, &mut |_| {})
-}
-
-/// Bind a mesh given as arrays to given canonical joint positions.
-pub fn rig_arrays_with_joints(
-    positions: &[f32],
-    indices: &[u32],
-    joints: &[Vec3; 22],
-    names: BoneNames,
-    options: &SkinOptions,
-    limits: mesh::LoadLimits,
-) -> Result<Bound, Error> {
-    let loaded = load_arrays(positions, indices, limits)?;
-    bind_loaded(&loaded, None, joints, names, options, &mut |_| {})
-}
-
-#[cfg(not(target_arch = "wasm32"))]
-fn native_clock() -> impl Fn() -> f64 {
-    let origin = std::time::Instant::now();
-    move || origin.elapsed().as_secs_f64() * 1000.0
-}
-
-#[cfg(target_arch = "wasm32")]
-fn native_clock() -> impl Fn() -> f64 {
-    || 0.0
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::gltf::parse_glb;
-    use crate::mesh::LoadLimits;
 
     #[test]
     fn arrays_bind_to_given_joints_like_the_obj_path() {
         let m = crate::mannequin::build(&crate::mannequin::Pose::rest(), 0.05);
         let positions: Vec<f32> = m.mesh.positions.iter().flat_map(|p| p.to_array()).collect();
         let indices: Vec<u32> = m.mesh.triangles.iter().flatten().copied().collect();
-        let options = SkinOptions {
-            resolution: 48,
-            ..SkinOptions::default()
+        let options = Options {
+            skin: SkinOptions {
+                resolution: 48,
+                ..SkinOptions::default()
+            },
+            bones: BoneNames::Mixamo,
+            ..Options::default()
         };
-        let bound = rig_arrays_with_joints(
-            &positions,
-            &indices,
-            &m.joints,
-            BoneNames::Mixamo,
-            &options,
-            LoadLimits::default(),
-        )
-        .unwrap();
+        let arrays = Input::Arrays {
+            positions: &positions,
+            indices: &indices,
+        };
+        let bound = bind(arrays, &m.joints, &options).unwrap();
         assert_eq!(bound.mesh.positions.len(), m.mesh.positions.len());
         assert_eq!(bound.rig.joints.len(), 25);
         for w in &bound.skin.weights {
@@ -324,22 +222,19 @@ mod tests {
         assert_eq!(json["skins"][0]["joints"].as_array().unwrap().len(), 25);
         // The OBJ path with the same joints gives the same weights.
         let obj = m.mesh.to_obj();
-        let from_obj = rig_obj_with_joints(
-            obj.as_bytes(),
-            &m.joints,
-            BoneNames::Mixamo,
-            &options,
-            LoadLimits::default(),
-        )
-        .unwrap();
+        let from_obj = bind(Input::Obj(obj.as_bytes()), &m.joints, &options).unwrap();
         assert_eq!(from_obj.skin.joints, bound.skin.joints);
-        let bad = rig_arrays_with_joints(
-            &positions[..7],
-            &indices,
+        let short = Input::Arrays {
+            positions: &positions[..7],
+            indices: &indices,
+        };
+        let bad = bind(
+            short,
             &m.joints,
-            BoneNames::Canonical,
-            &options,
-            LoadLimits::default(),
+            &Options {
+                bones: BoneNames::Canonical,
+                ..options.clone()
+            },
         );
         assert!(bad.is_err());
     }

@@ -9,8 +9,8 @@ mod common;
 use common::{build, errors, extract, transformed, worst, LIMB, ROOTS};
 use glam::{Mat3, Quat, Vec3};
 use isorig_core::mannequin::{self, Mannequin, Pose};
-use isorig_core::pipeline::Options;
 use isorig_core::Error;
+use isorig_core::Options;
 
 /// Hands on the hips sink into them, and each arm closes a loop through the
 /// body. The loops are cut open next to the hands (see `contacts`), and the

@@ -9,8 +9,9 @@ mod common;
 use common::uv_obj::obj_text_with_uvs;
 use common::{j, t_pose};
 use glam::{Mat4, Vec3};
-use isorig_core::gltf::{self, parse_glb, rig_obj, BoneNames, RigOptions};
+use isorig_core::gltf::{self, parse_glb, BoneNames};
 use isorig_core::mannequin::{self, Pose, PoseName};
+use isorig_core::{Input, Options};
 
 /// World matrix of every node from the glTF node tree (translations only here).
 fn node_worlds(json: &serde_json::Value) -> Vec<Mat4> {
@@ -63,11 +64,11 @@ fn accessor_f32(json: &serde_json::Value, bin: &[u8], index: usize) -> Vec<f32> 
 fn glb_round_trip() {
     let m = t_pose();
     for names in BoneNames::ALL {
-        let options = RigOptions {
-            names,
-            ..RigOptions::default()
+        let options = Options {
+            bones: names,
+            ..Options::default()
         };
-        let rigged = rig_obj(m.mesh.to_obj().as_bytes(), &options).unwrap();
+        let rigged = isorig_core::rig(Input::Obj(m.mesh.to_obj().as_bytes()), &options).unwrap();
         let (json, bin) = parse_glb(&rigged.glb).unwrap();
         let n = m.mesh.positions.len();
         let prim = &json["meshes"][0]["primitives"][0];
@@ -136,7 +137,7 @@ fn glb_round_trip() {
 fn texture_coordinates_survive_and_split_seams() {
     let m = mannequin::build(&Pose::named(PoseName::A), 0.03);
     let text = obj_text_with_uvs(&m.mesh, m.height);
-    let rigged = rig_obj(text.as_bytes(), &RigOptions::default()).unwrap();
+    let rigged = isorig_core::rig(Input::Obj(text.as_bytes()), &Options::default()).unwrap();
     let n = m.mesh.positions.len();
     assert!(rigged.mesh.positions.len() > n, "the seam splits vertices");
     assert_eq!(
@@ -160,7 +161,8 @@ fn texture_coordinates_survive_and_split_seams() {
 fn the_exported_rig_uses_the_extracted_skeleton() {
     // The GLB's joints are the skeleton the pipeline found, under the chosen names.
     let m = t_pose();
-    let rigged = rig_obj(m.mesh.to_obj().as_bytes(), &RigOptions::default()).unwrap();
+    let rigged =
+        isorig_core::rig(Input::Obj(m.mesh.to_obj().as_bytes()), &Options::default()).unwrap();
     let rig = gltf::named_rig(&rigged.skeleton, BoneNames::Canonical).unwrap();
     assert_eq!(rig, rigged.rig);
     let error = m.joints[j("elbow_l")].distance(rig.joints[j("elbow_l")].position);

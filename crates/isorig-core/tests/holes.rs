@@ -8,7 +8,7 @@ mod common;
 use common::{errors, extract, worst, LIMB};
 use glam::Vec3;
 use isorig_core::mannequin::{self, Pose, PoseName};
-use isorig_core::pipeline::Options;
+use isorig_core::Options;
 use isorig_core::TriMesh;
 
 /// A scan with holes (under the feet, at the top of the head, at a finger

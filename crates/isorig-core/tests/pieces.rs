@@ -8,8 +8,8 @@ mod common;
 use common::{errors, extract, transformed, worst, LIMB};
 use glam::{Mat3, Quat, Vec3};
 use isorig_core::mannequin::{self, Pose, PoseName};
-use isorig_core::pipeline::Options;
 use isorig_core::skeleton::JOINT_NAMES;
+use isorig_core::Options;
 
 #[test]
 fn a_figure_in_pieces_moves_with_a_rigid_motion_too() {

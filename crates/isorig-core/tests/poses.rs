@@ -9,8 +9,8 @@ mod common;
 use common::{errors, extract, j, transformed, worst, LIMB, ROOTS};
 use glam::{Mat3, Quat, Vec3};
 use isorig_core::mannequin::{self, Pose, PoseName};
-use isorig_core::pipeline::Options;
 use isorig_core::skeleton::JOINT_NAMES;
+use isorig_core::Options;
 
 fn check_pose(pose: PoseName, limb_max: f32, root_max: f32) {
     let m = mannequin::build(&Pose::named(pose), 0.02);

@@ -7,8 +7,8 @@ mod common;
 
 use common::extract;
 use glam::Vec3;
-use isorig_core::pipeline::{self, Options};
 use isorig_core::{Error, TriMesh};
+use isorig_core::{Input, Options};
 
 /// Why `mesh` was refused as not human; a test failure if it was not.
 fn refusal(mesh: &TriMesh, options: &Options, what: &str) -> String {
@@ -46,7 +46,7 @@ fn shapes_that_are_not_human_are_refused() {
 #[test]
 fn pieces_lying_apart_are_not_a_figure() {
     let obj = balls_apart_obj();
-    match pipeline::extract_obj(obj.as_bytes(), &Options::default()) {
+    match isorig_core::extract(Input::Obj(obj.as_bytes()), &Options::default()) {
         Err(Error::NotHuman(reason)) => {
             let reason = reason.to_string();
             assert!(reason.contains("40 pieces lie apart"), "{reason}")

@@ -455,7 +455,7 @@ fn repose_bench() {
         let (rest_mesh, rest_truth, height) = read_pose(&rest_path);
         let bytes = fs::read(rest_path.with_extension("obj")).unwrap();
         let loaded = isorig_core::mesh::load_obj(&bytes, Default::default()).unwrap();
-        let extraction = isorig_core::pipeline::extract_obj(&bytes, &Default::default());
+        let extraction = isorig_core::extract(isorig_core::Input::Obj(&bytes), &Default::default());
         let ours: Option<[Vec3; 22]> = extraction.ok().map(|e| {
             let mut o = [Vec3::ZERO; 22];
             for (k, name) in isorig_core::skeleton::JOINT_NAMES.iter().enumerate() {

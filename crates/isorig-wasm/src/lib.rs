@@ -19,10 +19,12 @@ pub mod convert;
 mod surface;
 
 use convert::{Flat, Settings, SETTING_KEYS};
+use isorig_core::gltf::BoneNames;
 use isorig_core::mannequin::{self, Pose, PoseName};
 use isorig_core::options::OptionSpec;
-use isorig_core::pipeline;
+use isorig_core::rig::joint_positions;
 use isorig_core::skeleton::JOINT_NAMES;
+use isorig_core::{Input, Options};
 use wasm_bindgen::prelude::*;
 
 #[wasm_bindgen]
@@ -225,8 +227,9 @@ pub fn extract_obj(
         .to_options()
         .map_err(|e| JsError::new(&e))?;
     let mut report = reporter(progress);
-    let extraction = pipeline::extract_obj_with(bytes, &options, &performance_now, &mut report)
-        .map_err(|e| JsError::new(&e.to_string()))?;
+    let extraction =
+        isorig_core::extract_with(Input::Obj(bytes), &options, &performance_now, &mut report)
+            .map_err(|e| JsError::new(&e.to_string()))?;
     Ok(Extraction {
         flat: convert::flatten(&extraction),
     })
@@ -245,9 +248,9 @@ pub fn extract_arrays(
         .to_options()
         .map_err(|e| JsError::new(&e))?;
     let mut report = reporter(progress);
-    let extraction =
-        pipeline::extract_arrays(positions, indices, &options, &performance_now, &mut report)
-            .map_err(|e| JsError::new(&e.to_string()))?;
+    let arrays = Input::Arrays { positions, indices };
+    let extraction = isorig_core::extract_with(arrays, &options, &performance_now, &mut report)
+        .map_err(|e| JsError::new(&e.to_string()))?;
     Ok(Extraction {
         flat: convert::flatten(&extraction),
     })
@@ -313,7 +316,7 @@ fn settings_from_js(value: &JsValue) -> Result<Settings, JsError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use isorig_core::pipeline::{extract_obj as core_extract_obj, Method};
+    use isorig_core::options::{Method, SurfaceMode};
 
     fn a_pose_obj() -> Vec<u8> {
         let m = build_mannequin("a", 0.03).unwrap();
@@ -357,7 +360,7 @@ mod tests {
     #[test]
     fn settings_default_to_the_core_defaults_with_debug() {
         let o = Settings::default().to_options().unwrap();
-        assert_eq!(o.levels, pipeline::Options::default().levels);
+        assert_eq!(o.levels, Options::default().levels);
         assert!(o.keep_debug);
     }
 
@@ -373,7 +376,7 @@ mod tests {
             keep_debug: Some(false),
         };
         let o = s.to_options().unwrap();
-        assert_eq!(o.surface, pipeline::SurfaceMode::Proxy);
+        assert_eq!(o.surface, SurfaceMode::Proxy);
         assert_eq!(o.method, Method::Paper);
         assert_eq!(o.levels, 80);
         assert_eq!(o.window, 3);
@@ -432,7 +435,7 @@ mod tests {
     #[test]
     fn flattened_extraction_has_the_documented_layout() {
         let options = Settings::default().to_options().unwrap();
-        let extraction = core_extract_obj(&a_pose_obj(), &options).unwrap();
+        let extraction = isorig_core::extract(Input::Obj(&a_pose_obj()), &options).unwrap();
         let flat = convert::flatten(&extraction);
         assert_eq!(flat.joints.len(), 66);
         assert!(flat.joints.iter().all(|x| x.is_finite()));
@@ -477,36 +480,28 @@ pub fn rig_glb(
     options: JsValue,
     progress: Option<js_sys::Function>,
 ) -> Result<Vec<u8>, JsError> {
-    use isorig_core::gltf;
     let options = rig_options(bones, &options)?;
     let mut report = reporter(progress);
-    gltf::rig_obj_with(bytes, &options, &performance_now, &mut report)
+    isorig_core::rig_with(Input::Obj(bytes), &options, &performance_now, &mut report)
         .map(|rigged| rigged.glb)
         .map_err(|e| JsError::new(&e.to_string()))
 }
 
 /// Rigging options from the JS side: bone names and the extraction settings.
-fn rig_options(
-    bones: Option<String>,
-    options: &JsValue,
-) -> Result<isorig_core::gltf::RigOptions, JsError> {
-    let names = bone_names(bones)?;
-    let extract = settings_from_js(options)?
+fn rig_options(bones: Option<String>, options: &JsValue) -> Result<Options, JsError> {
+    let options = settings_from_js(options)?
         .to_options()
         .map_err(|e| JsError::new(&e))?;
-    Ok(isorig_core::gltf::RigOptions {
-        extract,
-        names,
-        ..isorig_core::gltf::RigOptions::default()
+    Ok(Options {
+        bones: bone_names(bones)?,
+        ..options
     })
 }
 
-fn bone_names(bones: Option<String>) -> Result<isorig_core::gltf::BoneNames, JsError> {
-    let bones = bones.unwrap_or_else(|| "canonical".into());
-    isorig_core::gltf::BoneNames::from_name(&bones).ok_or_else(|| {
-        JsError::new(&format!(
-            "bad option: unknown bone names '{bones}' (canonical, mixamo or vrm)"
-        ))
+fn bone_names(bones: Option<String>) -> Result<BoneNames, JsError> {
+    bones.map_or(Ok(BoneNames::Canonical), |name| {
+        name.parse()
+            .map_err(|e| JsError::new(&format!("bad option: {e}")))
     })
 }
 
@@ -521,10 +516,10 @@ pub fn rig_arrays(
     options: JsValue,
     progress: Option<js_sys::Function>,
 ) -> Result<Vec<u8>, JsError> {
-    use isorig_core::gltf;
     let options = rig_options(bones, &options)?;
     let mut report = reporter(progress);
-    gltf::rig_arrays(positions, indices, &options, &performance_now, &mut report)
+    let arrays = Input::Arrays { positions, indices };
+    isorig_core::rig_with(arrays, &options, &performance_now, &mut report)
         .map(|rigged| rigged.glb)
         .map_err(|e| JsError::new(&e.to_string()))
 }
@@ -539,12 +534,12 @@ pub fn rig_with_joints(
     joints: &[f32],
     bones: Option<String>,
 ) -> Result<Vec<u8>, JsError> {
-    use isorig_core::gltf;
-    use isorig_core::skin::SkinOptions;
-    let names = bone_names(bones)?;
-    let joints = gltf::joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
-    let limits = pipeline::Options::default().limits;
-    gltf::rig_obj_with_joints(bytes, &joints, names, &SkinOptions::default(), limits)
+    let options = Options {
+        bones: bone_names(bones)?,
+        ..Options::default()
+    };
+    let joints = joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
+    isorig_core::bind(Input::Obj(bytes), &joints, &options)
         .map(|bound| bound.glb)
         .map_err(|e| JsError::new(&e.to_string()))
 }
@@ -557,19 +552,12 @@ pub fn rig_arrays_with_joints(
     joints: &[f32],
     bones: Option<String>,
 ) -> Result<Vec<u8>, JsError> {
-    use isorig_core::gltf;
-    use isorig_core::skin::SkinOptions;
-    let names = bone_names(bones)?;
-    let joints = gltf::joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
-    let limits = pipeline::Options::default().limits;
-    gltf::rig_arrays_with_joints(
-        positions,
-        indices,
-        &joints,
-        names,
-        &SkinOptions::default(),
-        limits,
-    )
-    .map(|bound| bound.glb)
-    .map_err(|e| JsError::new(&e.to_string()))
+    let options = Options {
+        bones: bone_names(bones)?,
+        ..Options::default()
+    };
+    let joints = joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
+    isorig_core::bind(Input::Arrays { positions, indices }, &joints, &options)
+        .map(|bound| bound.glb)
+        .map_err(|e| JsError::new(&e.to_string()))
 }

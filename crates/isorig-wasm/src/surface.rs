@@ -51,16 +51,21 @@ impl Extraction {
 mod tests {
     use crate::convert::{self, Settings};
     use isorig_core::mannequin::{self, Pose, PoseName};
-    use isorig_core::pipeline;
+    use isorig_core::Input;
 
     #[test]
     fn surface_arrays_have_the_documented_layout() {
         let built = mannequin::build(&Pose::named(PoseName::A), 0.03);
         let (positions, indices) = convert::mesh_arrays(&built.mesh);
         let options = Settings::default().to_options().unwrap();
-        let extraction =
-            pipeline::extract_arrays(&positions, &indices, &options, &|| 0.0, &mut |_: &str| {})
-                .unwrap();
+        let extraction = isorig_core::extract(
+            Input::Arrays {
+                positions: &positions,
+                indices: &indices,
+            },
+            &options,
+        )
+        .unwrap();
         let flat = convert::flatten(&extraction);
         let n = flat.surface_positions.len() / 3;
         assert!(n > 0);
@@ -93,9 +98,14 @@ mod tests {
         }
         .to_options()
         .unwrap();
-        let extraction =
-            pipeline::extract_arrays(&positions, &indices, &options, &|| 0.0, &mut |_: &str| {})
-                .unwrap();
+        let extraction = isorig_core::extract(
+            Input::Arrays {
+                positions: &positions,
+                indices: &indices,
+            },
+            &options,
+        )
+        .unwrap();
         let flat = convert::flatten(&extraction);
         assert!(flat.surface_positions.is_empty() && flat.from_head.is_empty());
         assert_eq!(flat.step, 0.0);

@@ -33,7 +33,14 @@ impl BoneNames {
     }
 
     pub fn from_name(name: &str) -> Option<BoneNames> {
-        BoneNames::ALL.into_iter().find(|b| b.name() == name)
+        name.parse().ok()
+    }
+}
+
+impl std::str::FromStr for BoneNames {
+    type Err = crate::options::UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        crate::options::parse_named("bone names", s, &BoneNames::ALL, BoneNames::name)
     }
 }
 

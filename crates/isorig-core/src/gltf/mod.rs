@@ -33,12 +33,6 @@ mod parse;
 
 pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};
 pub use parse::parse_glb;
-// The rig stage's entry points, under the paths the CLI, the wasm crate and
-// the tests call.
-pub use crate::rig::{
-    bind_loaded, joint_positions, load_arrays, rig_arrays, rig_arrays_with_joints, rig_obj,
-    rig_obj_with, rig_obj_with_joints, Bound, RigOptions, Rigged,
-};
 
 use crate::mesh::{FastMap, LoadedMesh, TexCoords};
 use crate::skin::{Rig, SkinWeights};

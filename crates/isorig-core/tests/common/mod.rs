@@ -10,10 +10,10 @@ pub mod uv_obj;
 
 use glam::{Mat4, Vec3};
 use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
-use isorig_core::pipeline::{self, Extraction, Options};
 use isorig_core::skeleton::{joint_index, JOINT_NAMES};
 use isorig_core::skin::{skin_weights, Rig, SkinOptions, SkinWeights};
 use isorig_core::{Error, TriMesh};
+use isorig_core::{Extraction, Input, Options};
 use std::path::{Path, PathBuf};
 
 /// The limb joints whose worst error the pose tests bound.
@@ -25,7 +25,11 @@ pub const ROOTS: [&str; 2] = ["shoulder", "hip"];
 pub fn extract(mesh: &TriMesh, options: &Options) -> Result<Extraction, Error> {
     let positions: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
     let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
-    pipeline::extract_arrays(&positions, &indices, options, &|| 0.0, &mut |_| {})
+    let arrays = Input::Arrays {
+        positions: &positions,
+        indices: &indices,
+    };
+    isorig_core::extract(arrays, options)
 }
 
 /// The mannequin in `pose`, whole or cut into pieces.
