@@ -19,6 +19,7 @@ pub mod features;
 pub mod fused;
 pub mod geodesic;
 pub mod gltf;
+pub mod input;
 pub mod isolines;
 pub mod joints;
 pub mod mannequin;

@@ -1,8 +1,8 @@
-//! Cleaning a loaded mesh: welding coincident vertices, dropping degenerate
-//! and duplicate faces and unused vertices, ranking the pieces by area.
+//! Cleaning steps of a loaded mesh: welding coincident vertices (dropping
+//! the degenerate and duplicate faces that leaves) and dropping the vertices
+//! no triangle uses. [`crate::input::clean`] runs them.
 
-use super::{FastMap, FastSet, LoadedMesh, TriMesh};
-use crate::Error;
+use super::{FastMap, FastSet, TriMesh};
 
 /// Weld vertices closer than `tolerance`, drop degenerate and duplicate triangles.
 /// Returns the welded mesh and, for each input vertex, its welded vertex.
@@ -62,30 +62,16 @@ pub fn weld(input: &TriMesh, tolerance: f32) -> (TriMesh, Vec<u32>) {
     (welded, map)
 }
 
-/// Weld and analyse a mesh given as arrays (the path for non-OBJ inputs).
-pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
-    input.validate()?;
-    if input.triangles.is_empty() {
-        return Err(Error::NoFaces);
-    }
-    let (lo, hi) = input.bounds();
-    let diagonal = (hi - lo).length();
-    if !(diagonal > 0.0) {
-        return Err(Error::Degenerate("all vertices are at one point".into()));
-    }
-    // Seam duplicates are bit-identical or nearly so; 1e-6 of the size welds them
-    // and leaves real, separate parts apart.
-    let (welded, mut welded_from_input) = weld(&input, diagonal * 1e-6);
-    if welded.triangles.is_empty() {
-        return Err(Error::NoFaces);
-    }
+/// `welded` without the vertices no triangle uses, with `welded_from_input`
+/// (each input vertex's welded vertex) mapped to the vertices kept.
+pub(crate) fn drop_unused_vertices(welded: TriMesh, welded_from_input: &mut [u32]) -> TriMesh {
     // Vertices no triangle uses (left in many exported files) would each be a
     // piece of their own: they are dropped, and the input's map to the first.
     let mut used = vec![false; welded.positions.len()];
     for &v in welded.triangles.iter().flatten() {
         used[v as usize] = true;
     }
-    let mesh = if used.iter().all(|&u| u) {
+    if used.iter().all(|&u| u) {
         welded
     } else {
         let mut kept_as = vec![0u32; used.len()];
@@ -104,60 +90,6 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
                 .iter()
                 .map(|t| t.map(|v| kept_as[v as usize]))
                 .collect(),
-        }
-    };
-    let (raw_component, count) = mesh.components();
-    let mut area = vec![0.0f32; count];
-    for t in &mesh.triangles {
-        area[raw_component[t[0] as usize] as usize] += mesh.triangle_area(*t);
-    }
-    let mut order: Vec<usize> = (0..count).collect();
-    order.sort_by(|&a, &b| area[b].total_cmp(&area[a]));
-    let mut rank = vec![0u32; count];
-    for (r, &c) in order.iter().enumerate() {
-        rank[c] = r as u32;
-    }
-    let component = raw_component.iter().map(|&c| rank[c as usize]).collect();
-    let component_area = order.iter().map(|&c| area[c]).collect();
-    Ok(LoadedMesh {
-        input_positions: input.positions,
-        input_triangles: input.triangles,
-        mesh,
-        welded_from_input,
-        component,
-        component_area,
-        main_filled: std::cell::OnceCell::new(),
-        mesh_filled: std::cell::OnceCell::new(),
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::Vec3;
-
-    #[test]
-    fn vertices_no_triangle_uses_are_dropped() {
-        // A tetrahedron, with a stray vertex between its corners' indices.
-        let mesh = TriMesh {
-            positions: vec![
-                Vec3::ZERO,
-                Vec3::new(5.0, 5.0, 5.0),
-                Vec3::X,
-                Vec3::Y,
-                Vec3::Z,
-            ],
-            triangles: vec![[0, 3, 2], [0, 2, 4], [0, 4, 3], [2, 3, 4]],
-        };
-        let loaded = clean(mesh.clone()).unwrap();
-        assert_eq!(loaded.mesh.positions.len(), 4);
-        assert_eq!(loaded.component_area.len(), 1, "one piece, not two");
-        for (input, &welded) in loaded.welded_from_input.iter().enumerate() {
-            let w = welded as usize;
-            assert!(w < 4);
-            if input != 1 {
-                assert_eq!(loaded.mesh.positions[w], mesh.positions[input]);
-            }
         }
     }
 }

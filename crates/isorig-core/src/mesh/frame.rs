@@ -91,7 +91,7 @@ pub(crate) fn symmetric_eigenvectors(m: DMat3) -> DMat3 {
 
 #[cfg(test)]
 mod tests {
-    use crate::mesh::{load_obj, LoadLimits};
+    use crate::input::{load_obj, LoadLimits};
     use glam::Vec3;
 
     #[test]

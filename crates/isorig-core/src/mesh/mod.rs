@@ -1,15 +1,13 @@
-//! Load and clean a triangle mesh: parse OBJ bytes with tobj, triangulate,
-//! weld coincident vertices (UV seams split them), drop degenerate and duplicate
-//! faces, and find connected components.
+//! Triangle meshes and what is done to them once loaded: welding seams,
+//! counting pieces and handles, filling small holes, the principal frame,
+//! vertex clustering, and joining separate pieces (the loading itself is in
+//! [`crate::input`]).
 //!
-//! The cleaned mesh keeps a map back to the loaded vertices, so later stages
-//! (skin weights, export) can return per-vertex data in the input's order.
-//!
-//! The files, by topic: `load` (OBJ parsing, limits), `clean` (welding),
-//! `topology` (edges, pieces, handles, borders), `holes` (filling small
-//! holes), `frame` (principal axes), `cluster` (vertex clustering), `pieces`
-//! (joining and cutting separate pieces), and the `hash` and `union_find`
-//! helpers the others share.
+//! The files, by topic: `clean` (welding, unused vertices), `topology`
+//! (edges, pieces, handles, borders), `holes` (filling small holes), `frame`
+//! (principal axes), `cluster` (vertex clustering), `pieces` (joining and
+//! cutting separate pieces), and the `hash` and `union_find` helpers the
+//! others share.
 
 use crate::Error;
 use glam::Vec3;
@@ -19,15 +17,19 @@ mod cluster;
 mod frame;
 mod hash;
 mod holes;
-mod load;
 mod pieces;
 mod topology;
 mod union_find;
 
-pub use clean::{clean, weld};
+pub(crate) use clean::drop_unused_vertices;
+pub use clean::weld;
 pub use cluster::cluster_vertices;
 pub use hash::{FastHasher, FastMap, FastSet};
-pub use load::{load_obj, parse_obj, parse_obj_with_uvs, LoadLimits, LoadedMesh, TexCoords};
+// The load stage's items at their former paths, for the callers not yet
+// moved to `crate::input`.
+pub use crate::input::{
+    clean, load_obj, parse_obj, parse_obj_with_uvs, LoadLimits, LoadedMesh, TexCoords,
+};
 pub use pieces::{largest_group_share, link_apart, proximity_bridges, seams, tree_of_pieces};
 pub(crate) use topology::edge;
 pub use topology::{Shape, Topology};

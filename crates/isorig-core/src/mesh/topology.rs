@@ -51,6 +51,25 @@ impl TriMesh {
         (out, count as usize)
     }
 
+    /// Connected component of each vertex ranked by area (0 = the largest),
+    /// and each component's area, largest first.
+    pub fn components_by_area(&self) -> (Vec<u32>, Vec<f32>) {
+        let (raw_component, count) = self.components();
+        let mut area = vec![0.0f32; count];
+        for t in &self.triangles {
+            area[raw_component[t[0] as usize] as usize] += self.triangle_area(*t);
+        }
+        let mut order: Vec<usize> = (0..count).collect();
+        order.sort_by(|&a, &b| area[b].total_cmp(&area[a]));
+        let mut rank = vec![0u32; count];
+        for (r, &c) in order.iter().enumerate() {
+            rank[c] = r as u32;
+        }
+        let component = raw_component.iter().map(|&c| rank[c as usize]).collect();
+        let component_area = order.iter().map(|&c| area[c]).collect();
+        (component, component_area)
+    }
+
     /// How many handles (loops through the solid, as a torus has one) the
     /// surface has, over all its pieces: see [`Topology`]. A hand resting on
     /// a hip closes one such loop.

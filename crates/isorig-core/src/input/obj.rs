@@ -1,52 +1,9 @@
-//! Reading a mesh: OBJ parsing, the limits applied while loading, and the
-//! loaded mesh with its cleaned version.
+//! OBJ parsing (with tobj): polygons triangulated, texture coordinates kept
+//! per triangle corner, oversized and binary files refused before parsing.
 
-use super::{clean, TriMesh};
-use crate::Error;
+use super::LoadLimits;
+use crate::{Error, TriMesh};
 use glam::Vec3;
-
-/// Limits applied while loading, so a huge file fails with a message instead of
-/// exhausting memory.
-#[derive(Debug, Clone, Copy)]
-pub struct LoadLimits {
-    pub max_vertices: usize,
-    pub max_faces: usize,
-}
-
-impl Default for LoadLimits {
-    fn default() -> Self {
-        // About 1.5 GB of working memory at the top end, well inside a browser tab's
-        // 4 GB wasm32 address space.
-        LoadLimits {
-            max_vertices: 5_000_000,
-            max_faces: 10_000_000,
-        }
-    }
-}
-
-/// The input as loaded, and its cleaned, welded version.
-#[derive(Debug, Clone)]
-pub struct LoadedMesh {
-    /// Vertices as the loader returned them (all groups concatenated, in file order
-    /// within each group).
-    pub input_positions: Vec<Vec3>,
-    /// Triangles over `input_positions` (after triangulation).
-    pub input_triangles: Vec<[u32; 3]>,
-    /// Welded, cleaned mesh.
-    pub mesh: TriMesh,
-    /// For each input vertex, its vertex in `mesh`.
-    pub welded_from_input: Vec<u32>,
-    /// Connected component of each welded vertex, 0 = the largest by area.
-    pub component: Vec<u32>,
-    /// Surface area of each component, largest first.
-    pub component_area: Vec<f32>,
-    /// The main piece with its small holes filled, once asked for (see
-    /// `pipeline`): the search over surfaces asks more than once.
-    pub main_filled: std::cell::OnceCell<(TriMesh, usize, bool)>,
-    /// The whole mesh with its small holes filled, once a proxy of it came
-    /// out empty (`None`: it had none to fill); each proxy tried asks.
-    pub mesh_filled: std::cell::OnceCell<Option<TriMesh>>,
-}
 
 /// Texture coordinates of a parsed OBJ. OBJ indexes them apart from the
 /// positions (`f v/vt`), so one vertex can carry different coordinates on
@@ -178,32 +135,9 @@ fn parse_obj_inner(
     Ok((mesh, has_uvs.then_some(uvs)))
 }
 
-/// Parse, weld and analyse a mesh.
-pub fn load_obj(bytes: &[u8], limits: LoadLimits) -> Result<LoadedMesh, Error> {
-    let input = parse_obj(bytes, limits)?;
-    clean(input)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    const CUBE_WITH_SEAMS: &str =
-        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
-        v 0 0 0\n\
-        f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 9 5 8\nf 4 9 5 8\n";
-
-    #[test]
-    fn quads_are_triangulated_and_seams_welded() {
-        let loaded = load_obj(CUBE_WITH_SEAMS.as_bytes(), LoadLimits::default()).unwrap();
-        assert_eq!(loaded.input_positions.len(), 9);
-        assert_eq!(loaded.mesh.positions.len(), 8);
-        // 6 quads -> 12 triangles; the repeated face is dropped.
-        assert_eq!(loaded.mesh.triangles.len(), 12);
-        assert_eq!(loaded.welded_from_input[8], loaded.welded_from_input[0]);
-        assert_eq!(loaded.component_area.len(), 1);
-        assert!((loaded.mesh.area() - 6.0).abs() < 1e-5);
-    }
 
     #[test]
     fn bad_inputs_get_their_own_errors() {
@@ -242,28 +176,5 @@ mod tests {
             parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", small),
             Err(Error::TooLarge { .. })
         ));
-    }
-
-    #[test]
-    fn degenerate_faces_are_dropped() {
-        let loaded = load_obj(
-            b"v 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\n",
-            LoadLimits::default(),
-        );
-        assert!(matches!(loaded, Err(Error::Degenerate(_))));
-        let loaded = load_obj(
-            b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n",
-            LoadLimits::default(),
-        );
-        assert_eq!(loaded.err(), Some(Error::NoFaces));
-    }
-
-    #[test]
-    fn components_are_ranked_by_area() {
-        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 0 0\nv 9 0 0\nv 5 4 0\nf 1 2 3\nf 4 5 6\n";
-        let loaded = load_obj(obj.as_bytes(), LoadLimits::default()).unwrap();
-        assert_eq!(loaded.component_area.len(), 2);
-        assert_eq!(loaded.component[3], 0, "the big triangle is component 0");
-        assert_eq!(loaded.component[0], 1);
     }
 }
