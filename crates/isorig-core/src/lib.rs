@@ -28,6 +28,7 @@ pub mod pipeline;
 pub mod skeleton;
 pub mod skin;
 pub mod volume;
+pub mod voxel;
 
 pub use error::Error;
 pub use mesh::TriMesh;

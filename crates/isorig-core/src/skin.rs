@@ -40,6 +40,7 @@
 //! ```
 
 use crate::skeleton::{JOINT_NAMES, JOINT_PARENTS};
+use crate::voxel::{self, Grid, MAX_VOXELS};
 use crate::{Error, TriMesh};
 use glam::{Mat3, Vec3};
 use std::cmp::Reverse;
@@ -236,9 +237,7 @@ impl SkinWeights {
 /// The solid voxels of a mesh, in its principal frame.
 struct Solid {
     frame: Mat3,
-    origin: Vec3,
-    cell: f32,
-    dims: [usize; 3],
+    grid: Grid,
     /// Grid index → solid index, or `u32::MAX` outside.
     solid_of: Vec<u32>,
     /// Solid index → grid index.
@@ -261,51 +260,21 @@ impl Solid {
             return Err(Error::Degenerate("all vertices are at one point".into()));
         }
         let cell = longest / resolution as f32;
-        // At least one empty voxel on every side, so the flood goes round
-        // everything: the mesh spans grid coordinates [1.5, ext + 1.5], and
-        // indices are clamped to [1, dims - 2] against rounding.
-        let origin = lo - Vec3::splat(1.5 * cell);
-        let ext = (hi - lo) / cell;
-        let dims = [ext.x, ext.y, ext.z].map(|e| (e + 1.5).floor() as usize + 2);
-        let total = dims[0] * dims[1] * dims[2];
-        if total > crate::volume::MAX_VOXELS {
-            return Err(Error::BadOption(format!(
+        let grid = Grid::around(lo, hi, cell).map_err(|total| {
+            Error::BadOption(format!(
                 "a skinning grid of {resolution} voxels along this mesh needs {} M voxels, more than {} M",
                 total >> 20,
-                crate::volume::MAX_VOXELS >> 20
-            )));
-        }
-        let [nx, ny, _] = dims;
-        let index = |g: Vec3| -> usize {
-            let x = (g.x.max(1.0) as usize).min(dims[0] - 2);
-            let y = (g.y.max(1.0) as usize).min(dims[1] - 2);
-            let z = (g.z.max(1.0) as usize).min(dims[2] - 2);
-            x + nx * (y + ny * z)
-        };
+                MAX_VOXELS >> 20
+            ))
+        })?;
+        // Every voxel a triangle passes through is a wall (see
+        // `Grid::mark_dense` for why this marking); marks are kept one
+        // voxel off the border, so the flood goes round everything.
         // 0 unknown, 1 surface, 2 outside.
-        let mut state = vec![0u8; total];
-        let grid: Vec<Vec3> = local.iter().map(|&p| (p - origin) / cell).collect();
-        for t in &mesh.triangles {
-            let [a, b, c] = t.map(|v| grid[v as usize]);
-            let (ia, ib, ic) = (index(a), index(b), index(c));
-            if ia == ib && ib == ic {
-                state[ia] = 1;
-                continue;
-            }
-            // Samples closer than 0.4 voxel on the triangle: no 6-connected
-            // path slips between them.
-            let longest_edge = a.distance(b).max(b.distance(c)).max(c.distance(a));
-            let n = (longest_edge / 0.4).ceil().max(1.0) as usize;
-            let inv = 1.0 / n as f32;
-            for i in 0..=n {
-                for j in 0..=(n - i) {
-                    let p = a + (b - a) * (i as f32 * inv) + (c - a) * (j as f32 * inv);
-                    state[index(p)] = 1;
-                }
-            }
-        }
-        flood_outside(&mut state, dims);
-        let mut solid_of = vec![u32::MAX; total];
+        let points: Vec<Vec3> = local.iter().map(|&p| (p - grid.origin) / cell).collect();
+        let mut state = grid.mark_dense(&points, &mesh.triangles, 1);
+        voxel::flood_outside(&mut state, grid.dims);
+        let mut solid_of = vec![u32::MAX; grid.len()];
         let mut cells = Vec::new();
         for (g, s) in state.iter().enumerate() {
             if *s != 2 {
@@ -315,9 +284,7 @@ impl Solid {
         }
         Ok(Solid {
             frame,
-            origin,
-            cell,
-            dims,
+            grid,
             solid_of,
             cells,
         })
@@ -325,14 +292,14 @@ impl Solid {
 
     /// World position of a voxel centre.
     fn centre(&self, g: usize) -> Vec3 {
-        let [nx, ny, _] = self.dims;
-        let (x, y, z) = (g % nx, (g / nx) % ny, g / (nx * ny));
-        self.frame * (self.origin + (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * self.cell)
+        let (x, y, z) = self.grid.coords(g);
+        let Grid { origin, cell, .. } = self.grid;
+        self.frame * (origin + (Vec3::new(x as f32, y as f32, z as f32) + 0.5) * cell)
     }
 
     /// The 26 neighbour offsets in grid index and their lengths in voxels.
     fn neighbours(&self) -> Vec<(isize, f32)> {
-        let [nx, ny, _] = self.dims;
+        let [nx, ny, _] = self.grid.dims;
         let mut out = Vec::with_capacity(26);
         for dz in -1isize..=1 {
             for dy in -1isize..=1 {
@@ -376,7 +343,7 @@ impl Solid {
             })
             .collect();
         let nearest = exact.iter().copied().fold(f32::INFINITY, f32::min);
-        let reach = nearest + 0.9 * self.cell;
+        let reach = nearest + 0.9 * self.grid.cell;
         let mut heap = BinaryHeap::new();
         for (s, &d) in exact.iter().enumerate() {
             if d <= reach {
@@ -386,7 +353,7 @@ impl Solid {
         }
         let steps: Vec<(isize, f32)> = offsets
             .iter()
-            .map(|&(o, len)| (o, len * self.cell))
+            .map(|&(o, len)| (o, len * self.grid.cell))
             .collect();
         while let Some(Reverse((bits, s))) = heap.pop() {
             let d = f32::from_bits(bits);
@@ -413,10 +380,10 @@ impl Solid {
 
     /// The solid voxel centres around `p` and their trilinear weights.
     fn corners(&self, p: Vec3) -> ([(u32, f32); 8], usize) {
-        let g = (self.frame.transpose() * p - self.origin) / self.cell - 0.5;
+        let g = (self.frame.transpose() * p - self.grid.origin) / self.grid.cell - 0.5;
         let base = g.floor();
         let f = g - base;
-        let [nx, ny, nz] = self.dims;
+        let [nx, ny, nz] = self.grid.dims;
         let mut out = [(0u32, 0.0f32); 8];
         let mut count = 0;
         for k in 0..8 {
@@ -438,53 +405,6 @@ impl Solid {
             count += 1;
         }
         (out, count)
-    }
-}
-
-/// Mark every voxel reachable from the border through non-surface voxels
-/// (6-connected) as outside (2).
-fn flood_outside(state: &mut [u8], dims: [usize; 3]) {
-    let [nx, ny, nz] = dims;
-    let mut stack: Vec<usize> = Vec::new();
-    for z in 0..nz {
-        for y in 0..ny {
-            for x in 0..nx {
-                if x == 0 || y == 0 || z == 0 || x == nx - 1 || y == ny - 1 || z == nz - 1 {
-                    let g = x + nx * (y + ny * z);
-                    if state[g] == 0 {
-                        state[g] = 2;
-                        stack.push(g);
-                    }
-                }
-            }
-        }
-    }
-    while let Some(g) = stack.pop() {
-        let (x, y, z) = (g % nx, (g / nx) % ny, g / (nx * ny));
-        let mut visit = |n: usize| {
-            if state[n] == 0 {
-                state[n] = 2;
-                stack.push(n);
-            }
-        };
-        if x > 0 {
-            visit(g - 1);
-        }
-        if x + 1 < nx {
-            visit(g + 1);
-        }
-        if y > 0 {
-            visit(g - nx);
-        }
-        if y + 1 < ny {
-            visit(g + nx);
-        }
-        if z > 0 {
-            visit(g - nx * ny);
-        }
-        if z + 1 < nz {
-            visit(g + nx * ny);
-        }
     }
 }
 
@@ -599,19 +519,19 @@ pub fn skin_weights(
                 related[k][n.owner]
                     || (n.along < BRANCH_ROOT
                         && n.parent.is_some_and(|p| p == j || is_ancestor(p, j))
-                        && own <= BRANCH_MARGIN * n.distance + solid.cell)
+                        && own <= BRANCH_MARGIN * n.distance + solid.grid.cell)
             };
             solid.distance_field(&segments, &offsets, &allowed)
         })
         .collect();
 
-    let tiny = 0.05 * solid.cell;
-    let soft2 = (options.softness_voxels * solid.cell).powi(2);
+    let tiny = 0.05 * solid.grid.cell;
+    let soft2 = (options.softness_voxels * solid.grid.cell).powi(2);
     let keep = options.max_influences;
     let mut out = SkinWeights {
         joints: Vec::with_capacity(mesh.positions.len()),
         weights: Vec::with_capacity(mesh.positions.len()),
-        grid: solid.dims,
+        grid: solid.grid.dims,
         solid_voxels: solid.cells.len(),
         unreached: 0,
     };
