@@ -434,7 +434,6 @@ pub fn skin_weights(
         return Err(Error::NoFaces);
     }
     let solid = Solid::build(mesh, options.resolution)?;
-    let offsets = solid.neighbours();
 
     // Each joint's bones, and its distance field.
     let bones = rig.bones();
@@ -444,6 +443,78 @@ pub fn skin_weights(
         o.dedup();
         o
     };
+    let fields = joint_fields(&solid, rig, &bones, &owners);
+
+    let tiny = 0.05 * solid.grid.cell;
+    let soft2 = (options.softness_voxels * solid.grid.cell).powi(2);
+    let keep = options.max_influences;
+    let mut out = SkinWeights {
+        joints: Vec::with_capacity(mesh.positions.len()),
+        weights: Vec::with_capacity(mesh.positions.len()),
+        grid: solid.grid.dims,
+        solid_voxels: solid.cells.len(),
+        unreached: 0,
+    };
+    let mut dist = vec![0.0f32; owners.len()];
+    let mut ranked: Vec<(f32, usize)> = Vec::with_capacity(owners.len());
+    for &p in &mesh.positions {
+        let (corners, count) = solid.corners(p);
+        let mut reached = false;
+        for (d, field) in dist.iter_mut().zip(&fields) {
+            let (mut sum, mut wsum) = (0.0f32, 0.0f32);
+            for &(s, w) in &corners[..count] {
+                let v = field[s as usize];
+                if v.is_finite() {
+                    sum += v * w;
+                    wsum += w;
+                }
+            }
+            *d = if wsum > 0.0 {
+                reached = true;
+                sum / wsum
+            } else {
+                f32::INFINITY
+            };
+        }
+        if !reached {
+            // A piece apart from everything the bones pass through.
+            out.unreached += 1;
+            for (d, &j) in dist.iter_mut().zip(&owners) {
+                *d = bones
+                    .iter()
+                    .filter(|b| b.0 == j)
+                    .map(|b| segment_distance(p, b.1, b.2))
+                    .fold(f32::INFINITY, f32::min);
+            }
+        }
+        for d in dist.iter_mut() {
+            *d = (*d * *d + soft2).sqrt().max(tiny);
+        }
+        let nearest = dist.iter().copied().fold(f32::INFINITY, f32::min);
+        ranked.clear();
+        for (k, &d) in dist.iter().enumerate() {
+            if d.is_finite() {
+                let w = (nearest / d).powf(options.falloff);
+                ranked.push((w, owners[k]));
+            }
+        }
+        ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let (joints, weights) = normalise_top(&ranked, keep);
+        out.joints.push(joints);
+        out.weights.push(weights);
+    }
+    Ok(out)
+}
+
+/// Each joint's distance field through `solid` from its bones (`owners`
+/// lists the joints that own any of `bones`, in order).
+fn joint_fields(
+    solid: &Solid,
+    rig: &Rig,
+    bones: &[(usize, Vec3, Vec3)],
+    owners: &[usize],
+) -> Vec<Vec<f32>> {
+    let offsets = solid.neighbours();
     // Each solid voxel belongs to the bone nearest to it in a straight line.
     // A joint's field never enters the voxels of a joint on another branch of
     // the skeleton (neither its ancestor nor its descendant): where two limbs
@@ -505,7 +576,7 @@ pub fn skin_weights(
                 .collect()
         })
         .collect();
-    let fields: Vec<Vec<f32>> = owners
+    owners
         .iter()
         .enumerate()
         .map(|(k, &j)| {
@@ -523,67 +594,7 @@ pub fn skin_weights(
             };
             solid.distance_field(&segments, &offsets, &allowed)
         })
-        .collect();
-
-    let tiny = 0.05 * solid.grid.cell;
-    let soft2 = (options.softness_voxels * solid.grid.cell).powi(2);
-    let keep = options.max_influences;
-    let mut out = SkinWeights {
-        joints: Vec::with_capacity(mesh.positions.len()),
-        weights: Vec::with_capacity(mesh.positions.len()),
-        grid: solid.grid.dims,
-        solid_voxels: solid.cells.len(),
-        unreached: 0,
-    };
-    let mut dist = vec![0.0f32; owners.len()];
-    let mut ranked: Vec<(f32, usize)> = Vec::with_capacity(owners.len());
-    for &p in &mesh.positions {
-        let (corners, count) = solid.corners(p);
-        let mut reached = false;
-        for (d, field) in dist.iter_mut().zip(&fields) {
-            let (mut sum, mut wsum) = (0.0f32, 0.0f32);
-            for &(s, w) in &corners[..count] {
-                let v = field[s as usize];
-                if v.is_finite() {
-                    sum += v * w;
-                    wsum += w;
-                }
-            }
-            *d = if wsum > 0.0 {
-                reached = true;
-                sum / wsum
-            } else {
-                f32::INFINITY
-            };
-        }
-        if !reached {
-            // A piece apart from everything the bones pass through.
-            out.unreached += 1;
-            for (d, &j) in dist.iter_mut().zip(&owners) {
-                *d = bones
-                    .iter()
-                    .filter(|b| b.0 == j)
-                    .map(|b| segment_distance(p, b.1, b.2))
-                    .fold(f32::INFINITY, f32::min);
-            }
-        }
-        for d in dist.iter_mut() {
-            *d = (*d * *d + soft2).sqrt().max(tiny);
-        }
-        let nearest = dist.iter().copied().fold(f32::INFINITY, f32::min);
-        ranked.clear();
-        for (k, &d) in dist.iter().enumerate() {
-            if d.is_finite() {
-                let w = (nearest / d).powf(options.falloff);
-                ranked.push((w, owners[k]));
-            }
-        }
-        ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let (joints, weights) = normalise_top(&ranked, keep);
-        out.joints.push(joints);
-        out.weights.push(weights);
-    }
-    Ok(out)
+        .collect()
 }
 
 /// Keep the `keep` heaviest of `ranked` (sorted heaviest first), less the next
