@@ -28,6 +28,7 @@ pub mod features;
 pub mod fused;
 pub mod geodesic;
 pub mod gltf;
+pub mod input;
 pub mod isolines;
 pub mod limbs;
 pub mod mannequin;
@@ -39,6 +40,7 @@ pub mod skeleton;
 pub mod skin;
 pub mod surfaces;
 pub mod volume;
+pub mod voxel;
 
 pub use error::{Error, Refusal};
 pub use mesh::TriMesh;
