@@ -15,7 +15,7 @@
 
 use isorig_core::mannequin::{self, Pose, PoseName};
 use isorig_core::pipeline::STAGES;
-use isorig_core::{mesh, surfaces, TriMesh};
+use isorig_core::{input, surfaces, TriMesh};
 use isorig_core::{Extraction, Input, Options};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::collections::HashMap;
@@ -366,7 +366,7 @@ fn main() -> Result<(), BoxError> {
         }
         println!(
             "\nThe pipeline did not use the proxy above the limit, so this is the proxy \
-             path measured from its public pieces: load = `mesh::clean` on the input, \
+             path measured from its public pieces: load = `input::clean` on the input, \
              proxy build = \
              `surfaces::working_surface(.., SurfaceKind::Proxy {{ closes_gaps: false }}, ..)` \
              (voxelise, marching tetrahedra, clustering), rest = median of \
@@ -389,7 +389,7 @@ fn main() -> Result<(), BoxError> {
                     continue;
                 }
             };
-            let loaded = mesh::load_obj(&bytes, options.limits)?;
+            let loaded = input::load_obj(&bytes, options.limits)?;
             let (raw, v, t) = (
                 loaded.input_positions.len(),
                 loaded.mesh.positions.len(),
@@ -474,7 +474,7 @@ fn proxy_path(
     for _ in 0..n {
         let baseline = reset_peak();
         let t0 = Instant::now();
-        let loaded = mesh::clean(m.clone())?;
+        let loaded = input::clean(m.clone())?;
         let t1 = Instant::now();
         let surface = surfaces::working_surface(
             &loaded,

@@ -43,87 +43,13 @@ pub mod volume;
 pub mod voxel;
 
 pub use error::{Error, Refusal};
+pub use input::Input;
 pub use mesh::TriMesh;
 pub use options::Options;
 pub use pipeline::{Clock, Extraction};
 pub use rig::{Bound, Rigged};
 
 use glam::Vec3;
-use mesh::{LoadLimits, LoadedMesh, TexCoords};
-
-/// What to rig: the bytes of an OBJ file, or a mesh as a renderer holds it.
-#[derive(Debug, Clone, Copy)]
-pub enum Input<'a> {
-    Obj(&'a [u8]),
-    /// Vertex positions (xyz) and triangle indices (three per triangle).
-    Arrays {
-        positions: &'a [f32],
-        indices: &'a [u32],
-    },
-}
-
-impl Input<'_> {
-    /// The mesh, read and cleaned within `limits`.
-    pub(crate) fn load(self, limits: LoadLimits) -> Result<LoadedMesh, Error> {
-        match self {
-            Input::Obj(bytes) => mesh::load_obj(bytes, limits),
-            Input::Arrays { positions, indices } => load_arrays(positions, indices, limits),
-        }
-    }
-
-    /// The mesh, and an OBJ's texture coordinates (kept in the rigged file).
-    pub(crate) fn load_with_uvs(
-        self,
-        limits: LoadLimits,
-    ) -> Result<(LoadedMesh, Option<TexCoords>), Error> {
-        match self {
-            Input::Obj(bytes) => {
-                let (input, uvs) = mesh::parse_obj_with_uvs(bytes, limits)?;
-                Ok((mesh::clean(input)?, uvs))
-            }
-            Input::Arrays { positions, indices } => {
-                Ok((load_arrays(positions, indices, limits)?, None))
-            }
-        }
-    }
-}
-
-/// A mesh given as arrays, within the same limits as an OBJ.
-fn load_arrays(
-    positions: &[f32],
-    indices: &[u32],
-    limits: LoadLimits,
-) -> Result<LoadedMesh, Error> {
-    if positions.len() % 3 != 0 || indices.len() % 3 != 0 {
-        return Err(Error::BadIndex(
-            "positions and indices must come in threes".into(),
-        ));
-    }
-    if positions.len() / 3 > limits.max_vertices {
-        return Err(Error::TooLarge {
-            what: "vertices",
-            count: positions.len() / 3,
-            limit: limits.max_vertices,
-        });
-    }
-    if indices.len() / 3 > limits.max_faces {
-        return Err(Error::TooLarge {
-            what: "faces",
-            count: indices.len() / 3,
-            limit: limits.max_faces,
-        });
-    }
-    mesh::clean(TriMesh {
-        positions: positions
-            .chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
-            .collect(),
-        triangles: indices
-            .chunks_exact(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect(),
-    })
-}
 
 /// The named skeleton of a human mesh.
 pub fn extract(input: Input, options: &Options) -> Result<Extraction, Error> {

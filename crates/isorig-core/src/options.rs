@@ -4,9 +4,7 @@
 //! its flags and prints its help from the table; the page reads its ranges
 //! from it through the wasm module; [`Options::validate`] checks them.
 
-use crate::gltf::BoneNames;
-use crate::mesh::LoadLimits;
-use crate::skin::SkinOptions;
+use crate::input::LoadLimits;
 use crate::Error;
 use std::str::FromStr;
 
@@ -142,6 +140,104 @@ impl FromStr for SurfaceMode {
     type Err = UnknownName;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         parse_named("surface", s, &SurfaceMode::ALL, SurfaceMode::name)
+    }
+}
+
+/// Naming convention of the exported joints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoneNames {
+    /// `pelvis`, `spine`, `elbow_l`, … exactly the 22 joints of
+    /// [`crate::skeleton::JOINT_NAMES`].
+    Canonical,
+    /// `mixamorig:Hips`, `mixamorig:LeftForeArm`, … with `Spine` and the two
+    /// `Shoulder` (clavicle) joints added: 25 joints.
+    Mixamo,
+    /// VRM 1.0 humanoid names (`hips`, `leftLowerArm`, …) with the optional
+    /// `leftShoulder` / `rightShoulder`; the tips are `headEnd`, `leftHandEnd`,
+    /// `leftFootEnd`, … (not humanoid bones). 24 joints.
+    Vrm,
+}
+
+impl BoneNames {
+    pub const ALL: [BoneNames; 3] = [BoneNames::Canonical, BoneNames::Mixamo, BoneNames::Vrm];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BoneNames::Canonical => "canonical",
+            BoneNames::Mixamo => "mixamo",
+            BoneNames::Vrm => "vrm",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<BoneNames> {
+        name.parse().ok()
+    }
+}
+
+impl std::str::FromStr for BoneNames {
+    type Err = UnknownName;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        parse_named("bone names", s, &BoneNames::ALL, BoneNames::name)
+    }
+}
+
+/// Influences kept per vertex (what glTF's `JOINTS_0` / `WEIGHTS_0` hold).
+pub const MAX_INFLUENCES: usize = 4;
+
+/// Settings of the binding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkinOptions {
+    /// Voxels along the longest side of the mesh (in its principal frame).
+    pub resolution: usize,
+    /// The exponent k of `w ∝ (1/d)^k`: higher gives narrower blends at the joints.
+    pub falloff: f32,
+    /// Influences kept per vertex, 1 to [`MAX_INFLUENCES`].
+    pub max_influences: usize,
+    /// Distances are softened to `sqrt(d² + s²)` with `s` this many voxels, so
+    /// a bone just under the skin (the front of the ankle, the wrist) does not
+    /// make the blend there sharper than an edge.
+    pub softness_voxels: f32,
+}
+
+impl Default for SkinOptions {
+    fn default() -> Self {
+        SkinOptions {
+            resolution: SKIN_VOXELS.default,
+            falloff: 4.0,
+            max_influences: MAX_INFLUENCES,
+            softness_voxels: 1.0,
+        }
+    }
+}
+
+impl SkinOptions {
+    pub(crate) fn validate(&self) -> Result<(), Error> {
+        if !SKIN_VOXELS.contains(self.resolution) {
+            return Err(Error::BadOption(format!(
+                "the skinning resolution must be between {} voxels, not {}",
+                SKIN_VOXELS.range(""),
+                self.resolution
+            )));
+        }
+        if !(self.falloff >= 1.0 && self.falloff <= 16.0) {
+            return Err(Error::BadOption(format!(
+                "the weight falloff must be between 1 and 16, not {}",
+                self.falloff
+            )));
+        }
+        if !(self.softness_voxels >= 0.0 && self.softness_voxels <= 10.0) {
+            return Err(Error::BadOption(format!(
+                "the weight softness must be between 0 and 10 voxels, not {}",
+                self.softness_voxels
+            )));
+        }
+        if !(1..=MAX_INFLUENCES).contains(&self.max_influences) {
+            return Err(Error::BadOption(format!(
+                "influences per vertex must be between 1 and {MAX_INFLUENCES}, not {}",
+                self.max_influences
+            )));
+        }
+        Ok(())
     }
 }
 

@@ -2,7 +2,7 @@
 //! rigged GLB ([`crate::gltf`]), or bind a mesh to joints given by the caller.
 
 use crate::gltf::{export_mesh, rig_from_positions, write_glb, BoneNames, ExportMesh};
-use crate::mesh::{LoadedMesh, TexCoords};
+use crate::input::{LoadedMesh, TexCoords};
 use crate::options::Options;
 use crate::pipeline::{self, Clock};
 use crate::skeleton::{Skeleton, JOINT_NAMES};

@@ -39,6 +39,7 @@
 //! assert!(skin.weights.iter().all(|w| (w.iter().sum::<f32>() - 1.0).abs() < 1e-5));
 //! ```
 
+pub use crate::options::{SkinOptions, MAX_INFLUENCES};
 use crate::skeleton::{JOINT_NAMES, JOINT_PARENTS};
 use crate::voxel::{self, Grid, MAX_VOXELS};
 use crate::{Error, TriMesh};
@@ -52,9 +53,6 @@ use std::collections::BinaryHeap;
 /// the nearest bone (plus a voxel): the blending band between two limbs.
 const BRANCH_ROOT: f32 = 0.3;
 const BRANCH_MARGIN: f32 = 1.3;
-
-/// Influences kept per vertex (what glTF's `JOINTS_0` / `WEIGHTS_0` hold).
-pub const MAX_INFLUENCES: usize = 4;
 
 /// One joint of a rig to bind to.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,62 +136,6 @@ impl Rig {
             .iter()
             .filter_map(|j| j.parent.map(|p| (p, self.joints[p].position, j.position)))
             .collect()
-    }
-}
-
-/// Settings of the binding.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SkinOptions {
-    /// Voxels along the longest side of the mesh (in its principal frame).
-    pub resolution: usize,
-    /// The exponent k of `w ∝ (1/d)^k`: higher gives narrower blends at the joints.
-    pub falloff: f32,
-    /// Influences kept per vertex, 1 to [`MAX_INFLUENCES`].
-    pub max_influences: usize,
-    /// Distances are softened to `sqrt(d² + s²)` with `s` this many voxels, so
-    /// a bone just under the skin (the front of the ankle, the wrist) does not
-    /// make the blend there sharper than an edge.
-    pub softness_voxels: f32,
-}
-
-impl Default for SkinOptions {
-    fn default() -> Self {
-        SkinOptions {
-            resolution: 96,
-            falloff: 4.0,
-            max_influences: MAX_INFLUENCES,
-            softness_voxels: 1.0,
-        }
-    }
-}
-
-impl SkinOptions {
-    fn validate(&self) -> Result<(), Error> {
-        if !(16..=512).contains(&self.resolution) {
-            return Err(Error::BadOption(format!(
-                "the skinning resolution must be between 16 and 512 voxels, not {}",
-                self.resolution
-            )));
-        }
-        if !(self.falloff >= 1.0 && self.falloff <= 16.0) {
-            return Err(Error::BadOption(format!(
-                "the weight falloff must be between 1 and 16, not {}",
-                self.falloff
-            )));
-        }
-        if !(self.softness_voxels >= 0.0 && self.softness_voxels <= 10.0) {
-            return Err(Error::BadOption(format!(
-                "the weight softness must be between 0 and 10 voxels, not {}",
-                self.softness_voxels
-            )));
-        }
-        if !(1..=MAX_INFLUENCES).contains(&self.max_influences) {
-            return Err(Error::BadOption(format!(
-                "influences per vertex must be between 1 and {MAX_INFLUENCES}, not {}",
-                self.max_influences
-            )));
-        }
-        Ok(())
     }
 }
 

@@ -416,10 +416,6 @@ fn march(values: &[f32], dims: [usize; 3], origin: Vec3, cell: f32) -> TriMesh {
     }
 }
 
-/// Why a solid proxy has nothing in it.
-pub const EMPTY_SOLID: &str =
-    "the solid proxy came out empty (the mesh is open wide enough to let the outside in, or thinner than a voxel)";
-
 /// A single watertight surface enclosing the union of all the pieces of `mesh` (separate shells, armour, eyes
 /// inside a head, small gaps, holes in scans), for meshes whose pieces are not connected.
 /// `frame` is a rotation (orthonormal columns) giving the grid axes, so that the result rotates with the input;
@@ -499,7 +495,7 @@ pub fn opened_solid_proxy(
     );
     drop(field);
     if surface.triangles.is_empty() {
-        return Err(Error::Degenerate(EMPTY_SOLID.into()));
+        return Err(Error::EmptySolid);
     }
     largest_piece(surface, frame)
 }
@@ -603,7 +599,7 @@ fn largest_piece(surface: TriMesh, frame: Mat3) -> Result<TriMesh, Error> {
         }
     }
     if out.triangles.is_empty() {
-        return Err(Error::Degenerate("the solid proxy is empty".into()));
+        return Err(Error::EmptySolid);
     }
     Ok(out)
 }

@@ -348,7 +348,7 @@ fn bench_dir() -> Option<PathBuf> {
 
 fn read_pose(path: &Path) -> (Vec<Vec3>, [Vec3; 22], f32) {
     let bytes = fs::read(path.with_extension("obj")).unwrap();
-    let mesh = isorig_core::mesh::parse_obj(&bytes, Default::default()).unwrap();
+    let mesh = isorig_core::input::parse_obj(&bytes, Default::default()).unwrap();
     let json: serde_json::Value =
         serde_json::from_slice(&fs::read(path.with_extension("json")).unwrap()).unwrap();
     let mut joints = [Vec3::ZERO; 22];
@@ -454,7 +454,7 @@ fn repose_bench() {
         let rest_path = bench.join(model).join(rest_name);
         let (rest_mesh, rest_truth, height) = read_pose(&rest_path);
         let bytes = fs::read(rest_path.with_extension("obj")).unwrap();
-        let loaded = isorig_core::mesh::load_obj(&bytes, Default::default()).unwrap();
+        let loaded = isorig_core::input::load_obj(&bytes, Default::default()).unwrap();
         let extraction = isorig_core::extract(isorig_core::Input::Obj(&bytes), &Default::default());
         let ours: Option<[Vec3; 22]> = extraction.ok().map(|e| {
             let mut o = [Vec3::ZERO; 22];
@@ -555,7 +555,7 @@ fn timing() {
     println!("|---|---|---|---|---|---|");
     for cell in [0.025f32, 0.0125, 0.0063] {
         let m = mannequin::build(&Pose::named(PoseName::A), cell);
-        let loaded = isorig_core::mesh::clean(m.mesh.clone()).unwrap();
+        let loaded = isorig_core::input::clean(m.mesh.clone()).unwrap();
         let rig = Rig::canonical(&m.joints);
         let median = |mut v: Vec<f64>| {
             v.sort_by(f64::total_cmp);

@@ -7,42 +7,7 @@ use crate::skin::{Rig, RigJoint};
 use crate::Error;
 use glam::Vec3;
 
-/// Naming convention of the exported joints.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BoneNames {
-    /// `pelvis`, `spine`, `elbow_l`, … exactly the 22 joints of [`JOINT_NAMES`].
-    Canonical,
-    /// `mixamorig:Hips`, `mixamorig:LeftForeArm`, … with `Spine` and the two
-    /// `Shoulder` (clavicle) joints added: 25 joints.
-    Mixamo,
-    /// VRM 1.0 humanoid names (`hips`, `leftLowerArm`, …) with the optional
-    /// `leftShoulder` / `rightShoulder`; the tips are `headEnd`, `leftHandEnd`,
-    /// `leftFootEnd`, … (not humanoid bones). 24 joints.
-    Vrm,
-}
-
-impl BoneNames {
-    pub const ALL: [BoneNames; 3] = [BoneNames::Canonical, BoneNames::Mixamo, BoneNames::Vrm];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            BoneNames::Canonical => "canonical",
-            BoneNames::Mixamo => "mixamo",
-            BoneNames::Vrm => "vrm",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<BoneNames> {
-        name.parse().ok()
-    }
-}
-
-impl std::str::FromStr for BoneNames {
-    type Err = crate::options::UnknownName;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        crate::options::parse_named("bone names", s, &BoneNames::ALL, BoneNames::name)
-    }
-}
+pub use crate::options::BoneNames;
 
 /// A clavicle joint sits this fraction of the way from the upper-arm head to
 /// the neck (Mixamo rigs of the bench: 0.30–0.33 of the shoulder's lateral

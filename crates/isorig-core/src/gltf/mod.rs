@@ -34,7 +34,8 @@ mod parse;
 pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};
 pub use parse::parse_glb;
 
-use crate::mesh::{FastMap, LoadedMesh, TexCoords};
+use crate::input::{LoadedMesh, TexCoords};
+use crate::mesh::FastMap;
 use crate::skin::{Rig, SkinWeights};
 use crate::Error;
 use glam::{Mat4, Vec3};
@@ -469,7 +470,7 @@ fn assemble_glb(mut json: Vec<u8>, mut bin: Vec<u8>) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{load_obj, parse_obj_with_uvs, LoadLimits};
+    use crate::input::{load_obj, parse_obj_with_uvs, LoadLimits};
     use crate::skin::RigJoint;
 
     /// A quad of two triangles whose shared edge carries two different UVs
@@ -509,7 +510,7 @@ mod tests {
             parse_obj_with_uvs(SEAMED_QUAD.as_bytes(), LoadLimits::default()).unwrap();
         let uvs = uvs.unwrap();
         assert_eq!(uvs.triangles.len(), input.triangles.len());
-        let loaded = crate::mesh::clean(input).unwrap();
+        let loaded = crate::input::clean(input).unwrap();
         let m = export_mesh(&loaded, Some(&uvs));
         assert_eq!(m.positions.len(), 5, "vertex 1 is split once");
         assert_eq!(m.source, vec![0, 1, 2, 3, 0]);

@@ -13,6 +13,43 @@ mod obj;
 
 pub use obj::{parse_obj, parse_obj_with_uvs, TexCoords};
 
+/// What to rig: the bytes of an OBJ file, or a mesh as a renderer holds it.
+#[derive(Debug, Clone, Copy)]
+pub enum Input<'a> {
+    Obj(&'a [u8]),
+    /// Vertex positions (xyz) and triangle indices (three per triangle).
+    Arrays {
+        positions: &'a [f32],
+        indices: &'a [u32],
+    },
+}
+
+impl Input<'_> {
+    /// The mesh, read and cleaned within `limits`.
+    pub(crate) fn load(self, limits: LoadLimits) -> Result<LoadedMesh, Error> {
+        match self {
+            Input::Obj(bytes) => load_obj(bytes, limits),
+            Input::Arrays { positions, indices } => load_arrays(positions, indices, limits),
+        }
+    }
+
+    /// The mesh, and an OBJ's texture coordinates (kept in the rigged file).
+    pub(crate) fn load_with_uvs(
+        self,
+        limits: LoadLimits,
+    ) -> Result<(LoadedMesh, Option<TexCoords>), Error> {
+        match self {
+            Input::Obj(bytes) => {
+                let (input, uvs) = parse_obj_with_uvs(bytes, limits)?;
+                Ok((clean(input)?, uvs))
+            }
+            Input::Arrays { positions, indices } => {
+                Ok((load_arrays(positions, indices, limits)?, None))
+            }
+        }
+    }
+}
+
 /// Limits applied while loading, so a huge file fails with a message instead of
 /// exhausting memory.
 #[derive(Debug, Clone, Copy)]

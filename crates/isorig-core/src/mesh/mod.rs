@@ -25,11 +25,6 @@ pub(crate) use clean::drop_unused_vertices;
 pub use clean::weld;
 pub use cluster::cluster_vertices;
 pub use hash::{FastHasher, FastMap, FastSet};
-// The load stage's items at their former paths, for the callers not yet
-// moved to `crate::input`.
-pub use crate::input::{
-    clean, load_obj, parse_obj, parse_obj_with_uvs, LoadLimits, LoadedMesh, TexCoords,
-};
 pub use pieces::{largest_group_share, link_apart, proximity_bridges, seams, tree_of_pieces};
 pub(crate) use topology::edge;
 pub use topology::{Shape, Topology};

@@ -3,7 +3,7 @@
 //! `docs/working-surfaces.md` lists the same rows (a test checks it).
 
 use super::build::{main_piece, main_share};
-use crate::mesh::LoadedMesh;
+use crate::input::LoadedMesh;
 use crate::options::{Options, SurfaceMode};
 
 /// Which surface the later stages run on.

@@ -3,7 +3,8 @@
 
 use super::attempts::{SurfaceKind, FINE_PROXY, OPEN_VOXELS};
 use crate::error::{Error, Refusal};
-use crate::mesh::{self, LoadedMesh};
+use crate::input::LoadedMesh;
+use crate::mesh;
 use crate::options::Options;
 use crate::{volume, TriMesh};
 use glam::{Mat3, Vec3};
@@ -241,7 +242,7 @@ fn voxel_solid(
         open_voxels,
     ) {
         Ok(solid) => Ok(Some(solid)),
-        Err(Error::Degenerate(_) | Error::EmptySolid) => Ok(None),
+        Err(Error::EmptySolid) => Ok(None),
         Err(e) => Err(e),
     };
     let mut solid = voxelised(mesh)?;

@@ -7,7 +7,7 @@ use super::attempts::{Attempt, SurfaceKind, Turn};
 use super::build::{main_piece, main_share};
 use crate::contacts::loops_through;
 use crate::error::{Error, Refusal};
-use crate::mesh::LoadedMesh;
+use crate::input::LoadedMesh;
 use std::collections::VecDeque;
 
 /// What came of one attempt.
