@@ -325,19 +325,94 @@ fn more_vertices_than_the_limit() {
 }
 
 #[test]
-fn file_over_two_gigabytes() {
-    // A sparse file: no disk used, refused from its size before any reading.
+fn file_over_the_size_limit() {
+    // A sparse file one byte over the 512 MB cap: no disk used, refused from its
+    // size before any reading.
     let s = Scratch::new("huge");
     let input = s.dir.join("huge.obj");
     let f = fs::File::create(&input).unwrap();
-    if f.set_len(2 * 1024 * 1024 * 1024 + 1).is_err() {
-        eprintln!("skipped: this filesystem cannot hold a 2 GB sparse file");
+    if f.set_len(512 * 1024 * 1024 + 1).is_err() {
+        eprintln!("skipped: this filesystem cannot hold a 512 MB sparse file");
         return;
     }
     drop(f);
     let out = isorig(&["extract".as_ref(), input.as_os_str()], None);
-    assert_one_line_failure(&out, 1, "huge.obj", &["limit"]);
+    assert_one_line_failure(&out, 1, "huge.obj", &["512 MB limit"]);
     assert_eq!(s.listing(), vec!["huge.obj".to_string()]);
+}
+
+// ---------------------------------------------------------------- files
+
+/// Inputs that are not regular files.
+#[cfg(unix)]
+mod files {
+    use super::*;
+    use std::os::unix::fs::FileTypeExt;
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+
+    fn os(s: &str) -> &std::ffi::OsStr {
+        s.as_ref()
+    }
+
+    fn is_char_device(p: &Path) -> bool {
+        fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_char_device())
+    }
+
+    fn mkfifo(p: &Path) {
+        let st = Command::new("mkfifo").arg(p).status().unwrap();
+        assert!(st.success(), "mkfifo {}", p.display());
+    }
+
+    /// Wait for `child` at most `limit`; kill it and fail past that.
+    fn wait_within(mut child: std::process::Child, limit: Duration) -> Output {
+        let start = Instant::now();
+        while child.try_wait().unwrap().is_none() {
+            if start.elapsed() > limit {
+                let _ = child.kill();
+                let _ = child.wait();
+                panic!("isorig still ran after {limit:?}");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        child.wait_with_output().unwrap()
+    }
+
+    #[test]
+    fn devices_and_pipes_as_inputs_are_refused_at_once() {
+        let s = Scratch::new("inputs");
+        for dev in ["/dev/zero", "/dev/urandom"] {
+            let start = Instant::now();
+            let child = Command::new(env!("CARGO_BIN_EXE_isorig"))
+                .args(["extract", dev, "-o", "-"])
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let out = wait_within(child, Duration::from_secs(5));
+            assert_one_line_failure(&out, 1, dev, &["is a character device, not a regular file"]);
+            assert!(out.stdout.is_empty());
+            assert!(
+                start.elapsed() < Duration::from_secs(2),
+                "{dev} took {:?}",
+                start.elapsed()
+            );
+            assert!(is_char_device(Path::new(dev)));
+        }
+
+        // A named pipe with no writer: opening it would block forever.
+        let fifo = s.dir.join("in.obj");
+        mkfifo(&fifo);
+        let child = Command::new(env!("CARGO_BIN_EXE_isorig"))
+            .args([os("extract"), fifo.as_os_str()])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let out = wait_within(child, Duration::from_secs(5));
+        assert_one_line_failure(&out, 1, "in.obj", &["is a named pipe, not a regular file"]);
+        assert_eq!(s.listing(), ["in.obj"]);
+    }
 }
 
 // ---------------------------------------------------------------- usage

@@ -6,9 +6,14 @@ use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// Larger inputs are refused before reading: the core's own limits (5M vertices)
-/// are reached well before this, and a browser tab could not hold the file anyway.
-pub const MAX_INPUT_BYTES: u64 = 2 * 1024 * 1024 * 1024;
+/// Larger inputs are refused before reading. The core stops at 5M vertices and
+/// 10M triangles: as `v x y z` and `f a b c` lines at full float precision,
+/// about 40 and 26 bytes a line, that is 200 + 260 MB, so a mesh at the core's
+/// limits fits. The whole file is held in memory while it is parsed, on top of
+/// the mesh itself; 512 MB keeps a run's peak under about 1 GB. Normals and
+/// texture coordinates can take a mesh near the vertex limit past the cap; such
+/// a mesh is far finer than a skeleton needs.
+pub const MAX_INPUT_BYTES: u64 = 512 * 1024 * 1024;
 
 fn io_reason(e: &io::Error) -> String {
     match e.kind() {
@@ -25,35 +30,73 @@ fn io_reason(e: &io::Error) -> String {
     }
 }
 
-fn gigabytes(bytes: u64) -> f64 {
-    bytes as f64 / (1024.0 * 1024.0 * 1024.0)
+fn megabytes(bytes: u64) -> u64 {
+    bytes / (1024 * 1024)
 }
 
-/// Read a whole input file, refusing directories, missing files and files over
-/// [`MAX_INPUT_BYTES`]. The message names the problem, not the path.
+/// What a path that is not a regular file is, for messages.
+fn kind_of(t: fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a named pipe";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Read a whole input file, refusing directories, missing files, anything that
+/// is not a regular file, and files over [`MAX_INPUT_BYTES`]. The message names
+/// the problem, not the path.
+///
+/// Pipes and devices are refused rather than read with a cap and a timeout: a
+/// named pipe with no writer blocks in `open` itself, a device such as
+/// `/dev/zero` never ends, and neither has a size to check before reading;
+/// a mesh can always be saved to a file first.
 pub fn read_input(path: &Path) -> Result<Vec<u8>, String> {
     let meta = fs::metadata(path).map_err(|e| io_reason(&e))?;
     if meta.is_dir() {
         return Err("is a directory, not an OBJ file".into());
     }
-    let too_large = |n: u64| {
-        format!(
-            "the file is {:.1} GB, larger than the {} GB limit; decimate the mesh first",
-            gigabytes(n),
-            gigabytes(MAX_INPUT_BYTES)
-        )
-    };
+    if !meta.is_file() {
+        return Err(format!(
+            "is {}, not a regular file; save the mesh to a file and give that",
+            kind_of(meta.file_type())
+        ));
+    }
+    let limit = megabytes(MAX_INPUT_BYTES);
     if meta.len() > MAX_INPUT_BYTES {
-        return Err(too_large(meta.len()));
+        return Err(format!(
+            "the file is {} MB, larger than the {limit} MB limit; decimate the mesh first",
+            megabytes(meta.len())
+        ));
     }
     let file = File::open(path).map_err(|e| io_reason(&e))?;
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    // Read at most one byte past the limit: a pipe or a growing file cannot slip by.
+    // The size is a hint (a file may grow while it is read, and files under
+    // /proc say 0): reading stops one byte past the limit whatever it says, and
+    // the buffer grows as bytes arrive beyond it.
+    let mut bytes = Vec::with_capacity(meta.len() as usize + 1);
     file.take(MAX_INPUT_BYTES + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| format!("cannot read it: {}", io_reason(&e)))?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(too_large(bytes.len() as u64));
+        return Err(format!(
+            "the file grew past the {limit} MB limit while it was read; decimate the mesh first"
+        ));
     }
     Ok(bytes)
 }
