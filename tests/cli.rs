@@ -343,16 +343,64 @@ fn file_over_the_size_limit() {
 
 // ---------------------------------------------------------------- files
 
-/// Inputs that are not regular files.
+/// Outputs that must not touch the input or each other, outputs that are not
+/// regular files, failed writes, inputs that are not regular files.
 #[cfg(unix)]
 mod files {
     use super::*;
-    use std::os::unix::fs::FileTypeExt;
+    use std::os::unix::fs::{symlink, FileTypeExt, PermissionsExt};
     use std::process::Stdio;
     use std::time::{Duration, Instant};
 
+    /// A T-pose mannequin the pipeline rigs, as OBJ text, built once.
+    fn human_obj() -> &'static str {
+        static OBJ: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+        OBJ.get_or_init(|| {
+            use isorig_core::mannequin::{self, Pose, PoseName};
+            mannequin::build(&Pose::named(PoseName::T), 0.03)
+                .mesh
+                .to_obj()
+        })
+    }
+
     fn os(s: &str) -> &std::ffi::OsStr {
         s.as_ref()
+    }
+
+    /// The input is still a regular file holding `before`.
+    fn assert_unchanged(input: &Path, before: &[u8]) {
+        let meta = fs::symlink_metadata(input).unwrap();
+        assert!(
+            meta.is_file(),
+            "{} is no longer a regular file",
+            input.display()
+        );
+        assert_eq!(
+            fs::read(input).unwrap(),
+            before,
+            "{} changed",
+            input.display()
+        );
+    }
+
+    /// A device node made with `mknod` in the scratch folder (a private `/dev/null`
+    /// or `/dev/full`, so that a bug replaces it and not the system's); `None`
+    /// where `mknod` is not allowed.
+    fn device(s: &Scratch, name: &str, major: u32, minor: u32) -> Option<PathBuf> {
+        let p = s.dir.join(name);
+        let made = Command::new("mknod")
+            .arg(&p)
+            .args(["c", &major.to_string(), &minor.to_string()])
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|st| st.success());
+        if made && fs::OpenOptions::new().write(true).open(&p).is_ok() {
+            Some(p)
+        } else {
+            eprintln!("skipped the {name} device: mknod is not allowed here");
+            let _ = fs::remove_file(&p);
+            None
+        }
     }
 
     fn is_char_device(p: &Path) -> bool {
@@ -376,6 +424,280 @@ mod files {
             std::thread::sleep(Duration::from_millis(20));
         }
         child.wait_with_output().unwrap()
+    }
+
+    #[test]
+    fn output_over_the_input_is_refused_in_any_spelling() {
+        let s = Scratch::new("overinput");
+        let input = s.file("dir/h.obj", cube_obj().as_bytes());
+        let before = fs::read(&input).unwrap();
+        let dir = s.dir.join("dir");
+        symlink("h.obj", dir.join("link.obj")).unwrap();
+        let absolute = input.to_str().unwrap().to_string();
+        let cases: Vec<(Vec<&str>, &str)> = vec![
+            (vec!["extract", "h.obj", "-o", "./h.obj"], "skeleton"),
+            (vec!["extract", "h.obj", "-o", &absolute], "skeleton"),
+            (vec!["extract", "h.obj", "-o", "../dir/h.obj"], "skeleton"),
+            (vec!["extract", "link.obj", "-o", "h.obj"], "skeleton"),
+            (vec!["extract", "h.obj", "-o", "link.obj"], "skeleton"),
+            (vec!["extract", "h.obj", "--dump", "./h.obj"], "debug dump"),
+            (vec!["rig", "h.obj", "-o", "./h.obj"], "GLB"),
+            (vec!["rig", "link.obj", "-o", "../dir/h.obj"], "GLB"),
+        ];
+        for (args, what) in cases {
+            let argv: Vec<&std::ffi::OsStr> = args.iter().map(|a| os(a)).collect();
+            let out = isorig(&argv, Some(&dir));
+            assert_one_line_failure(
+                &out,
+                2,
+                &format!("refusing to write the {what} over the input"),
+                &["is the same file"],
+            );
+            assert_unchanged(&input, &before);
+            let mut listing: Vec<String> = fs::read_dir(&dir)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            listing.sort();
+            assert_eq!(listing, ["h.obj", "link.obj"], "{args:?} left a file");
+        }
+    }
+
+    #[test]
+    fn an_output_through_a_link_replaces_the_file_keeping_the_link() {
+        let s = Scratch::new("throughlink");
+        let input = s.file("man.obj", human_obj().as_bytes());
+        let before = fs::read(&input).unwrap();
+        let real = s.file("real.json", b"old\n");
+        fs::set_permissions(&real, fs::Permissions::from_mode(0o640)).unwrap();
+        symlink("real.json", s.dir.join("link.json")).unwrap();
+        // A link to a file not there yet: the file is created where it points.
+        symlink("new.json", s.dir.join("dangling.json")).unwrap();
+        let out = isorig(
+            &[
+                os("extract"),
+                os("man.obj"),
+                os("-o"),
+                os("link.json"),
+                os("--dump"),
+                os("dangling.json"),
+                os("-q"),
+            ],
+            Some(&s.dir),
+        );
+        assert!(out.status.success(), "{}", stderr_of(&out));
+        for link in ["link.json", "dangling.json"] {
+            let meta = fs::symlink_metadata(s.dir.join(link)).unwrap();
+            assert!(meta.file_type().is_symlink(), "{link} is no longer a link");
+        }
+        let json: serde_json::Value = serde_json::from_slice(&fs::read(&real).unwrap()).unwrap();
+        assert!(json["joints"].is_array());
+        let mode = fs::metadata(&real).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o640, "the replaced file keeps its permissions");
+        assert!(s.dir.join("new.json").is_file());
+        assert_eq!(
+            s.listing(),
+            [
+                "dangling.json",
+                "link.json",
+                "man.obj",
+                "new.json",
+                "real.json"
+            ]
+        );
+        assert_unchanged(&input, &before);
+    }
+
+    #[test]
+    fn skeleton_and_dump_to_one_file_is_refused_up_front() {
+        let s = Scratch::new("onefile");
+        let input = s.file("h.obj", cube_obj().as_bytes());
+        let before = fs::read(&input).unwrap();
+        // Neither exists yet: the same path in two spellings.
+        let out = isorig(
+            &[
+                os("extract"),
+                os("h.obj"),
+                os("-o"),
+                os("d.json"),
+                os("--dump"),
+                os("./d.json"),
+            ],
+            Some(&s.dir),
+        );
+        assert_one_line_failure(
+            &out,
+            2,
+            "refusing to write the skeleton and the debug dump to the same file",
+            &["d.json and ./d.json"],
+        );
+        assert_eq!(s.listing(), ["h.obj"]);
+        assert_unchanged(&input, &before);
+
+        // It exists, and the dump reaches it through a link.
+        let old = s.file("d.json", b"{}\n");
+        symlink("d.json", s.dir.join("d-link.json")).unwrap();
+        let out = isorig(
+            &[
+                os("extract"),
+                os("h.obj"),
+                os("-o"),
+                os("d.json"),
+                os("--dump"),
+                os("d-link.json"),
+            ],
+            Some(&s.dir),
+        );
+        assert_one_line_failure(&out, 2, "the same file", &["d-link.json"]);
+        assert_eq!(fs::read(&old).unwrap(), b"{}\n");
+        assert_eq!(s.listing(), ["d-link.json", "d.json", "h.obj"]);
+        assert_unchanged(&input, &before);
+    }
+
+    #[test]
+    fn devices_and_pipes_as_outputs_are_written_in_place() {
+        let s = Scratch::new("inplace");
+        let input = s.file("man.obj", human_obj().as_bytes());
+        let before = fs::read(&input).unwrap();
+
+        // A named pipe: read by a thread, still a pipe afterwards.
+        let fifo = s.dir.join("out.fifo");
+        mkfifo(&fifo);
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || fs::read(&fifo).unwrap())
+        };
+        let out = isorig(
+            &[os("extract"), input.as_os_str(), os("-o"), fifo.as_os_str()],
+            None,
+        );
+        assert!(out.status.success(), "{}", stderr_of(&out));
+        let json: serde_json::Value = serde_json::from_slice(&reader.join().unwrap()).unwrap();
+        assert!(json["joints"].is_array(), "{json}");
+        assert!(fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
+
+        // A private /dev/null for the skeleton and the dump at once: it stays a
+        // character device, and the GLB goes there too.
+        if let Some(null) = device(&s, "null", 1, 3) {
+            let out = isorig(
+                &[
+                    os("extract"),
+                    input.as_os_str(),
+                    os("-o"),
+                    null.as_os_str(),
+                    os("--dump"),
+                    null.as_os_str(),
+                ],
+                None,
+            );
+            assert!(out.status.success(), "{}", stderr_of(&out));
+            assert!(is_char_device(&null));
+            let out = isorig(
+                &[os("rig"), input.as_os_str(), os("-o"), null.as_os_str()],
+                None,
+            );
+            assert!(out.status.success(), "{}", stderr_of(&out));
+            assert!(is_char_device(&null));
+        }
+        let mut expected = vec!["man.obj".to_string(), "out.fifo".to_string()];
+        if s.dir.join("null").exists() {
+            expected.insert(1, "null".into());
+        }
+        assert_eq!(s.listing(), expected);
+        assert_unchanged(&input, &before);
+    }
+
+    #[test]
+    fn a_failed_write_is_an_error_and_leaves_nothing_behind() {
+        let s = Scratch::new("failedwrite");
+        let input = s.file("man.obj", human_obj().as_bytes());
+        let before = fs::read(&input).unwrap();
+
+        // stdout on /dev/full: the test opens it, so nothing can replace it.
+        let full = fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_isorig"))
+            .args([os("extract"), input.as_os_str(), os("-o"), os("-")])
+            .stdout(Stdio::from(full))
+            .output()
+            .unwrap();
+        assert_one_line_failure(&out, 1, "cannot write to stdout", &["no space left"]);
+
+        // The skeleton to a file, the dump to a full device: the skeleton's
+        // temporary is removed, nothing is renamed into place.
+        if let Some(full) = device(&s, "full", 1, 7) {
+            let skeleton = s.dir.join("man.skeleton.json");
+            let out = isorig(
+                &[
+                    os("extract"),
+                    input.as_os_str(),
+                    os("-o"),
+                    skeleton.as_os_str(),
+                    os("--dump"),
+                    full.as_os_str(),
+                ],
+                None,
+            );
+            assert_one_line_failure(&out, 1, "cannot write", &["no space left"]);
+            let out = isorig(
+                &[os("rig"), input.as_os_str(), os("-o"), full.as_os_str()],
+                None,
+            );
+            assert_one_line_failure(&out, 1, "cannot write", &["no space left"]);
+            assert!(is_char_device(&full));
+            assert_eq!(s.listing(), ["full", "man.obj"]);
+        }
+        assert_unchanged(&input, &before);
+    }
+
+    #[test]
+    fn stdout_closed_or_broken_is_an_error() {
+        let s = Scratch::new("stdout");
+        let input = s.file("man.obj", human_obj().as_bytes());
+        let before = fs::read(&input).unwrap();
+        let dump = s.dir.join("man.debug.json");
+
+        // Closed (`>&-`): refused before the pipeline runs.
+        let out = Command::new("sh")
+            .args(["-c", r#"exec "$0" "$@" >&-"#])
+            .arg(env!("CARGO_BIN_EXE_isorig"))
+            .args([os("extract"), input.as_os_str(), os("-o"), os("-")])
+            .output()
+            .unwrap();
+        assert_one_line_failure(&out, 1, "stdout", &["it is closed"]);
+
+        // Appended to the input itself (`>> man.obj`).
+        let out = Command::new("sh")
+            .args(["-c", r#"exec "$0" "$@" >> "$2""#])
+            .arg(env!("CARGO_BIN_EXE_isorig"))
+            .args([os("extract"), input.as_os_str(), os("-o"), os("-")])
+            .output()
+            .unwrap();
+        assert_one_line_failure(&out, 2, "to stdout", &["stdout is the input file"]);
+        assert_unchanged(&input, &before);
+
+        // A pipe whose reader has gone: the write fails, the dump is not left.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_isorig"))
+            .args([
+                os("extract"),
+                input.as_os_str(),
+                os("-o"),
+                os("-"),
+                os("--dump"),
+                dump.as_os_str(),
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        assert_one_line_failure(&out, 1, "cannot write to stdout", &["broken pipe"]);
+
+        assert_eq!(s.listing(), ["man.obj"]);
+        assert_unchanged(&input, &before);
     }
 
     #[test]

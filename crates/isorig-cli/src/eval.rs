@@ -190,7 +190,7 @@ fn extract_one(
         let mut json = skeleton.to_json();
         json.push('\n');
         // The run still counts if the copy cannot be written: say so and go on.
-        if let Err(e) = files::write_atomic(path, json.as_bytes()) {
+        if let Err(e) = files::write_file(path, json.as_bytes()) {
             eprintln!("isorig: eval: {e}");
         }
     }

@@ -5,7 +5,6 @@ use crate::files;
 use crate::Failure;
 use isorig_core::debug::DebugData;
 use isorig_core::{Error, Input};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -32,20 +31,12 @@ pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
         .output
         .clone()
         .unwrap_or_else(|| Output::File(default_output(&a.input)));
-    if let Output::File(out) = &output {
-        if out == &a.input || a.dump.as_deref() == Some(out.as_path()) {
-            return Err(fail(
-                2,
-                format!("refusing to write the skeleton over {}", out.display()),
-            ));
-        }
+    let dump = a.dump.clone().map(Output::File);
+    let mut wanted = vec![("skeleton", &output)];
+    if let Some(d) = &dump {
+        wanted.push(("debug dump", d));
     }
-    if a.dump.as_deref() == Some(a.input.as_path()) {
-        return Err(fail(
-            2,
-            "refusing to write the debug dump over the input".into(),
-        ));
-    }
+    let targets = files::plan_outputs(&a.input, &wanted).map_err(|f| fail(f.code, f.message))?;
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
     let start = Instant::now();
@@ -60,36 +51,21 @@ pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
     skeleton_json.push('\n');
     let dump_json = match &a.dump {
         None => None,
-        Some(path) => {
+        Some(_) => {
             let fallback = DebugData::default();
             let debug = extraction.debug.as_ref().unwrap_or(&fallback);
             let json = serde_json::to_string(debug)
                 .map_err(|e| fail(1, format!("cannot encode the debug data: {e}")))?;
-            Some((path.as_path(), json))
+            Some(json)
         }
     };
 
-    let out_label = match &output {
-        Output::Stdout => {
-            if let Some((path, json)) = &dump_json {
-                files::write_atomic(path, json.as_bytes()).map_err(|why| fail(1, why))?;
-            }
-            let mut stdout = std::io::stdout().lock();
-            stdout
-                .write_all(skeleton_json.as_bytes())
-                .and_then(|_| stdout.flush())
-                .map_err(|e| fail(1, format!("cannot write to stdout: {e}")))?;
-            "stdout".to_string()
-        }
-        Output::File(out) => {
-            let mut outputs: Vec<(&Path, &[u8])> = vec![(out.as_path(), skeleton_json.as_bytes())];
-            if let Some((path, json)) = &dump_json {
-                outputs.push((path, json.as_bytes()));
-            }
-            files::write_all_atomic(&outputs).map_err(|why| fail(1, why))?;
-            out.display().to_string()
-        }
-    };
+    let mut outputs: Vec<(&files::Target, &[u8])> = vec![(&targets[0], skeleton_json.as_bytes())];
+    if let (Some(json), Some(target)) = (&dump_json, targets.get(1)) {
+        outputs.push((target, json.as_bytes()));
+    }
+    files::write_outputs(&outputs).map_err(|why| fail(1, why))?;
+    let out_label = &targets[0].shown;
 
     if !a.quiet {
         for w in &skeleton.warnings {

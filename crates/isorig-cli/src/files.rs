@@ -6,6 +6,9 @@ use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use crate::args::Output;
+use crate::Failure;
+
 /// Larger inputs are refused before reading. The core stops at 5M vertices and
 /// 10M triangles: as `v x y z` and `f a b c` lines at full float precision,
 /// about 40 and 26 bytes a line, that is 200 + 260 MB, so a mesh at the core's
@@ -32,6 +35,19 @@ fn io_reason(e: &io::Error) -> String {
 
 fn megabytes(bytes: u64) -> u64 {
     bytes / (1024 * 1024)
+}
+
+fn is_char_device(t: fs::FileType) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        t.is_char_device()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = t;
+        false
+    }
 }
 
 /// What a path that is not a regular file is, for messages.
@@ -101,69 +117,369 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
-/// Write `contents` to `path` through a temporary file in the same folder and a
-/// rename, so `path` is either the old file, absent, or the whole new file.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), String> {
-    let tmp = temp_path_for(path);
-    let result = (|| -> io::Result<()> {
-        let mut f = File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        drop(f);
-        fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        format!("cannot write {}: {}", path.display(), io_reason(&e))
+// ---------------------------------------------------------------- outputs
+
+/// Identity of an existing file, links followed: device and inode. Two paths
+/// name the same file exactly when their identities are equal, whatever their
+/// spelling (`./h.obj`, an absolute path, `../dir/h.obj`, a symlink, a hard
+/// link).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct FileId(u64, u64);
+
+#[cfg(unix)]
+fn file_id(meta: &fs::Metadata) -> Option<FileId> {
+    use std::os::unix::fs::MetadataExt;
+    Some(FileId(meta.dev(), meta.ino()))
+}
+
+#[cfg(not(unix))]
+fn file_id(_meta: &fs::Metadata) -> Option<FileId> {
+    None
+}
+
+/// How an output is written.
+#[derive(Debug)]
+enum Sink {
+    /// `-`.
+    Stdout,
+    /// An existing file that is not a regular file (a character device such as
+    /// `/dev/null`, a named pipe): opened and written in place, never created,
+    /// truncated or replaced.
+    InPlace(PathBuf),
+    /// A regular file, existing or not, at its resolved path (links followed,
+    /// so a symlink stays a symlink): written to a temporary beside it, then
+    /// renamed over it, keeping an existing file's permissions.
+    Replace {
+        path: PathBuf,
+        permissions: Option<fs::Permissions>,
+    },
+}
+
+/// One output of a command, checked before the pipeline runs.
+#[derive(Debug)]
+pub struct Target {
+    /// What it holds, for messages: "skeleton", "debug dump", "GLB".
+    what: &'static str,
+    /// The path as the user gave it, or `stdout`.
+    pub shown: String,
+    sink: Sink,
+    /// Identity of the file it writes to, when that file exists (for stdout,
+    /// whatever file descriptor 1 is).
+    id: Option<FileId>,
+    /// Writing twice to a character device (`/dev/null`, a terminal) is
+    /// harmless; to any other file, the second write would undo the first.
+    shareable: bool,
+}
+
+impl Target {
+    fn resolved(&self) -> Option<&Path> {
+        match &self.sink {
+            Sink::Stdout => None,
+            Sink::InPlace(p) | Sink::Replace { path: p, .. } => Some(p),
+        }
+    }
+
+    fn destination(&self) -> String {
+        match self.sink {
+            Sink::Stdout => "to stdout".into(),
+            _ => self.shown.clone(),
+        }
+    }
+}
+
+/// Where `path` leads, and its metadata if it exists. A link to a file that
+/// does not exist yet leads to where the link points; a file that does not
+/// exist yet is its folder's resolved path plus its name.
+fn resolve(path: &Path) -> io::Result<(PathBuf, Option<fs::Metadata>)> {
+    let mut path = path.to_path_buf();
+    // Bounded like the kernel bounds a chain of links.
+    for _ in 0..40 {
+        match fs::canonicalize(&path) {
+            Ok(p) => {
+                let meta = fs::metadata(&p)?;
+                return Ok((p, Some(meta)));
+            }
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e),
+        }
+        if let Ok(target) = fs::read_link(&path) {
+            path = match path.parent() {
+                Some(dir) => dir.join(target),
+                None => target,
+            };
+            continue;
+        }
+        let name = path
+            .file_name()
+            .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "it names no file"))?;
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let dir = fs::canonicalize(dir).map_err(|e| match e.kind() {
+            io::ErrorKind::NotFound => io::Error::other("its folder does not exist"),
+            _ => e,
+        })?;
+        return Ok((dir.join(name), None));
+    }
+    Err(io::Error::other("too many levels of symbolic links"))
+}
+
+/// The Rust runtime reopens a closed standard descriptor on `/dev/null` for
+/// reading and writing before `main` runs, so a closed stdout would swallow the
+/// output and report success. A shell's `>/dev/null` opens it for writing
+/// only, so `/dev/null` open for both is taken as a closed stdout (the rare
+/// `1<>/dev/null` is refused with it).
+#[cfg(target_os = "linux")]
+fn stdout_was_closed(stdout: &fs::Metadata) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    let is_null = fs::metadata("/dev/null")
+        .is_ok_and(|null| is_char_device(stdout.file_type()) && stdout.rdev() == null.rdev());
+    let read_write = || {
+        let info = fs::read_to_string("/proc/self/fdinfo/1").unwrap_or_default();
+        info.lines()
+            .find_map(|l| l.strip_prefix("flags:"))
+            .and_then(|f| u32::from_str_radix(f.trim(), 8).ok())
+            // O_ACCMODE and O_RDWR.
+            .is_some_and(|flags| flags & 3 == 2)
+    };
+    is_null && read_write()
+}
+
+#[cfg(not(target_os = "linux"))]
+fn stdout_was_closed(_stdout: &fs::Metadata) -> bool {
+    false
+}
+
+fn stdout_target(what: &'static str) -> Result<Target, String> {
+    #[cfg(unix)]
+    let meta = {
+        use std::os::fd::AsFd;
+        io::stdout()
+            .as_fd()
+            .try_clone_to_owned()
+            .map(File::from)
+            .and_then(|f| f.metadata())
+    };
+    #[cfg(not(unix))]
+    let meta: io::Result<fs::Metadata> = Err(io::ErrorKind::Unsupported.into());
+    let (id, shareable) = match &meta {
+        // EBADF: where the runtime leaves a closed stdout closed.
+        #[cfg(unix)]
+        Err(e) if e.raw_os_error() == Some(9) => {
+            return Err(format!("cannot write the {what} to stdout: it is closed"))
+        }
+        Err(_) => (None, false),
+        Ok(m) if stdout_was_closed(m) => {
+            return Err(format!("cannot write the {what} to stdout: it is closed"))
+        }
+        Ok(m) => (file_id(m), is_char_device(m.file_type())),
+    };
+    Ok(Target {
+        what,
+        shown: "stdout".into(),
+        sink: Sink::Stdout,
+        id,
+        shareable,
     })
 }
 
-/// Several outputs that appear together or not at all (as far as a rename allows):
-/// every file is written to its temporary first, then all are renamed.
-pub fn write_all_atomic(files: &[(&Path, &[u8])]) -> Result<(), String> {
-    let mut written: Vec<PathBuf> = Vec::new();
-    let cleanup = |written: &[PathBuf]| {
-        for t in written {
-            let _ = fs::remove_file(t);
+fn file_target(what: &'static str, path: &Path) -> Result<Target, String> {
+    let shown = path.display().to_string();
+    let (resolved, meta) =
+        resolve(path).map_err(|e| format!("cannot write {shown}: {}", io_reason(&e)))?;
+    let Some(meta) = meta else {
+        return Ok(Target {
+            what,
+            shown,
+            sink: Sink::Replace {
+                path: resolved,
+                permissions: None,
+            },
+            id: None,
+            shareable: false,
+        });
+    };
+    if meta.is_dir() {
+        return Err(format!(
+            "cannot write the {what} to {shown}: it is a directory"
+        ));
+    }
+    let sink = if meta.is_file() {
+        Sink::Replace {
+            path: resolved,
+            permissions: Some(meta.permissions()),
+        }
+    } else {
+        Sink::InPlace(resolved)
+    };
+    Ok(Target {
+        what,
+        shown,
+        sink,
+        id: file_id(&meta),
+        shareable: is_char_device(meta.file_type()),
+    })
+}
+
+/// Check a command's outputs before anything is read or run: each is usable,
+/// none is the input (in any spelling, links followed), no two are the same
+/// file. `outputs` pairs what each holds ("skeleton") with where it goes.
+/// A refusal to write over the input or twice to one file is a usage error
+/// (exit 2); an output that cannot be written at all is exit 1.
+pub fn plan_outputs(
+    input: &Path,
+    outputs: &[(&'static str, &Output)],
+) -> Result<Vec<Target>, Failure> {
+    let refuse = |message: String| Failure { code: 2, message };
+    let unusable = |message: String| Failure { code: 1, message };
+    let input_meta = fs::metadata(input).ok();
+    let input_id = input_meta.as_ref().and_then(file_id);
+    let mut targets: Vec<Target> = Vec::new();
+    for &(what, output) in outputs {
+        let target = match output {
+            Output::Stdout => stdout_target(what),
+            Output::File(path) => file_target(what, path),
+        }
+        .map_err(unusable)?;
+        if target.id.is_some() && target.id == input_id {
+            return Err(refuse(match target.sink {
+                Sink::Stdout => {
+                    format!("refusing to write the {what} to stdout: stdout is the input file")
+                }
+                _ => format!(
+                    "refusing to write the {what} over the input: {} is the same file",
+                    target.shown
+                ),
+            }));
+        }
+        for earlier in &targets {
+            let same = match (earlier.id, target.id) {
+                (Some(a), Some(b)) => a == b && !(earlier.shareable && target.shareable),
+                (None, None) => {
+                    earlier.resolved().is_some() && earlier.resolved() == target.resolved()
+                }
+                _ => false,
+            };
+            if same {
+                return Err(refuse(format!(
+                    "refusing to write the {} and the {what} to the same file: {} and {}",
+                    earlier.what, earlier.shown, target.shown
+                )));
+            }
+        }
+        targets.push(target);
+    }
+    Ok(targets)
+}
+
+/// A temporary file beside `dest`, created new (never one that exists).
+fn create_temp_beside(dest: &Path) -> io::Result<(File, PathBuf)> {
+    let name = dest
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    for n in 0..100 {
+        let tmp = dest.with_file_name(format!(".{name}.{}-{n}.tmp", std::process::id()));
+        match fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => return Ok((f, tmp)),
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    Err(io::ErrorKind::AlreadyExists.into())
+}
+
+/// `contents` in a new temporary beside `dest`, synced; removed on failure.
+fn write_temp(
+    dest: &Path,
+    contents: &[u8],
+    permissions: Option<&fs::Permissions>,
+) -> io::Result<PathBuf> {
+    let (mut f, tmp) = create_temp_beside(dest)?;
+    let written = (|| {
+        f.write_all(contents)?;
+        if let Some(p) = permissions {
+            f.set_permissions(p.clone())?;
+        }
+        f.sync_all()
+    })();
+    match written {
+        Ok(()) => Ok(tmp),
+        Err(e) => {
+            drop(f);
+            let _ = fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+fn write_in_place(path: &Path, contents: &[u8]) -> io::Result<()> {
+    let mut f = fs::OpenOptions::new().write(true).open(path)?;
+    f.write_all(contents)?;
+    f.flush()
+}
+
+fn write_stdout(contents: &[u8]) -> io::Result<()> {
+    let mut out = io::stdout().lock();
+    out.write_all(contents)?;
+    out.flush()
+}
+
+/// Write each output whole, or leave every regular file as it was: the regular
+/// files go to temporaries first; then stdout and files written in place (which
+/// cannot be taken back, so only once every temporary is whole); then every
+/// temporary is renamed over its file. On any failure the temporaries are
+/// removed. A failed or short write is an error, stdout's included.
+pub fn write_outputs(outputs: &[(&Target, &[u8])]) -> Result<(), String> {
+    let mut temps: Vec<(PathBuf, &Path, &Target)> = Vec::new();
+    let remove = |temps: &[(PathBuf, &Path, &Target)]| {
+        for (tmp, _, _) in temps {
+            let _ = fs::remove_file(tmp);
         }
     };
-    for (path, contents) in files {
-        let tmp = temp_path_for(path);
-        let r = (|| -> io::Result<()> {
-            let mut f = File::create(&tmp)?;
-            f.write_all(contents)?;
-            f.sync_all()
-        })();
-        if let Err(e) = r {
-            let _ = fs::remove_file(&tmp);
-            cleanup(&written);
-            return Err(format!(
-                "cannot write {}: {}",
-                path.display(),
-                io_reason(&e)
-            ));
+    let failed =
+        |t: &Target, e: &io::Error| format!("cannot write {}: {}", t.destination(), io_reason(e));
+    for &(target, contents) in outputs {
+        if let Sink::Replace { path, permissions } = &target.sink {
+            match write_temp(path, contents, permissions.as_ref()) {
+                Ok(tmp) => temps.push((tmp, path, target)),
+                Err(e) => {
+                    remove(&temps);
+                    return Err(failed(target, &e));
+                }
+            }
         }
-        written.push(tmp);
     }
-    for (i, (path, _)) in files.iter().enumerate() {
-        if let Err(e) = fs::rename(&written[i], path) {
-            cleanup(&written[i..]);
-            return Err(format!(
-                "cannot write {}: {}",
-                path.display(),
-                io_reason(&e)
-            ));
+    for &(target, contents) in outputs {
+        let written = match &target.sink {
+            Sink::Stdout => write_stdout(contents),
+            Sink::InPlace(path) => write_in_place(path, contents),
+            Sink::Replace { .. } => continue,
+        };
+        if let Err(e) = written {
+            remove(&temps);
+            return Err(failed(target, &e));
+        }
+    }
+    for (i, (tmp, path, target)) in temps.iter().enumerate() {
+        if let Err(e) = fs::rename(tmp, path) {
+            remove(&temps[i..]);
+            return Err(failed(target, &e));
         }
     }
     Ok(())
 }
 
-fn temp_path_for(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
-    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
+/// Write one file on its own (the per-pose copies of `eval`), by the rules of
+/// [`write_outputs`].
+pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), String> {
+    let target = file_target("output", path)?;
+    write_outputs(&[(&target, contents)])
 }
 
 static LAST_PANIC: Mutex<Option<String>> = Mutex::new(None);
@@ -249,7 +565,7 @@ mod tests {
     fn atomic_write_leaves_no_temporary() {
         let dir = scratch("atomic");
         let out = dir.join("a.json");
-        write_atomic(&out, b"{}").unwrap();
+        write_file(&out, b"{}").unwrap();
         assert_eq!(fs::read(&out).unwrap(), b"{}");
         let names: Vec<_> = fs::read_dir(&dir)
             .unwrap()
@@ -257,7 +573,7 @@ mod tests {
             .collect();
         assert_eq!(names.len(), 1);
         // A folder that does not exist: error, nothing created.
-        assert!(write_atomic(&dir.join("no/such/b.json"), b"{}").is_err());
+        assert!(write_file(&dir.join("no/such/b.json"), b"{}").is_err());
         let _ = fs::remove_dir_all(&dir);
     }
 }

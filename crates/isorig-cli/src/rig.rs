@@ -5,7 +5,6 @@ use crate::extract::exit_code;
 use crate::files;
 use crate::Failure;
 use isorig_core::Input;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -24,12 +23,8 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
         .output
         .clone()
         .unwrap_or_else(|| Output::File(default_output(&a.input)));
-    if output == Output::File(a.input.clone()) {
-        return Err(fail(
-            2,
-            format!("refusing to write the GLB over {}", a.input.display()),
-        ));
-    }
+    let targets =
+        files::plan_outputs(&a.input, &[("GLB", &output)]).map_err(|f| fail(f.code, f.message))?;
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
     let start = Instant::now();
@@ -39,20 +34,8 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
     drop(bytes);
 
-    let out_label = match &output {
-        Output::Stdout => {
-            let mut stdout = std::io::stdout().lock();
-            stdout
-                .write_all(&rigged.glb)
-                .and_then(|_| stdout.flush())
-                .map_err(|e| fail(1, format!("cannot write to stdout: {e}")))?;
-            "stdout".to_string()
-        }
-        Output::File(out) => {
-            files::write_atomic(out, &rigged.glb).map_err(|why| fail(1, why))?;
-            out.display().to_string()
-        }
-    };
+    files::write_outputs(&[(&targets[0], &rigged.glb)]).map_err(|why| fail(1, why))?;
+    let out_label = &targets[0].shown;
 
     if !a.quiet {
         for w in &rigged.warnings {
