@@ -12,10 +12,13 @@ use crate::Failure;
 /// Larger inputs are refused before reading. The core stops at 5M vertices and
 /// 10M triangles: as `v x y z` and `f a b c` lines at full float precision,
 /// about 40 and 26 bytes a line, that is 200 + 260 MB, so a mesh at the core's
-/// limits fits. The whole file is held in memory while it is parsed, on top of
-/// the mesh itself; 512 MB keeps a run's peak under about 1 GB. Normals and
-/// texture coordinates can take a mesh near the vertex limit past the cap; such
-/// a mesh is far finer than a skeleton needs.
+/// limits fits. The text stays in memory through the run, on top of the core's
+/// working memory, and the cap bounds its share. Measured peaks (release
+/// build): a 512 MB file of comments around a 52k-vertex human, 0.55 GB; 282 MB
+/// of text for 3.4M vertices and 6.7M triangles, 1.19 GB extracting and 1.37 GB
+/// rigging, most of it the core's. Normals and texture coordinates can take a
+/// mesh near the vertex limit past the cap; such a mesh is far finer than a
+/// skeleton needs.
 pub const MAX_INPUT_BYTES: u64 = 512 * 1024 * 1024;
 
 fn io_reason(e: &io::Error) -> String {
@@ -33,8 +36,10 @@ fn io_reason(e: &io::Error) -> String {
     }
 }
 
-fn megabytes(bytes: u64) -> u64 {
-    bytes / (1024 * 1024)
+/// Rounded up to a tenth, so a file one byte over the limit does not read as
+/// the limit itself.
+fn megabytes(bytes: u64) -> f64 {
+    (bytes as f64 / (1024.0 * 1024.0) * 10.0).ceil() / 10.0
 }
 
 fn is_char_device(t: fs::FileType) -> bool {
@@ -94,10 +99,10 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>, String> {
             kind_of(meta.file_type())
         ));
     }
-    let limit = megabytes(MAX_INPUT_BYTES);
+    let limit = MAX_INPUT_BYTES / (1024 * 1024);
     if meta.len() > MAX_INPUT_BYTES {
         return Err(format!(
-            "the file is {} MB, larger than the {limit} MB limit; decimate the mesh first",
+            "the file is {:.1} MB, larger than the {limit} MB limit; decimate the mesh first",
             megabytes(meta.len())
         ));
     }
