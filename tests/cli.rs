@@ -576,6 +576,24 @@ mod files {
         assert!(json["joints"].is_array(), "{json}");
         assert!(fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
 
+        // /dev/stdout, a link to the test's pipe: written through, kept.
+        let is_link = |p: &str| fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_symlink());
+        if is_link("/dev/stdout") {
+            let out = isorig(
+                &[
+                    os("extract"),
+                    input.as_os_str(),
+                    os("-o"),
+                    os("/dev/stdout"),
+                ],
+                None,
+            );
+            assert!(out.status.success(), "{}", stderr_of(&out));
+            let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            assert!(json["joints"].is_array(), "{json}");
+            assert!(is_link("/dev/stdout"));
+        }
+
         // A private /dev/null for the skeleton and the dump at once: it stays a
         // character device, and the GLB goes there too.
         if let Some(null) = device(&s, "null", 1, 3) {

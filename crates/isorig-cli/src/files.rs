@@ -192,18 +192,19 @@ impl Target {
     }
 }
 
-/// Where `path` leads, and its metadata if it exists. A link to a file that
-/// does not exist yet leads to where the link points; a file that does not
-/// exist yet is its folder's resolved path plus its name.
+/// Where `path` leads, and its metadata if it exists. A regular file is its
+/// canonical path, links resolved; anything else that exists is written
+/// through `path` itself (which also keeps `/dev/stdout` a pipe's or a
+/// terminal's, whose link leads to no path). A link to a file that does not
+/// exist yet leads to where the link points; a file that does not exist yet is
+/// its folder's resolved path plus its name.
 fn resolve(path: &Path) -> io::Result<(PathBuf, Option<fs::Metadata>)> {
     let mut path = path.to_path_buf();
     // Bounded like the kernel bounds a chain of links.
     for _ in 0..40 {
-        match fs::canonicalize(&path) {
-            Ok(p) => {
-                let meta = fs::metadata(&p)?;
-                return Ok((p, Some(meta)));
-            }
+        match fs::metadata(&path) {
+            Ok(meta) if meta.is_file() => return Ok((fs::canonicalize(&path)?, Some(meta))),
+            Ok(meta) => return Ok((path, Some(meta))),
             Err(e) if e.kind() == io::ErrorKind::NotFound => {}
             Err(e) => return Err(e),
         }
