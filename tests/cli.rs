@@ -750,7 +750,7 @@ mod files {
             .spawn()
             .unwrap();
         let out = wait_within(child, Duration::from_secs(5));
-        assert_one_line_failure(&out, 1, "in.obj", &["is a named pipe, not a regular file"]);
+        assert_one_line_failure(&out, 1, "in.obj", &["is a pipe, not a regular file"]);
         assert_eq!(s.listing(), ["in.obj"]);
     }
 }

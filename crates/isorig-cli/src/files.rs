@@ -61,7 +61,7 @@ fn kind_of(t: fs::FileType) -> &'static str {
     {
         use std::os::unix::fs::FileTypeExt;
         if t.is_fifo() {
-            return "a named pipe";
+            return "a pipe";
         }
         if t.is_char_device() {
             return "a character device";
