@@ -2,7 +2,10 @@
 //! temporary folder: a non-zero exit, exactly one line on stderr naming the
 //! problem, no output file, no panic. Plus usage errors, a tiny `eval` run, and
 //! `isorig rig` writing GLBs that the Khronos validator accepts (when `node`
-//! and `node_modules/gltf-validator` are there).
+//! and `node_modules/gltf-validator` are there), and the rules for files
+//! (module `files`): no output over the input or another output, devices and
+//! pipes written in place, failed writes reported, devices and pipes refused as
+//! inputs.
 //!
 //! Some cases (one triangle, a cube, a sphere) go through the whole pipeline:
 //! they are refused because the core tells a human from a box.
