@@ -97,8 +97,8 @@ const CUT_FOOT: f32 = 0.13;
 const ARM_TO_LEG: f32 = 0.7;
 /// The most a cut is taken to have cut off a limb, in hand (foot) lengths
 /// ([`CUT_HAND`], [`CUT_FOOT`]). On the mannequin with one hand on its hip the
-/// other arm says 1.04 (the wrist moves 1 cm past the cut, 2.3 -> 1.7 % off on
-/// the fine figure); with both, the legs say 0.7-0.9.
+/// other arm says 1.04 (the wrist lies 1 cm past the cut, 1.7 % of height
+/// off on the fine figure); with both, the legs say 0.7-0.9.
 const MOST_TAKEN: f32 = 2.0;
 /// How far back from the cut the direction of the limb's end is taken.
 const CUT_DIRECTION: f32 = 0.06;

@@ -114,9 +114,10 @@ impl<R> Search<R> {
         if off == 0.0 {
             return true;
         }
-        // Out of proportion mostly means a contact the trees of pieces cut:
-        // they are tried next (xbot's crossed forearms: 1050 -> 370 ms, and
-        // no skeleton of the bench or the mannequin bench changed).
+        // Out of proportion mostly means a contact the trees of pieces cut
+        // (xbot's forearms crossed over its head, each hand on the other
+        // arm): they are tried next, which reaches that skeleton in a third
+        // of the time.
         let (first, others): (Vec<_>, Vec<_>) = self
             .queue
             .drain(..)
