@@ -18,12 +18,14 @@
 //! whose limbs are separate objects), plus two eyes half sunk into the head:
 //! the input [`volume::solid_proxy`] exists for.
 //!
-//! `poses.rs` holds the poses and the forward kinematics, `shapes.rs` the
-//! body's parts, their distance field and the meshing.
+//! `poses.rs` holds the poses and the forward kinematics, `ground_poses.rs`
+//! the kneeling, seated and lying ones, `shapes.rs` the body's parts, their
+//! distance field and the meshing.
 //!
 //! [`volume::mesh_distance_field`]: crate::volume::mesh_distance_field
 //! [`volume::solid_proxy`]: crate::volume::solid_proxy
 
+mod ground_poses;
 mod poses;
 mod shapes;
 

@@ -2,6 +2,7 @@
 //! built from world-space bone directions, and the forward kinematics that
 //! turns a pose into joint positions and rotations.
 
+use super::ground_poses as ground;
 use super::{
     rest_joints, ANKLE_L, ANKLE_R, BONE_CHILD, ELBOW_L, ELBOW_R, HEAD, HIP_L, HIP_R, KNEE_L,
     KNEE_R, NECK, PARENT, PELVIS, SHOULDER_L, SHOULDER_R, SPINE,
@@ -25,6 +26,18 @@ pub enum PoseName {
     Crouching,
     /// Walking: left leg forward, right back, arms swinging opposite, elbows slightly bent.
     Stride,
+    /// Upright on both knees: thighs vertical, shins flat on the ground behind, insteps down.
+    Kneeling,
+    /// On the right knee, the left foot planted in front (thigh and shin
+    /// angles chosen from the figure's own leg lengths so that the knee and
+    /// the foot both reach the ground).
+    KneelingOne,
+    /// Sitting on the ground, legs straight forward, leaning back a little on the arms.
+    SittingFloor,
+    /// On the back, arms a little out, the left knee raised with its foot flat.
+    LyingBack,
+    /// On the left side, hips and knees bent, arms in front.
+    LyingSide,
 }
 
 impl PoseName {
@@ -38,6 +51,47 @@ impl PoseName {
         PoseName::Stride,
     ];
 
+    /// The poses on or near the ground, not in [`PoseName::ALL`] (whose poses
+    /// the pipeline's tests and the mannequin bench hold to their figures).
+    pub const GROUND: [PoseName; 5] = [
+        PoseName::Kneeling,
+        PoseName::KneelingOne,
+        PoseName::SittingFloor,
+        PoseName::LyingBack,
+        PoseName::LyingSide,
+    ];
+
+    /// Every named pose: [`PoseName::ALL`], then [`PoseName::GROUND`].
+    pub const EVERY: [PoseName; 12] = [
+        PoseName::T,
+        PoseName::A,
+        PoseName::ArmsRaised,
+        PoseName::Bent,
+        PoseName::Sitting,
+        PoseName::Crouching,
+        PoseName::Stride,
+        PoseName::Kneeling,
+        PoseName::KneelingOne,
+        PoseName::SittingFloor,
+        PoseName::LyingBack,
+        PoseName::LyingSide,
+    ];
+
+    /// What kind of pose it is: standing, sitting, kneeling, crouching or lying.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            PoseName::T
+            | PoseName::A
+            | PoseName::ArmsRaised
+            | PoseName::Bent
+            | PoseName::Stride => "standing",
+            PoseName::Sitting | PoseName::SittingFloor => "sitting",
+            PoseName::Kneeling | PoseName::KneelingOne => "kneeling",
+            PoseName::Crouching => "crouching",
+            PoseName::LyingBack | PoseName::LyingSide => "lying",
+        }
+    }
+
     pub fn name(&self) -> &'static str {
         match self {
             PoseName::T => "t",
@@ -47,11 +101,16 @@ impl PoseName {
             PoseName::Sitting => "sitting",
             PoseName::Crouching => "crouching",
             PoseName::Stride => "stride",
+            PoseName::Kneeling => "kneeling",
+            PoseName::KneelingOne => "kneeling_one",
+            PoseName::SittingFloor => "sitting_floor",
+            PoseName::LyingBack => "lying_back",
+            PoseName::LyingSide => "lying_side",
         }
     }
 
     pub fn from_name(name: &str) -> Option<PoseName> {
-        PoseName::ALL.into_iter().find(|p| p.name() == name)
+        PoseName::EVERY.into_iter().find(|p| p.name() == name)
     }
 }
 
@@ -72,7 +131,13 @@ impl Pose {
     }
 
     pub fn named(p: PoseName) -> Pose {
-        let mut b = PoseBuilder::new();
+        Pose::named_on(p, &rest_joints())
+    }
+
+    /// The named pose for a figure whose rest (T-pose) joints are `rest`: the
+    /// bones are aimed in the same world directions whatever their lengths.
+    pub(super) fn named_on(p: PoseName, rest: &[Vec3; 22]) -> Pose {
+        let mut b = PoseBuilder::new(*rest);
         let deg = |d: f32| d.to_radians();
         // Mirror a left-side direction to the right.
         let m = |v: Vec3| v * Vec3::new(-1.0, 1.0, 1.0);
@@ -138,6 +203,11 @@ impl Pose {
                     b.set_world(ankle, Quat::IDENTITY);
                 }
             }
+            PoseName::Kneeling => ground::kneeling(&mut b),
+            PoseName::KneelingOne => ground::kneeling_one(&mut b),
+            PoseName::SittingFloor => ground::sitting_floor(&mut b),
+            PoseName::LyingBack => ground::lying_back(&mut b),
+            PoseName::LyingSide => ground::lying_side(&mut b),
             PoseName::Stride => {
                 // Left arm back, right arm forward; elbows bent about 20°.
                 b.aim(SHOULDER_L, Vec3::new(0.34, -0.92, -0.22));
@@ -219,16 +289,16 @@ impl Pose {
 }
 
 /// Builds a pose from world-space bone directions, parents first.
-struct PoseBuilder {
-    pose: Pose,
-    rest: [Vec3; 22],
+pub(super) struct PoseBuilder {
+    pub(super) pose: Pose,
+    pub(super) rest: [Vec3; 22],
 }
 
 impl PoseBuilder {
-    fn new() -> PoseBuilder {
+    pub(super) fn new(rest: [Vec3; 22]) -> PoseBuilder {
         PoseBuilder {
             pose: Pose::rest(),
-            rest: rest_joints(),
+            rest,
         }
     }
 
@@ -241,7 +311,7 @@ impl PoseBuilder {
 
     /// Turn joint `j` so that its bone points along `dir` in the world, by the
     /// smallest rotation from its rest direction.
-    fn aim(&mut self, j: usize, dir: Vec3) {
+    pub(super) fn aim(&mut self, j: usize, dir: Vec3) {
         let Some(child) = BONE_CHILD[j] else {
             return;
         };
@@ -254,7 +324,7 @@ impl PoseBuilder {
     }
 
     /// Give joint `j` the world rotation `q`.
-    fn set_world(&mut self, j: usize, q: Quat) {
+    pub(super) fn set_world(&mut self, j: usize, q: Quat) {
         self.pose.local[j] = self.parent_world(j).inverse() * q;
     }
 }
