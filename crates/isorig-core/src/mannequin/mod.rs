@@ -18,18 +18,34 @@
 //! whose limbs are separate objects), plus two eyes half sunk into the head:
 //! the input [`volume::solid_proxy`] exists for.
 //!
+//! [`Figure`] gives figures of other proportions (chibi to long-legged,
+//! thin to heavy, stub to long hands and feet), drawn from a seed, with
+//! clothing and hair as separate shells (a skirt or a long coat, long hair or
+//! twin tails, a tail), in the named poses made valid for their proportions;
+//! the joints are exact for them too. With today's proportions and nothing
+//! on it is today's figure, bit for bit.
+//!
 //! `poses.rs` holds the poses and the forward kinematics, `ground_poses.rs`
 //! the kneeling, seated and lying ones, `shapes.rs` the body's parts, their
-//! distance field and the meshing.
+//! distance field and the meshing, `varied.rs` the proportions and the
+//! bodies built from them, `figure.rs` the varied figure and its poses,
+//! `clothes.rs` the clothing and hair.
 //!
 //! [`volume::mesh_distance_field`]: crate::volume::mesh_distance_field
 //! [`volume::solid_proxy`]: crate::volume::solid_proxy
 
+mod clothes;
+mod figure;
 mod ground_poses;
 mod poses;
 mod shapes;
+mod varied;
+#[cfg(test)]
+mod varied_tests;
 
+pub use figure::{Figure, Garment, Hair};
 pub use poses::{Pose, PoseName};
+pub use varied::Proportions;
 
 use crate::TriMesh;
 use glam::Vec3;
@@ -200,19 +216,28 @@ pub fn build(pose: &Pose, cell: f32) -> Mannequin {
 pub fn build_in_pieces(pose: &Pose, cell: f32) -> Mannequin {
     let cell = clean_cell(cell);
     let body = Body::new(pose);
-    let mut mesh = TriMesh::default();
-    for (_, parts) in body.segments() {
-        let piece = Body::mesh(&parts, cell);
-        let base = mesh.positions.len() as u32;
-        mesh.positions.extend_from_slice(&piece.positions);
-        mesh.triangles
-            .extend(piece.triangles.iter().map(|t| t.map(|v| v + base)));
-    }
     Mannequin {
-        mesh,
+        mesh: in_pieces(&body, cell),
         joints: body.joints,
         height: rest_height(),
     }
+}
+
+/// Each segment of `body` meshed on its own, the meshes concatenated.
+fn in_pieces(body: &Body, cell: f32) -> TriMesh {
+    let mut mesh = TriMesh::default();
+    for (_, parts) in body.segments() {
+        append(&mut mesh, &Body::mesh(&parts, cell));
+    }
+    mesh
+}
+
+/// `piece` added to `mesh` as a separate piece.
+fn append(mesh: &mut TriMesh, piece: &TriMesh) {
+    let base = mesh.positions.len() as u32;
+    mesh.positions.extend_from_slice(&piece.positions);
+    mesh.triangles
+        .extend(piece.triangles.iter().map(|t| t.map(|v| v + base)));
 }
 
 /// The signed field of the whole (blended) body in `pose`, negative inside, in

@@ -13,7 +13,7 @@ use crate::TriMesh;
 use glam::{Mat3, Quat, Vec3};
 
 #[derive(Debug, Clone, Copy)]
-enum Shape {
+pub(super) enum Shape {
     /// Convex hull of two spheres.
     Cone {
         a: Vec3,
@@ -58,19 +58,19 @@ pub(super) enum Segment {
 }
 
 #[derive(Debug, Clone, Copy)]
-struct Part {
-    shape: Shape,
+pub(super) struct Part {
+    pub(super) shape: Shape,
     /// The joint whose bone carries it.
-    bone: usize,
-    segment: Segment,
+    pub(super) bone: usize,
+    pub(super) segment: Segment,
     /// Blend radius with what comes before it.
-    blend: f32,
+    pub(super) blend: f32,
 }
 
 /// The rest-pose parts of the body (left side; the right mirrors it), in the
 /// order they are blended: the torso and the head, then each side's arm and
 /// leg.
-fn rest_parts() -> Vec<Part> {
+pub(super) fn rest_parts() -> Vec<Part> {
     let j = rest_joints();
     let mut parts = Vec::new();
     torso_and_head(&mut parts);
@@ -270,7 +270,7 @@ fn arm_and_leg(parts: &mut Vec<Part>, j: &[Vec3; 22], side: usize, s: f32) {
 }
 
 /// Eyes, only in the pieces version: half sunk into the face.
-fn rest_eyes() -> [Part; 2] {
+pub(super) fn rest_eyes() -> [Part; 2] {
     [(1.0f32, Segment::EyeL), (-1.0, Segment::EyeR)].map(|(s, segment)| Part {
         shape: Shape::Ellipsoid {
             centre: Vec3::new(0.031 * s, 1.668, 0.071),
@@ -292,9 +292,9 @@ pub(super) struct Placed {
     origin: Vec3,
     rest_origin: Vec3,
     blend: f32,
-    segment: Segment,
-    lo: Vec3,
-    hi: Vec3,
+    pub(super) segment: Segment,
+    pub(super) lo: Vec3,
+    pub(super) hi: Vec3,
 }
 
 impl Placed {
@@ -343,8 +343,62 @@ impl Placed {
         }
     }
 
+    /// Points on the part's surface, in the world: what the poses'
+    /// clearance checks sample.
+    pub(super) fn samples(&self) -> Vec<Vec3> {
+        let to_world = |p: Vec3| self.origin + self.to_rest.transpose() * (p - self.rest_origin);
+        let mut out = Vec::new();
+        // Unit directions: the 6 axes and the 8 diagonals.
+        let mut dirs: Vec<Vec3> = vec![
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+        ];
+        for i in 0..8 {
+            let c = |bit: usize| if i & bit == 0 { 1.0 } else { -1.0 };
+            dirs.push(Vec3::new(c(1), c(2), c(4)));
+        }
+        match self.shape {
+            Shape::Cone { a, b, ra, rb } => {
+                let axis = (b - a).normalize_or(Vec3::X);
+                let u = axis.any_orthonormal_vector();
+                let v = axis.cross(u);
+                for k in 0..=5 {
+                    let t = k as f32 / 5.0;
+                    let (c, r) = (a.lerp(b, t), ra + (rb - ra) * t);
+                    for i in 0..8 {
+                        let phi = i as f32 * std::f32::consts::FRAC_PI_4;
+                        out.push(to_world(c + r * (phi.cos() * u + phi.sin() * v)));
+                    }
+                }
+                out.push(to_world(a - ra * axis));
+                out.push(to_world(b + rb * axis));
+            }
+            Shape::Ellipsoid { centre, radii } => {
+                for d in dirs {
+                    let d = d.normalize();
+                    out.push(to_world(centre + d * radii));
+                }
+            }
+            Shape::RoundBox {
+                centre,
+                half,
+                round,
+            } => {
+                for d in dirs {
+                    let n = d.normalize();
+                    out.push(to_world(centre + d * half + n * round));
+                }
+            }
+        }
+        out
+    }
+
     #[inline]
-    fn distance(&self, world: Vec3) -> f32 {
+    pub(super) fn distance(&self, world: Vec3) -> f32 {
         let p = self.to_rest * (world - self.origin) + self.rest_origin;
         match self.shape {
             Shape::Cone { a, b, ra, rb } => round_cone(p, a, b, ra, rb),
@@ -366,7 +420,7 @@ impl Placed {
 /// (s, c), s = (ra - rb) / L; points project onto it between the tangent points
 /// or else are nearest to one of the spheres.
 #[inline]
-fn round_cone(p: Vec3, a: Vec3, b: Vec3, ra: f32, rb: f32) -> f32 {
+pub(super) fn round_cone(p: Vec3, a: Vec3, b: Vec3, ra: f32, rb: f32) -> f32 {
     let ab = b - a;
     let len = ab.length();
     let pa = p - a;
@@ -391,7 +445,7 @@ fn round_cone(p: Vec3, a: Vec3, b: Vec3, ra: f32, rb: f32) -> f32 {
 /// Approximate signed distance to an ellipsoid centred at the origin (exact on
 /// the surface, a close bound near it).
 #[inline]
-fn ellipsoid(p: Vec3, radii: Vec3) -> f32 {
+pub(super) fn ellipsoid(p: Vec3, radii: Vec3) -> f32 {
     let k0 = (p / radii).length();
     let k1 = (p / (radii * radii)).length();
     if k1 < 1e-9 {
@@ -402,7 +456,7 @@ fn ellipsoid(p: Vec3, radii: Vec3) -> f32 {
 
 /// Polynomial smooth minimum with blend radius k (quadratic; at most k/4 below min).
 #[inline]
-fn smin(a: f32, b: f32, k: f32) -> f32 {
+pub(super) fn smin(a: f32, b: f32, k: f32) -> f32 {
     if k <= 0.0 {
         return a.min(b);
     }
@@ -415,25 +469,30 @@ pub(super) struct Body {
     pub(super) parts: Vec<Placed>,
     pub(super) eyes: Vec<Placed>,
     pub(super) joints: [Vec3; 22],
+    /// The joints' world rotations (as [`forward`] gives them).
+    pub(super) rot: [Quat; 22],
 }
 
 impl Body {
     pub(super) fn new(pose: &Pose) -> Body {
-        let rest = rest_joints();
-        let (mut pos, rot) = forward(pose, &rest);
-        let place = |p: &Part| Placed::new(p, &pos, &rot, &rest);
-        let parts: Vec<Placed> = rest_parts().iter().map(place).collect();
+        Body::posed(pose, &rest_joints(), &rest_parts(), &rest_eyes())
+    }
+
+    /// The body of the given rest joints and parts in `pose`.
+    pub(super) fn posed(pose: &Pose, rest: &[Vec3; 22], parts: &[Part], eyes: &[Part]) -> Body {
+        let (mut pos, rot) = forward(pose, rest);
+        let place = |p: &Part| Placed::new(p, &pos, &rot, rest);
+        let placed: Vec<Placed> = parts.iter().map(place).collect();
         // Put the lowest point on the ground.
-        let ground = parts.iter().map(|p| p.lo.y).fold(f32::INFINITY, f32::min);
+        let ground = placed.iter().map(|p| p.lo.y).fold(f32::INFINITY, f32::min);
         let shift = Vec3::new(0.0, -ground, 0.0);
         pos.iter_mut().for_each(|p| *p += shift);
-        let place = |p: &Part| Placed::new(p, &pos, &rot, &rest);
-        let parts: Vec<Placed> = rest_parts().iter().map(place).collect();
-        let eyes: Vec<Placed> = rest_eyes().iter().map(place).collect();
+        let place = |p: &Part| Placed::new(p, &pos, &rot, rest);
         Body {
-            parts,
-            eyes,
+            parts: parts.iter().map(place).collect(),
+            eyes: eyes.iter().map(place).collect(),
             joints: pos,
+            rot,
         }
     }
 
