@@ -13,33 +13,42 @@
 //! way only, hips within human ranges, the spine a little), the same N for
 //! the same N on every machine, at the coarse resolution, whole and in
 //! pieces: `OUT_DIR/random_<whole|pieces>/random_<k>.obj`.
+//!
+//! `... -- OUT_DIR --varied N` writes instead N figures of other proportions
+//! (`mannequin::Figure::from_seed(k)` for k in 0..N: chibi to long-legged,
+//! thin to heavy, stub to long hands and feet, some with a skirt or a coat,
+//! long hair or twin tails, a tail, the body in pieces), each in one named
+//! pose, the poses taken in turn (standing, sitting, kneeling, crouching,
+//! lying), as `OUT_DIR/varied/v<k>_<traits>_<pose>.obj`; the `.json` beside
+//! each also holds the figure's traits, pose kind and proportions.
 
 use glam::{Quat, Vec3};
-use isorig_core::mannequin::{self, Mannequin, Pose, PoseName};
+use isorig_core::mannequin::{self, Figure, Mannequin, Pose, PoseName};
 use isorig_core::skeleton::{joint_index, JOINT_NAMES};
 use std::path::Path;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let usage = || {
-        eprintln!("usage: mannequin_bench OUT_DIR [--random N]");
+        eprintln!("usage: mannequin_bench OUT_DIR [--random N | --varied N]");
         std::process::exit(2);
     };
-    let (out, random) = match args.as_slice() {
+    let (out, mode) = match args.as_slice() {
         [out] => (out, None),
-        [out, flag, n] if flag == "--random" => match n.parse::<usize>() {
-            Ok(n) => (out, Some(n)),
+        [out, flag, n] if flag == "--random" || flag == "--varied" => match n.parse::<usize>() {
+            Ok(n) => (out, Some((flag.as_str(), n))),
             Err(_) => usage(),
         },
         _ => usage(),
     };
-    let written = match random {
+    let written = match mode {
         None => write_bench(
             Path::new(out),
             &poses(),
             &[(0.02, "coarse"), (0.012, "fine")],
         ),
-        Some(n) => write_bench(Path::new(out), &random_poses(n), &[(0.02, "random")]),
+        Some(("--random", n)) => write_bench(Path::new(out), &random_poses(n), &[(0.02, "random")]),
+        Some((_, n)) => write_varied(Path::new(out), n),
     };
     if let Err(e) = written {
         eprintln!("mannequin_bench: {e}");
@@ -65,6 +74,45 @@ fn write_bench(out: &Path, poses: &[(String, Pose)], cells: &[(f32, &str)]) -> R
             eprintln!("{model}: {} poses", poses.len());
         }
     }
+    Ok(())
+}
+
+/// The marching cell of the varied figures:
+/// the coarse cell of the bench (about 20k vertices on the adult figure, up
+/// to 80k on a heavy chibi in a coat).
+const VARIED_CELL: f32 = 0.02;
+
+/// `n` varied figures, figure k in pose k of `PoseName::EVERY` (in turn), or
+/// the next one it can take without a limb through its body.
+fn write_varied(out: &Path, n: usize) -> Result<(), String> {
+    let dir = out.join("varied");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let every = PoseName::EVERY;
+    for k in 0..n {
+        let figure = Figure::from_seed(k as u64);
+        let Some((name, pose)) = (0..every.len())
+            .map(|i| every[(k + i) % every.len()])
+            .find_map(|p| figure.pose(p).map(|pose| (p, pose)))
+        else {
+            eprintln!("varied figure {k}: no pose clears its body; skipped");
+            continue;
+        };
+        let traits = figure.traits();
+        let label = format!("v{k:03}_{}_{}", traits.join("_"), name.name());
+        let m = figure.build(&pose, VARIED_CELL);
+        let p = &figure.shape;
+        let extra = serde_json::json!({
+            "traits": traits,
+            "pose_name": name.name(),
+            "pose_kind": name.kind(),
+            "proportions": {
+                "head": p.head, "legs": p.legs, "arms": p.arms, "girth": p.girth,
+                "hands": p.hands, "feet": p.feet, "neck": p.neck,
+            },
+        });
+        write_pose_with(&dir, &label, "varied", &m, Some(extra))?;
+    }
+    eprintln!("varied: {n} figures");
     Ok(())
 }
 
@@ -179,6 +227,17 @@ impl Xorshift {
 }
 
 fn write_pose(dir: &Path, name: &str, model: &str, m: &Mannequin) -> Result<(), String> {
+    write_pose_with(dir, name, model, m, None)
+}
+
+/// As [`write_pose`], with `extra`'s fields added to the JSON.
+fn write_pose_with(
+    dir: &Path,
+    name: &str,
+    model: &str,
+    m: &Mannequin,
+    extra: Option<serde_json::Value>,
+) -> Result<(), String> {
     let write = |file: String, text: String| {
         let path = dir.join(file);
         std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
@@ -189,7 +248,7 @@ fn write_pose(dir: &Path, name: &str, model: &str, m: &Mannequin) -> Result<(), 
         .zip(&m.joints)
         .map(|(n, p): (&&str, &Vec3)| (n.to_string(), serde_json::json!({ "pos": p.to_array() })))
         .collect();
-    let json = serde_json::json!({
+    let mut json = serde_json::json!({
         "model": model,
         "pose": name,
         "has_ground_truth": true,
@@ -197,5 +256,8 @@ fn write_pose(dir: &Path, name: &str, model: &str, m: &Mannequin) -> Result<(), 
         "vertices": m.mesh.positions.len(),
         "canonical": canonical,
     });
+    if let (Some(serde_json::Value::Object(extra)), Some(obj)) = (extra, json.as_object_mut()) {
+        obj.extend(extra);
+    }
     write(format!("{name}.json"), json.to_string())
 }
