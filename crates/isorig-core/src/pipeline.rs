@@ -19,6 +19,7 @@ use crate::input::LoadedMesh;
 use crate::limbs::cut_ends::end_cut_limbs;
 use crate::limbs::rules::Rules;
 use crate::limbs::{self, Limb};
+use crate::skeleton::confidence::{self, Evidence};
 use crate::skeleton::{self, Skeleton};
 use crate::surfaces::{self, Outcome, Search, SurfaceKind, WorkingSurface};
 use crate::{Input, TriMesh};
@@ -164,6 +165,9 @@ fn extract_loaded(
     if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
         skeleton.warnings.push(warning);
     }
+    let assessment = confidence::assess(&Evidence::of(&assembled, &limbs));
+    skeleton.confidence = assessment.confidence;
+    skeleton.warnings.extend(assessment.warning());
     stages.lap("joints");
     skeleton.timings_ms = stages.timings;
     let debug = options.keep_debug.then(|| {

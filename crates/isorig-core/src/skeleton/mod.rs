@@ -2,10 +2,12 @@
 //! their parents, and the skeleton file format.
 //!
 //! The joints are placed by [`assemble`] (from the limbs and the torso's
-//! centreline) and checked against a human's proportions
-//! ([`proportion_warnings`], [`implausible`]).
+//! centreline), checked against a human's proportions
+//! ([`proportion_warnings`], [`implausible`]), and rated: how sure the tool
+//! is of each joint and of the whole ([`confidence`]).
 
 mod assemble;
+pub mod confidence;
 mod proportions;
 
 pub use assemble::{assemble, Assembled, BodyParts};
@@ -91,7 +93,8 @@ pub struct Features {
     pub foot_r: [f32; 3],
 }
 
-/// The skeleton file of the bench protocol (`format: isorig-skeleton`, version 1).
+/// The skeleton file of the bench protocol (`format: isorig-skeleton`,
+/// version 2: version 1 and `confidence`).
 #[derive(Debug, Clone, Serialize)]
 pub struct Skeleton {
     pub format: &'static str,
@@ -99,10 +102,12 @@ pub struct Skeleton {
     pub units: &'static str,
     pub joints: Vec<Joint>,
     pub features: Features,
-    pub timings_ms: BTreeMap<String, f64>,
+    /// How sure the tool is of the skeleton and of each joint (see [`confidence`]).
+    pub confidence: confidence::Confidence,
     /// Things that went less than well but did not stop the extraction.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    pub timings_ms: BTreeMap<String, f64>,
 }
 
 impl Skeleton {
@@ -120,12 +125,13 @@ impl Skeleton {
             .collect();
         Skeleton {
             format: "isorig-skeleton",
-            version: 1,
+            version: 2,
             units: "same as the input",
             joints,
             features,
-            timings_ms: BTreeMap::new(),
+            confidence: confidence::assess(&confidence::Evidence::of_joints(*positions)).confidence,
             warnings: Vec::new(),
+            timings_ms: BTreeMap::new(),
         }
     }
 
