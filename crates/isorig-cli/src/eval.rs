@@ -7,11 +7,11 @@
 
 use crate::args::{method_name, solver_name, EvalArgs};
 use crate::files;
-use crate::score::{self, Joints, PoseScore, Stats, GROUPS, TABLE1_JOINTS};
+use crate::score::{self, Joints, PoseScore, RankingRow, Stats, GROUPS, TABLE1_JOINTS};
 use crate::table::{num, Table};
 use crate::Failure;
 use isorig_core::options::{Method, Options};
-use isorig_core::skeleton::JOINT_NAMES;
+use isorig_core::skeleton::{confidence::DOUBTFUL, JOINT_NAMES};
 use isorig_core::Input;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -164,6 +164,9 @@ struct Prediction {
     wall_ms: f64,
     pipeline_ms: Option<f64>,
     warnings: Vec<String>,
+    /// The skeleton's confidence in itself, and in each joint.
+    confidence: f64,
+    joint_confidence: BTreeMap<String, f64>,
 }
 
 fn count_vertex_lines(bytes: &[u8]) -> usize {
@@ -204,6 +207,12 @@ fn extract_one(
         joints,
         wall_ms,
         pipeline_ms: skeleton.timings_ms.get("total").copied(),
+        confidence: skeleton.confidence.skeleton.into(),
+        joint_confidence: JOINT_NAMES
+            .iter()
+            .zip(skeleton.confidence.joints)
+            .map(|(n, c)| (n.to_string(), c.into()))
+            .collect(),
         warnings: skeleton.warnings,
     })
 }
@@ -285,6 +294,9 @@ struct PoseRow {
     pipeline_ms: Option<f64>,
     /// What the skeleton said of itself (a joint placed by proportion, limbs of unlike length).
     warnings: Vec<String>,
+    /// The skeleton's confidence, and each joint's.
+    confidence: Option<f64>,
+    joint_confidence: Option<BTreeMap<String, f64>>,
     /// Per truth joint: % of height, null for a miss.
     errors: Option<PoseScore>,
 }
@@ -316,6 +328,8 @@ struct Report {
     total_seconds: f64,
     summary: Vec<MethodSummary>,
     per_model: Vec<ModelRow>,
+    /// How well confidence ranks errors, per model and over all.
+    confidence: Vec<RankingRow>,
     poses_detail: Vec<PoseRow>,
     failures: Vec<FailureRow>,
     worst: Vec<WorstRow>,
@@ -442,6 +456,23 @@ fn model_rows(
                 median_ms: score::median(&ms),
                 median_pipeline_ms: score::median(&pipeline_ms),
             }
+        })
+        .collect()
+}
+
+/// Each pose that came out and has ground truth, with the confidence its
+/// skeleton gave itself, for [`score::ranking_rows`].
+fn rated_poses<'a>(runs: &[&'a Run], cases: &'a [Case]) -> Vec<score::RatedPose<'a>> {
+    runs.iter()
+        .filter_map(|r| {
+            let p = r.outcome.as_ref().ok()?;
+            Some(score::RatedPose {
+                model: &cases[r.case].model,
+                score: r.score.as_ref()?,
+                confidence: p.confidence,
+                joints: &p.joint_confidence,
+                warned: !p.warnings.is_empty(),
+            })
         })
         .collect()
 }
@@ -600,6 +631,19 @@ fn render_text(r: &Report, cases: &[Case]) -> String {
             ]);
         }
         out.push_str(&t.render());
+        out.push('\n');
+    }
+
+    // How well confidence ranks errors, first method.
+    let rows: Vec<RankingRow> = r
+        .confidence
+        .iter()
+        .filter(|c| c.method == first)
+        .cloned()
+        .collect();
+    if !rows.is_empty() {
+        out.push_str(&format!("Confidence against error, method {first}: "));
+        out.push_str(&score::ranking_text(&rows));
         out.push('\n');
     }
 
@@ -845,10 +889,13 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
     let order = joint_order(&cases);
     let mut summary = Vec::new();
     let mut per_model = Vec::new();
+    let mut confidence = Vec::new();
     for &m in &a.methods {
         let mine: Vec<&Run> = runs.iter().filter(|r| r.method == m).collect();
         summary.push(summarise(m, &mine, &order));
         per_model.extend(model_rows(m, &mine, &cases, &vertices));
+        let poses = rated_poses(&mine, &cases);
+        confidence.extend(score::ranking_rows(method_name(m), &poses, DOUBTFUL.into()));
     }
     let first = a.methods.first().copied().unwrap_or(Method::Paper);
     let labels: Vec<(String, &PoseScore)> = runs
@@ -887,6 +934,8 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
                 ms: ok.map(|p| p.wall_ms),
                 pipeline_ms: ok.and_then(|p| p.pipeline_ms),
                 warnings: ok.map(|p| p.warnings.clone()).unwrap_or_default(),
+                confidence: ok.map(|p| p.confidence),
+                joint_confidence: ok.map(|p| p.joint_confidence.clone()),
                 errors: r.score.clone(),
             }
         })
@@ -908,6 +957,7 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
         total_seconds,
         summary,
         per_model,
+        confidence,
         poses_detail,
         failures,
         worst,

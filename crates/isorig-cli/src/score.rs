@@ -183,6 +183,274 @@ pub fn worst<'a>(
     all
 }
 
+/// A joint more than this far off (% of height) should carry a low confidence.
+pub const FAR_JOINT: f64 = 5.0;
+/// A joint less than this far off should carry a high one.
+pub const NEAR_JOINT: f64 = 2.0;
+/// A skeleton whose limb joints are this far off on average should say so.
+pub const FAR_SKELETON: f64 = 8.0;
+
+/// One scored joint and the confidence the skeleton gave it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rated {
+    pub error: f64,
+    pub confidence: f64,
+}
+
+/// One skeleton: the mean error of its limb joints, its confidence, and
+/// whether it carries a warning at all (a doubtful one carries one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RatedSkeleton {
+    pub limb_error: f64,
+    pub confidence: f64,
+    pub warned: bool,
+}
+
+/// How well confidence ranks errors (`PROTOCOL.md`): shares are `None` where
+/// nothing was counted.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Ranking {
+    pub joints: usize,
+    /// Joints more than [`FAR_JOINT`] off, and the share of them with a confidence under `doubt`.
+    pub far: usize,
+    pub far_doubted: Option<f64>,
+    /// Joints less than [`NEAR_JOINT`] off, and the share of them with a confidence over `doubt`.
+    pub near: usize,
+    pub near_trusted: Option<f64>,
+    /// The chance that a joint more than [`FAR_JOINT`] off has a lower
+    /// confidence than one that is not (ties count half): 0.5 is no ranking at all.
+    pub auc: Option<f64>,
+    pub skeletons: usize,
+    /// Skeletons whose limb joints are over [`FAR_SKELETON`] off on average;
+    /// of them, those with any warning, those that say they are doubtful,
+    /// and the silent failures: those with no warning at all.
+    pub far_skeletons: usize,
+    pub far_warned: usize,
+    pub far_doubtful: usize,
+    pub silent: usize,
+    /// Skeletons within [`FAR_SKELETON`] that say they are doubtful.
+    pub near_doubtful: usize,
+}
+
+/// Rank `joints` and `skeletons` with `doubt` the confidence under which a
+/// joint or a skeleton is doubtful.
+pub fn ranking(joints: &[Rated], skeletons: &[RatedSkeleton], doubt: f64) -> Ranking {
+    let share = |hits: usize, of: usize| (of > 0).then(|| hits as f64 / of as f64);
+    let far: Vec<f64> = joints
+        .iter()
+        .filter(|j| j.error > FAR_JOINT)
+        .map(|j| j.confidence)
+        .collect();
+    let others: Vec<f64> = joints
+        .iter()
+        .filter(|j| j.error <= FAR_JOINT)
+        .map(|j| j.confidence)
+        .collect();
+    let near: Vec<f64> = joints
+        .iter()
+        .filter(|j| j.error < NEAR_JOINT)
+        .map(|j| j.confidence)
+        .collect();
+    let far_skeletons: Vec<&RatedSkeleton> = skeletons
+        .iter()
+        .filter(|s| s.limb_error > FAR_SKELETON)
+        .collect();
+    Ranking {
+        joints: joints.len(),
+        far: far.len(),
+        far_doubted: share(far.iter().filter(|c| **c < doubt).count(), far.len()),
+        near: near.len(),
+        near_trusted: share(near.iter().filter(|c| **c > doubt).count(), near.len()),
+        auc: auc(&far, &others),
+        skeletons: skeletons.len(),
+        far_skeletons: far_skeletons.len(),
+        far_warned: far_skeletons.iter().filter(|s| s.warned).count(),
+        far_doubtful: far_skeletons
+            .iter()
+            .filter(|s| s.confidence < doubt)
+            .count(),
+        silent: far_skeletons.iter().filter(|s| !s.warned).count(),
+        near_doubtful: skeletons
+            .iter()
+            .filter(|s| s.limb_error <= FAR_SKELETON && s.confidence < doubt)
+            .count(),
+    }
+}
+
+/// The chance that a value of `low` is under one of `high`, ties counting
+/// half (the area under the ROC curve of `-value` as a detector of `low`):
+/// by ranks, the Mann-Whitney statistic. None if either is empty.
+pub fn auc(low: &[f64], high: &[f64]) -> Option<f64> {
+    if low.is_empty() || high.is_empty() {
+        return None;
+    }
+    let mut all: Vec<(f64, bool)> = low
+        .iter()
+        .map(|v| (*v, true))
+        .chain(high.iter().map(|v| (*v, false)))
+        .collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Sum the 1-based ranks of `high`, tied values sharing their mean rank.
+    let mut high_ranks = 0.0;
+    let mut i = 0;
+    while i < all.len() {
+        let j = (i..all.len())
+            .find(|&j| all[j].0 != all[i].0)
+            .unwrap_or(all.len());
+        let rank = (i + j + 1) as f64 / 2.0;
+        high_ranks += rank * all[i..j].iter().filter(|(_, is_low)| !is_low).count() as f64;
+        i = j;
+    }
+    let (n_low, n_high) = (low.len() as f64, high.len() as f64);
+    Some((high_ranks - n_high * (n_high + 1.0) / 2.0) / (n_low * n_high))
+}
+
+/// The scored joints of one pose among `names` that the skeleton gave a
+/// confidence (a miss has neither).
+pub fn rated_joints(
+    score: &PoseScore,
+    confidence: &BTreeMap<String, f64>,
+    names: &[&str],
+) -> Vec<Rated> {
+    names
+        .iter()
+        .filter_map(|n| {
+            let error = (*score.get(*n)?)?;
+            let confidence = *confidence.get(*n)?;
+            Some(Rated { error, confidence })
+        })
+        .collect()
+}
+
+/// The mean error of a pose's limb joints (the first of [`GROUPS`]) that were scored.
+pub fn limb_error(score: &PoseScore) -> Option<f64> {
+    stats(pooled(&[score], GROUPS[0].1)).mean
+}
+
+/// The ranking of one model's skeletons (or all of them), over all scored
+/// joints and over the limb joints alone.
+#[derive(Debug, Clone, Serialize)]
+pub struct RankingRow {
+    pub method: &'static str,
+    /// A model's name, or `all`.
+    pub model: String,
+    pub all_joints: Ranking,
+    pub limb_joints: Ranking,
+}
+
+/// One pose that came out, with the confidence its skeleton gave itself.
+pub struct RatedPose<'a> {
+    pub model: &'a str,
+    pub score: &'a PoseScore,
+    pub confidence: f64,
+    pub joints: &'a BTreeMap<String, f64>,
+    /// It carries a warning of any kind.
+    pub warned: bool,
+}
+
+/// The ranking of each model's poses (in the order they come), then of all
+/// of them where there are several models; `doubt` as in [`ranking`].
+pub fn ranking_rows(method: &'static str, poses: &[RatedPose], doubt: f64) -> Vec<RankingRow> {
+    let all: Vec<&str> = GROUPS.iter().flat_map(|(_, j)| j.iter().copied()).collect();
+    let row = |model: &str, poses: &[&RatedPose]| {
+        let skeletons: Vec<RatedSkeleton> = poses
+            .iter()
+            .filter_map(|p| {
+                Some(RatedSkeleton {
+                    limb_error: limb_error(p.score)?,
+                    confidence: p.confidence,
+                    warned: p.warned,
+                })
+            })
+            .collect();
+        let joints = |names: &[&str]| -> Vec<Rated> {
+            poses
+                .iter()
+                .flat_map(|p| rated_joints(p.score, p.joints, names))
+                .collect()
+        };
+        RankingRow {
+            method,
+            model: model.to_string(),
+            all_joints: ranking(&joints(&all), &skeletons, doubt),
+            limb_joints: ranking(&joints(GROUPS[0].1), &skeletons, doubt),
+        }
+    };
+    let mut models: Vec<&str> = poses.iter().map(|p| p.model).collect();
+    models.dedup();
+    let mut rows: Vec<RankingRow> = models
+        .iter()
+        .map(|m| {
+            let mine: Vec<&RatedPose> = poses.iter().filter(|p| p.model == *m).collect();
+            row(m, &mine)
+        })
+        .collect();
+    if models.len() > 1 {
+        rows.push(row("all", &poses.iter().collect::<Vec<_>>()));
+    }
+    rows
+}
+
+/// The ranking rows as a text table, after a paragraph that says what its
+/// columns count.
+pub fn ranking_text(rows: &[RankingRow]) -> String {
+    let pct = |v: Option<f64>| crate::table::num(v.map(|x| 100.0 * x), 0);
+    let mut t = crate::table::Table::new(&["model"]);
+    for _ in 0..2 {
+        t.header
+            .extend([">5%", "c<.5 %", "<2%", "c>.5 %", "AUC"].map(String::from));
+    }
+    t.header.extend(
+        [
+            "poses",
+            ">8%",
+            "warned",
+            "doubtful",
+            "silent",
+            "false doubt",
+        ]
+        .map(String::from),
+    );
+    t.spans = vec![
+        ("all joints".into(), 5),
+        ("limb joints".into(), 5),
+        ("skeletons".into(), 6),
+    ];
+    for r in rows {
+        let mut cells = vec![r.model.clone()];
+        for g in [&r.all_joints, &r.limb_joints] {
+            cells.extend([
+                g.far.to_string(),
+                pct(g.far_doubted),
+                g.near.to_string(),
+                pct(g.near_trusted),
+                crate::table::num(g.auc, 2),
+            ]);
+        }
+        let g = &r.all_joints;
+        cells.extend(
+            [
+                g.skeletons,
+                g.far_skeletons,
+                g.far_warned,
+                g.far_doubtful,
+                g.silent,
+                g.near_doubtful,
+            ]
+            .map(|n| n.to_string()),
+        );
+        t.row(cells);
+    }
+    format!(
+        "of the joints more than {FAR_JOINT} % of height off, the share with a\n\
+         confidence under 0.5; of those under {NEAR_JOINT} % off, the share over 0.5; the AUC of\n\
+         confidence against more than {FAR_JOINT} % off (0.5: no ranking). Skeletons whose limb\n\
+         joints are over {FAR_SKELETON} % off on average: with any warning, doubtful (confidence\n\
+         under 0.5), silent (no warning at all); and within {FAR_SKELETON} % but doubtful.\n{}",
+        t.render()
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -278,5 +546,98 @@ mod tests {
         let p = joints(&[("head", [0.0; 3])]);
         assert!(is_complete(&p, &["head"]));
         assert!(!is_complete(&p, &["head", "neck"]));
+    }
+
+    #[test]
+    fn auc_is_the_chance_a_far_joint_ranks_below_a_near_one() {
+        // Perfectly apart, perfectly wrong, all tied.
+        assert_eq!(auc(&[0.1, 0.2], &[0.8, 0.9, 0.7]), Some(1.0));
+        assert_eq!(auc(&[0.8, 0.9], &[0.1, 0.2]), Some(0.0));
+        assert_eq!(auc(&[0.5, 0.5], &[0.5]), Some(0.5));
+        // 0.3 is under 0.4 and 0.9, over 0.2: 2 of 3; 0.6 is under 0.9 only.
+        let a = auc(&[0.3, 0.6], &[0.2, 0.4, 0.9]).unwrap();
+        assert!((a - 3.0 / 6.0).abs() < 1e-12, "{a}");
+        assert_eq!(auc(&[], &[0.5]), None);
+    }
+
+    #[test]
+    fn a_constant_confidence_does_not_rank_well() {
+        let joints: Vec<Rated> = [1.0, 1.5, 3.0, 6.0, 12.0]
+            .iter()
+            .map(|&error| Rated {
+                error,
+                confidence: 0.0,
+            })
+            .collect();
+        let r = ranking(&joints, &[], 0.5);
+        assert_eq!((r.far, r.near), (2, 2));
+        assert_eq!(r.far_doubted, Some(1.0));
+        assert_eq!(r.near_trusted, Some(0.0));
+        assert_eq!(r.auc, Some(0.5));
+        let skeleton = |limb_error: f64, warned: bool, doubtful: bool| RatedSkeleton {
+            limb_error,
+            confidence: if doubtful { 0.2 } else { 0.8 },
+            warned,
+        };
+        let skeletons = [
+            skeleton(20.0, false, false),
+            skeleton(9.0, true, true),
+            skeleton(30.0, true, false),
+            skeleton(1.0, true, true),
+        ];
+        let r = ranking(&[], &skeletons, 0.5);
+        assert_eq!(
+            (
+                r.far_skeletons,
+                r.far_warned,
+                r.far_doubtful,
+                r.silent,
+                r.near_doubtful
+            ),
+            (3, 2, 1, 1, 1)
+        );
+        assert_eq!((r.far_doubted, r.auc), (None, None));
+    }
+
+    #[test]
+    fn ranking_rows_are_per_model_then_pooled() {
+        let score = |error: f64| -> PoseScore {
+            GROUPS[0]
+                .1
+                .iter()
+                .map(|j| (j.to_string(), Some(error)))
+                .chain([("head".to_string(), None)])
+                .collect()
+        };
+        let confidence = |c: f64| -> BTreeMap<String, f64> {
+            GROUPS[0].1.iter().map(|j| (j.to_string(), c)).collect()
+        };
+        let (near, far) = (score(1.0), score(20.0));
+        let (sure, unsure) = (confidence(0.9), confidence(0.1));
+        let pose = |model, score, joints, c: f64, warned| RatedPose {
+            model,
+            score,
+            confidence: c,
+            joints,
+            warned,
+        };
+        let poses = [
+            pose("a", &near, &sure, 0.9, false),
+            pose("a", &far, &unsure, 0.1, true),
+            pose("b", &far, &sure, 0.9, false),
+        ];
+        let rows = ranking_rows("isorig", &poses, 0.5);
+        let names: Vec<&str> = rows.iter().map(|r| r.model.as_str()).collect();
+        assert_eq!(names, ["a", "b", "all"]);
+        // The head is a miss: not rated.
+        assert_eq!(rows[2].all_joints.joints, 24);
+        assert_eq!(rows[0].limb_joints.far_doubted, Some(1.0));
+        assert_eq!(rows[1].limb_joints.far_doubted, Some(0.0));
+        assert_eq!(
+            (rows[1].all_joints.far_skeletons, rows[1].all_joints.silent),
+            (1, 1)
+        );
+        assert_eq!(rows[2].all_joints.far_doubted, Some(0.5));
+        assert!(ranking_text(&rows).contains("all"));
     }
 }
