@@ -1,6 +1,8 @@
 //! The rigged GLB of the whole pipeline on the mannequin: a round trip through
 //! the GLB under every bone-name table, texture coordinates and their seams,
-//! and the exported rig being the extracted skeleton.
+//! the exported rig being the extracted skeleton, and the bone frames: +Y
+//! along every bone, mirrored left and right, the skinned mesh unchanged in
+//! its bind pose.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a test may stop at the first surprise
 
@@ -8,12 +10,12 @@ mod common;
 
 use common::uv_obj::obj_text_with_uvs;
 use common::{j, t_pose};
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Quat, Vec3};
 use isorig_core::gltf::{self, parse_glb, BoneNames};
 use isorig_core::mannequin::{self, Pose, PoseName};
 use isorig_core::{Input, Options};
 
-/// World matrix of every node from the glTF node tree (translations only here).
+/// World matrix of every node from the glTF node tree (translation, rotation; no scale).
 fn node_worlds(json: &serde_json::Value) -> Vec<Mat4> {
     let nodes = json["nodes"].as_array().unwrap();
     let mut parent = vec![None; nodes.len()];
@@ -22,19 +24,20 @@ fn node_worlds(json: &serde_json::Value) -> Vec<Mat4> {
             parent[c.as_u64().unwrap() as usize] = Some(i);
         }
     }
+    let numbers = |v: &serde_json::Value| -> Option<Vec<f32>> {
+        v.as_array()
+            .map(|a| a.iter().map(|x| x.as_f64().unwrap() as f32).collect())
+    };
     let local = |i: usize| {
-        let t = &nodes[i]["translation"];
-        if t.is_null() {
-            return Mat4::IDENTITY;
-        }
-        let t: Vec<f32> = t
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap() as f32)
-            .collect();
-        assert!(nodes[i]["rotation"].is_null() && nodes[i]["scale"].is_null());
-        Mat4::from_translation(Vec3::new(t[0], t[1], t[2]))
+        assert!(nodes[i]["scale"].is_null() && nodes[i]["matrix"].is_null());
+        let t =
+            numbers(&nodes[i]["translation"]).map_or(Vec3::ZERO, |t| Vec3::new(t[0], t[1], t[2]));
+        let r = numbers(&nodes[i]["rotation"]).map_or(Quat::IDENTITY, |r| {
+            let q = Quat::from_xyzw(r[0], r[1], r[2], r[3]);
+            assert!((q.length() - 1.0).abs() < 1e-6, "node {i}: {q}");
+            q
+        });
+        Mat4::from_rotation_translation(r, t)
     };
     (0..nodes.len())
         .map(|mut i| {
@@ -58,6 +61,168 @@ fn accessor_f32(json: &serde_json::Value, bin: &[u8], index: usize) -> Vec<f32> 
         .chunks_exact(4)
         .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
         .collect()
+}
+
+/// The bytes of accessor `index`'s buffer view.
+fn accessor_bytes<'a>(json: &serde_json::Value, bin: &'a [u8], index: usize) -> &'a [u8] {
+    let a = &json["accessors"][index];
+    let view = &json["bufferViews"][a["bufferView"].as_u64().unwrap() as usize];
+    let start = view["byteOffset"].as_u64().unwrap() as usize;
+    &bin[start..start + view["byteLength"].as_u64().unwrap() as usize]
+}
+
+/// A name's side as the three conventions spell it.
+fn side(name: &str) -> Option<bool> {
+    let n = name.trim_start_matches("mixamorig:").to_ascii_lowercase();
+    if n.ends_with("_l") || n.starts_with("left") {
+        Some(true)
+    } else if n.ends_with("_r") || n.starts_with("right") {
+        Some(false)
+    } else {
+        None
+    }
+}
+
+/// What the bone frames of a written GLB must satisfy, checked from the
+/// file alone: skinning the bind pose with the file's inverse bind matrices
+/// and node tree gives back every vertex (within 1e-5 of the height), and
+/// every joint's +Y points to its child (the one without a side when there
+/// are several: the spine, the neck). Returns the worst angle in degrees and
+/// each skin joint's name and world rotation.
+fn check_frames(glb: &[u8]) -> (f32, Vec<(String, Quat)>) {
+    let (json, bin) = parse_glb(glb).unwrap();
+    let prim = &json["meshes"][0]["primitives"][0];
+    let attr = |n: &str| prim["attributes"][n].as_u64().unwrap() as usize;
+    let pos = accessor_f32(&json, &bin, attr("POSITION"));
+    let weights = accessor_f32(&json, &bin, attr("WEIGHTS_0"));
+    assert_eq!(json["accessors"][attr("JOINTS_0")]["componentType"], 5121);
+    let joints_of = accessor_bytes(&json, &bin, attr("JOINTS_0"));
+    let skin = &json["skins"][0];
+    let nodes: Vec<usize> = skin["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap() as usize)
+        .collect();
+    let ibm = accessor_f32(
+        &json,
+        &bin,
+        skin["inverseBindMatrices"].as_u64().unwrap() as usize,
+    );
+    let worlds = node_worlds(&json);
+    let skinning: Vec<Mat4> = nodes
+        .iter()
+        .enumerate()
+        .map(|(k, &node)| worlds[node] * Mat4::from_cols_slice(&ibm[16 * k..16 * k + 16]))
+        .collect();
+    let points: Vec<Vec3> = pos.chunks_exact(3).map(Vec3::from_slice).collect();
+    let (lo, hi) = points.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(a, b), p| (a.min(*p), b.max(*p)),
+    );
+    let height = (hi - lo).max_element();
+    let mut worst_shift = 0.0f32;
+    for (v, p) in points.iter().enumerate() {
+        let skinned: Vec3 = (0..4)
+            .map(|i| {
+                skinning[joints_of[4 * v + i] as usize].transform_point3(*p) * weights[4 * v + i]
+            })
+            .sum();
+        worst_shift = worst_shift.max(skinned.distance(*p) / height);
+    }
+    assert!(
+        worst_shift < 1e-5,
+        "the bind pose moves a vertex by {worst_shift} of the height"
+    );
+
+    let name = |node: usize| json["nodes"][node]["name"].as_str().unwrap().to_string();
+    let mut worst_angle = 0.0f32;
+    for &node in &nodes {
+        let children: Vec<usize> = json["nodes"][node]["children"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|c| c.as_u64().unwrap() as usize)
+            .collect();
+        let child = match children.as_slice() {
+            [] => continue,
+            [only] => *only,
+            several => {
+                let trunk: Vec<usize> = several
+                    .iter()
+                    .copied()
+                    .filter(|&c| side(&name(c)).is_none())
+                    .collect();
+                assert_eq!(trunk.len(), 1, "{}: {several:?}", name(node));
+                trunk[0]
+            }
+        };
+        let at = |n: usize| worlds[n].transform_point3(Vec3::ZERO);
+        let y = worlds[node].transform_vector3(Vec3::Y);
+        let angle = y.angle_between(at(child) - at(node)).to_degrees();
+        assert!(angle < 1.0, "{}: +Y is {angle}° off its bone", name(node));
+        worst_angle = worst_angle.max(angle);
+    }
+    let rotations = nodes
+        .iter()
+        .map(|&n| {
+            let (_, r, _) = worlds[n].to_scale_rotation_translation();
+            (name(n), r)
+        })
+        .collect();
+    (worst_angle, rotations)
+}
+
+#[test]
+fn bone_frames_follow_the_bones_and_mirror() {
+    // The mannequin's exact joints in symmetric poses: left and right frames
+    // are mirror images across x = 0, with +X reversed (so that one turn about
+    // +X is the same movement on both sides).
+    let mirror = |v: Vec3| Vec3::new(-v.x, v.y, v.z);
+    for pose in [PoseName::T, PoseName::A] {
+        let m = mannequin::build(&Pose::named(pose), 0.03);
+        for names in BoneNames::ALL {
+            let options = Options {
+                bones: names,
+                ..Options::default()
+            };
+            let bound =
+                isorig_core::bind(Input::Obj(m.mesh.to_obj().as_bytes()), &m.joints, &options)
+                    .unwrap();
+            let (worst, rotations) = check_frames(&bound.glb);
+            eprintln!("{pose:?} {names:?}: +Y within {worst:.4}° of every bone");
+            let mut pairs = 0;
+            for (l, ql) in rotations.iter().filter(|(n, _)| side(n) == Some(true)) {
+                let r = l
+                    .replace("Left", "Right")
+                    .replace("left", "right")
+                    .replace("_l", "_r");
+                let (_, qr) = rotations.iter().find(|(n, _)| *n == r).unwrap();
+                for (axis, sign) in [(Vec3::X, -1.0), (Vec3::Y, 1.0), (Vec3::Z, 1.0)] {
+                    let angle = (sign * mirror(*ql * axis))
+                        .angle_between(*qr * axis)
+                        .to_degrees();
+                    assert!(angle < 1.0, "{pose:?} {l} / {r}: {angle}° from mirrored");
+                }
+                pairs += 1;
+            }
+            assert!(pairs >= 8, "{names:?}: {pairs} pairs");
+            // Arms and legs bend about +X: the lateral axis on a straight leg.
+            let knee = rotations
+                .iter()
+                .find(|(n, _)| {
+                    side(n) == Some(true)
+                        && (n.contains("knee") || n.ends_with("LeftLeg") || n.contains("LowerLeg"))
+                })
+                .unwrap();
+            assert!(
+                (knee.1 * Vec3::X).x.abs() > 0.95,
+                "{}: {}",
+                knee.0,
+                knee.1 * Vec3::X
+            );
+        }
+    }
 }
 
 #[test]
@@ -122,6 +287,8 @@ fn glb_round_trip() {
                 rigged.rig.joints[k].name.as_str()
             );
         }
+        let (worst, _) = check_frames(&rigged.glb);
+        eprintln!("extracted T pose, {names:?}: +Y within {worst:.4}° of every bone");
         // The joint nodes' world positions are the rig's bind positions.
         for (k, &node) in joints.iter().enumerate() {
             let w = worlds[node].transform_point3(Vec3::ZERO);

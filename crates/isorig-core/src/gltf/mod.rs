@@ -6,8 +6,9 @@
 //!
 //! - node 0 is the mesh (no transform, at the scene root, as glTF asks of a
 //!   skinned mesh); nodes 1.. are the joints, parents first, each translated
-//!   from its parent and not rotated, so every joint's bind matrix is a pure
-//!   translation and its inverse bind matrix is the opposite translation;
+//!   from its parent and rotated to its bone frame ([`frames`]: +Y along the
+//!   bone, +X the bend axis), and each inverse bind matrix is the inverse of
+//!   its joint's world transform, so the mesh in the bind pose is the input;
 //! - one primitive with `POSITION` (with min/max), `NORMAL` (area-weighted,
 //!   smooth across UV seams), `TEXCOORD_0` when the OBJ has `vt`, `JOINTS_0`
 //!   (unsigned byte, or short past 256 joints), `WEIGHTS_0` (float) and
@@ -29,6 +30,7 @@
 //! writer is [`crate::rig`]; its entry points are re-exported here.
 
 mod bones;
+pub mod frames;
 mod parse;
 
 pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};
@@ -38,7 +40,7 @@ use crate::input::{LoadedMesh, TexCoords};
 use crate::mesh::FastMap;
 use crate::skin::{Rig, SkinWeights};
 use crate::Error;
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Quat, Vec3};
 use serde_json::{json, Map, Value};
 
 /// The mesh as exported: the input's vertices in the input's order, plus the
@@ -215,8 +217,9 @@ pub fn write_glb(
     };
     let attributes = vertex_attributes(&mut bin, mesh, skin, rig.joints.len());
     let indices = index_accessor(&mut bin, mesh);
-    let inverse_bind = inverse_bind_accessor(&mut bin, rig);
-    let nodes = nodes(rig, name);
+    let frames = frames::bone_frames(rig);
+    let inverse_bind = inverse_bind_accessor(&mut bin, rig, &frames);
+    let nodes = nodes(rig, &frames, name);
     let joint_count = rig.joints.len();
     let gltf = json!({
         "asset": {
@@ -400,14 +403,14 @@ fn index_accessor(bin: &mut Bin, mesh: &ExportMesh) -> usize {
     }
 }
 
-/// The skin's inverse bind matrices: each joint's opposite translation.
-fn inverse_bind_accessor(bin: &mut Bin, rig: &Rig) -> usize {
+/// The skin's inverse bind matrices: the inverse of each joint's world
+/// transform (its position, its frame), written with an exact last row.
+fn inverse_bind_accessor(bin: &mut Bin, rig: &Rig, frames: &[Quat]) -> usize {
     bin.accessor(
-        &f32_bytes(
-            rig.joints
-                .iter()
-                .flat_map(|j| Mat4::from_translation(-j.position).to_cols_array()),
-        ),
+        &f32_bytes(rig.joints.iter().zip(frames).flat_map(|(j, q)| {
+            let inverse = q.conjugate();
+            Mat4::from_rotation_translation(inverse, -(inverse * j.position)).to_cols_array()
+        })),
         None,
         FLOAT,
         rig.joints.len(),
@@ -416,14 +419,21 @@ fn inverse_bind_accessor(bin: &mut Bin, rig: &Rig) -> usize {
     )
 }
 
-/// Nodes: the mesh, then the joints (node 1 + joint index), each translated
-/// from its parent.
-fn nodes(rig: &Rig, name: &str) -> Vec<Value> {
+/// Nodes: the mesh, then the joints (node 1 + joint index), each placed and
+/// turned in its parent's frame; a joint that keeps its parent's frame has
+/// no rotation.
+fn nodes(rig: &Rig, frames: &[Quat], name: &str) -> Vec<Value> {
     let mut nodes = vec![json!({ "name": name, "mesh": 0, "skin": 0 })];
     for (k, j) in rig.joints.iter().enumerate() {
-        let local = match j.parent {
-            Some(p) => j.position - rig.joints[p].position,
-            None => j.position,
+        let (local, turn) = match j.parent {
+            Some(p) => {
+                let inverse = frames[p].conjugate();
+                (
+                    inverse * (j.position - rig.joints[p].position),
+                    (inverse * frames[k]).normalize(),
+                )
+            }
+            None => (j.position, frames[k]),
         };
         let children: Vec<usize> = rig
             .joints
@@ -435,6 +445,9 @@ fn nodes(rig: &Rig, name: &str) -> Vec<Value> {
         let mut node = Map::new();
         node.insert("name".into(), json!(j.name));
         node.insert("translation".into(), json!(local.to_array()));
+        if !turn.abs_diff_eq(Quat::IDENTITY, 1e-7) {
+            node.insert("rotation".into(), json!(turn.to_array()));
+        }
         if !children.is_empty() {
             node.insert("children".into(), json!(children));
         }
@@ -546,7 +559,11 @@ mod tests {
         let pos = &json["accessors"][prim["attributes"]["POSITION"].as_u64().unwrap() as usize];
         assert_eq!(pos["count"], 4);
         assert_eq!(pos["max"][0].as_f64().unwrap(), 1.0);
-        assert_eq!(json["nodes"][2]["translation"][0].as_f64().unwrap(), 1.0);
+        // The tip lies one unit along its parent's +Y, the bone's direction.
+        let tip = &json["nodes"][2]["translation"];
+        assert!((tip[1].as_f64().unwrap() - 1.0).abs() < 1e-6, "{tip}");
+        assert!(tip[0].as_f64().unwrap().abs() < 1e-6 && tip[2].as_f64().unwrap().abs() < 1e-6);
+        assert!(json["nodes"][1]["rotation"].is_array());
         assert_eq!(json["nodes"][1]["children"], json!([2]));
     }
 
