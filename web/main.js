@@ -6,6 +6,7 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { baseName, download } from './export.js';
 import { DOFS, MOTIONS, SLIDERS, bodyFrame, boneRotations } from './pose.js';
+import * as retarget from './retarget.js';
 import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
@@ -27,8 +28,8 @@ const app = {
   /** The rigged GLB (canonical names) of the current joints, as shown; `joints` those joints (Float32Array(66)). */
   rigGlb: null,
   joints: null,
-  /** three.js and its glTF loader, for tests that load a GLB in the page. */
-  lib: { THREE, GLTFLoader },
+  /** three.js, its glTF loader and the retargeting module, for tests that load a GLB in the page. */
+  lib: { THREE, GLTFLoader, retarget },
 };
 window.isorig = app;
 

@@ -2,10 +2,11 @@
 // (raise an arm, bend an elbow, swing a leg), turned into bone rotations in the
 // body's own frame, and two built-in motions (a wave, a walk cycle).
 //
-// The exported rig has identity bind orientations (every joint only
-// translated), so a bone's local frame is the model's frame carried by its
-// parents: one body frame (up, left, forward from the skeleton) serves every
-// bone, and a rotation set on the elbow follows the upper arm.
+// The rotations are in the model's frame carried by the parents, as if every
+// rest rotation were the identity: one body frame (up, left, forward from the
+// skeleton) serves every bone, and a rotation set on the elbow follows the
+// upper arm. The viewer puts them on top of the bones' rest frames
+// (retarget.js, `onRest`), which lie along the bones.
 import * as THREE from 'three';
 
 /**

@@ -6,6 +6,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { CSS2DObject, CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
+import { onRest, restRotations } from './retarget.js';
 
 const FEATURES = [
   ['head', 'head', 0xffd400],
@@ -467,6 +468,8 @@ export class Viewer {
     this.skinned = skinned;
     this.bones = new Map(skinned.skeleton.bones.map((b) => [b.name, b]));
     this.restPose = new Map(skinned.skeleton.bones.map((b) => [b, b.quaternion.clone()]));
+    // Rest world rotations: the bones have frames along them (not the identity).
+    this.restWorld = restRotations(scene);
     this.weightMaterial ??= new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide });
     if (this.mesh) this.mesh.visible = false;
     this.model.add(scene);
@@ -492,14 +495,17 @@ export class Viewer {
   }
 
   /**
-   * Pose the rig: `rotations` Map bone name → local Quaternion; bones not named
+   * Pose the rig: `rotations` Map bone name → Quaternion in the model's frame
+   * carried by the parents (pose.js), put on top of the bone's rest frame; bones not named
    * return to the bind pose (an empty map is the bind pose). The skeleton
    * overlay follows; the other overlays hide while posed.
    */
   setPose(rotations) {
     if (!this.skinned) return;
+    const none = new THREE.Quaternion();
     for (const [bone, rest] of this.restPose) {
-      bone.quaternion.copy(rotations.get(bone.name) ?? rest);
+      const turn = rotations.get(bone.name);
+      bone.quaternion.copy(turn ? onRest(turn, rest, this.restWorld.get(bone.parent) ?? none) : rest);
     }
     this.posed = rotations.size > 0;
     this.rig.updateMatrixWorld(true);

@@ -97,7 +97,11 @@ function bendElbowInPage(page, bytes, names) {
     const forearm = wrist.clone().sub(elbow);
     const axis = shoulder.clone().sub(shoulderR);
     axis.addScaledVector(forearm.clone().normalize(), -axis.dot(forearm.clone().normalize())).normalize();
-    bone(names.elbow).quaternion.setFromAxisAngle(axis, Math.PI / 2);
+    // The turn is about a world axis: in the parent's frame, on top of the rest rotation.
+    const elbowBone = bone(names.elbow);
+    const parentWorld = elbowBone.parent.getWorldQuaternion(new THREE.Quaternion());
+    const local = axis.clone().applyQuaternion(parentWorld.invert());
+    elbowBone.quaternion.premultiply(new THREE.Quaternion().setFromAxisAngle(local, Math.PI / 2));
     gltf.scene.updateMatrixWorld(true);
     mesh.skeleton.update();
     const moved = before.map((p, i) => mesh.getVertexPosition(i, new THREE.Vector3()).distanceTo(p) / height);
@@ -306,11 +310,24 @@ test('edit joints: drag the left elbow, re-bind; preview and export use the edit
     const rect = viewer.canvas.getBoundingClientRect();
     return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height };
   }, name);
+  // The elbow's place in the file: its node's world position (nodes are
+  // translated and turned in their parent's frame).
   const elbow = (glb) => {
-    const names = nodeNames(glb);
     const length = glb.readUInt32LE(12);
-    const gltf = JSON.parse(glb.subarray(20, 20 + length).toString('utf8'));
-    return gltf.nodes[names.indexOf('elbow_l')].translation;
+    const { nodes } = JSON.parse(glb.subarray(20, 20 + length).toString('utf8'));
+    const parent = new Map(nodes.flatMap((n, i) => (n.children ?? []).map((c) => [c, i])));
+    const turn = ([x, y, z, w], v) => {
+      // v + 2w (q × v) + 2 q × (q × v), q = (x, y, z)
+      const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+      const t = cross([x, y, z], v).map((c) => 2 * c);
+      const u = cross([x, y, z], t);
+      return v.map((c, k) => c + w * t[k] + u[k]);
+    };
+    let p = [0, 0, 0];
+    for (let i = nodes.findIndex((n) => n.name === 'elbow_l'); i !== undefined; i = parent.get(i)) {
+      p = turn(nodes[i].rotation ?? [0, 0, 0, 1], p).map((c, k) => c + (nodes[i].translation ?? [0, 0, 0])[k]);
+    }
+    return p;
   };
   const before = elbow((await exportGlb(page, 'canonical')).bytes);
   const cameraBefore = await page.evaluate(() => window.isorig.viewer.camera.position.toArray());
