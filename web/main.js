@@ -353,7 +353,8 @@ $('export-glb').addEventListener('click', async () => {
     const name = baseName(app.source.name);
     // The preview's GLB is already bound with canonical names; others are bound again.
     const glb = bones === 'canonical' ? app.rigGlb : await bindGlb(app.joints, bones);
-    download(glb, `${name}.glb`, 'model/gltf-binary');
+    // VRM names write a VRM 1.0 file (the core adds VRMC_vrm and places it in metres, facing +Z).
+    download(glb, `${name}.${bones === 'vrm' ? 'vrm' : 'glb'}`, 'model/gltf-binary');
   } catch (e) {
     hideBusy();
     if (e.name !== 'AbortError') showMessage(`Could not export the GLB: ${e.message}`);

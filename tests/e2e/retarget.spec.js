@@ -174,7 +174,8 @@ test('a clip made on the T-pose mannequin plays on the same mannequin rigged in 
   for (const [k, { pose, glb }] of targets.entries()) {
     const r = await retargetInPage(page, source, glb, k === 0);
     const { picturePng, ...figures } = r;
-    console.log(pose, JSON.stringify(figures));
+    const brief = (m) => `mean ${m.mean.toFixed(2)}°, max ${m.max.toFixed(2)}° over ${m.n}`;
+    console.log(`${pose}: rest poses ${figures.restMean.toFixed(1)}° apart; retargeted ${brief(figures.retargeted)}; copied by name ${brief(figures.byName)}`);
     if (picturePng) {
       const png = Buffer.from(picturePng.split(',')[1], 'base64');
       (await import('node:fs')).writeFileSync(shot(`retarget-${pose}.png`), png);

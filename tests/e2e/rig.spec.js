@@ -177,15 +177,17 @@ test('the exported GLB is a working rig: skinned, named, bends at the left elbow
   expect(errors).toEqual([]);
 });
 
-test('an STL (not OBJ) exports a skinned GLB too', async ({ page }) => {
+test('an STL (not OBJ) exports a skinned VRM too', async ({ page }) => {
   const errors = await openApp(page);
   await page.locator('#file').setInputFiles({ name: 'tee.stl', mimeType: 'model/stl', buffer: humanStl() });
   await expect(page.locator('#model-name')).toHaveText('tee.stl');
   await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
   const { name, bytes } = await exportGlb(page, 'vrm');
-  expect(name).toBe('tee.glb');
+  expect(name).toBe('tee.vrm');
   const length = bytes.readUInt32LE(12);
   const gltf = JSON.parse(bytes.subarray(20, 20 + length).toString('utf8'));
+  expect(gltf.extensions.VRMC_vrm.specVersion).toBe('1.0');
+  expect(gltf.extensions.VRMC_vrm.humanoid.humanBones.leftLowerArm.node).toBe(gltf.nodes.findIndex((n) => n.name === 'leftLowerArm'));
   expect(gltf.skins).toHaveLength(1);
   const names = gltf.nodes.map((n) => n.name);
   for (const n of ['hips', 'leftLowerArm', 'rightUpperLeg']) expect(names).toContain(n);

@@ -39,7 +39,7 @@ pub struct ExtractArgs {
 #[derive(Debug)]
 pub struct RigArgs {
     pub input: PathBuf,
-    /// `None`: IN's stem + `.glb`, beside IN.
+    /// `None`: IN's stem + `.glb` (`.vrm` for VRM names), beside IN.
     pub output: Option<Output>,
     /// The extraction's settings, the skinning's and the bone names.
     pub options: Options,
@@ -185,11 +185,13 @@ pub fn rig_usage() -> String {
 Extract the skeleton of a human mesh, compute skin weights (geodesic voxel
 binding, at most 4 joints per vertex) and write a rigged binary glTF 2.0 file:
 the mesh in the input's frame and units, its texture coordinates if it has
-any, and the joint hierarchy. The output is written whole or not at all.
+any, and the joint hierarchy. With --bones vrm the file is VRM 1.0 (.vrm): in
+metres, +Y up, facing +Z, feet on y = 0, rest pose as rigged (not brought to a
+T-pose). The output is written whole or not at all.
 
 Options:
-  -o, --output PATH          output file (default: IN's stem + .glb, beside IN);
-                             '-' writes to stdout
+  -o, --output PATH          output file (default: IN's stem + .glb, or .vrm
+                             with --bones vrm, beside IN); '-' writes to stdout
       --bones NAMES          canonical | mixamo | vrm (default canonical)
 {}
 {}

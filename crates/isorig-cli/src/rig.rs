@@ -4,13 +4,21 @@ use crate::args::{Output, RigArgs};
 use crate::extract::exit_code;
 use crate::files;
 use crate::Failure;
+use isorig_core::gltf::BoneNames;
 use isorig_core::Input;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// IN's stem + `.glb`, in IN's folder.
-pub fn default_output(input: &Path) -> PathBuf {
-    files::beside(input, ".glb")
+/// IN's stem + `.glb` (`.vrm` with VRM bone names: a VRM 1.0 file), in IN's folder.
+pub fn default_output(input: &Path, bones: BoneNames) -> PathBuf {
+    files::beside(
+        input,
+        if bones == BoneNames::Vrm {
+            ".vrm"
+        } else {
+            ".glb"
+        },
+    )
 }
 
 pub fn run(a: &RigArgs) -> Result<(), Failure> {
@@ -22,9 +30,14 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
     let output = a
         .output
         .clone()
-        .unwrap_or_else(|| Output::File(default_output(&a.input)));
+        .unwrap_or_else(|| Output::File(default_output(&a.input, a.options.bones)));
+    let kind = if a.options.bones == BoneNames::Vrm {
+        "VRM"
+    } else {
+        "GLB"
+    };
     let targets =
-        files::plan_outputs(&a.input, &[("GLB", &output)]).map_err(|f| fail(f.code, f.message))?;
+        files::plan_outputs(&a.input, &[(kind, &output)]).map_err(|f| fail(f.code, f.message))?;
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
     let start = Instant::now();
@@ -64,9 +77,16 @@ mod tests {
     #[test]
     fn default_output_sits_beside_the_input() {
         assert_eq!(
-            default_output(Path::new("dir/man.obj")),
+            default_output(Path::new("dir/man.obj"), BoneNames::Canonical),
             PathBuf::from("dir/man.glb")
         );
-        assert_eq!(default_output(Path::new("man")), PathBuf::from("man.glb"));
+        assert_eq!(
+            default_output(Path::new("man"), BoneNames::Mixamo),
+            PathBuf::from("man.glb")
+        );
+        assert_eq!(
+            default_output(Path::new("dir/man.obj"), BoneNames::Vrm),
+            PathBuf::from("dir/man.vrm")
+        );
     }
 }

@@ -1,7 +1,9 @@
 //! The rig stage: extract the skeleton, skin the mesh to it and export a
 //! rigged GLB ([`crate::gltf`]), or bind a mesh to joints given by the caller.
 
-use crate::gltf::{export_mesh, rig_from_positions, write_glb, BoneNames, ExportMesh};
+use crate::gltf::{
+    export_mesh, rig_from_positions, vrm, write_glb, write_vrm, BoneNames, ExportMesh, VrmMeta,
+};
 use crate::input::{LoadedMesh, TexCoords};
 use crate::options::Options;
 use crate::pipeline::{self, Clock};
@@ -150,7 +152,9 @@ pub struct Bound {
 
 /// Bind a loaded mesh to canonical joint positions (`joints`, [`JOINT_NAMES`]
 /// order, the mesh's frame and units) under a naming convention and write
-/// the GLB. `progress` hears `export` before the file is written.
+/// the GLB. `progress` hears `export` before the file is written. VRM names
+/// write a VRM 1.0 file, its mesh and rig (also in the returned [`Bound`])
+/// placed as VRM asks ([`vrm::placement`]).
 pub(crate) fn bind_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
@@ -159,9 +163,9 @@ pub(crate) fn bind_loaded(
     options: &SkinOptions,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Bound, Error> {
-    let rig = rig_from_positions(joints, names);
+    let mut rig = rig_from_positions(joints, names);
     let welded_skin = skin::skin_weights(&loaded.mesh, &rig, options)?;
-    let exported = export_mesh(loaded, uvs);
+    let mut exported = export_mesh(loaded, uvs);
     let welded_source: Vec<u32> = exported
         .source
         .iter()
@@ -171,9 +175,28 @@ pub(crate) fn bind_loaded(
     progress("export");
     let clock = pipeline::native_clock();
     let export_start = clock();
-    let glb = write_glb(&exported, &rig, &skin, "body")?;
-    let export_ms = clock() - export_start;
     let mut warnings = Vec::new();
+    let glb = if names == BoneNames::Vrm {
+        // VRM's rest rules: metres, +Y up, facing +Z, feet on y = 0. The
+        // weights do not change under a similarity.
+        let place = vrm::placement(joints, &exported.positions);
+        let placed = joints.map(|p| place.transform.transform_point3(p));
+        rig = rig_from_positions(&placed, names);
+        for p in &mut exported.positions {
+            *p = place.transform.transform_point3(*p);
+        }
+        for n in &mut exported.normals {
+            *n = (place.rotation * *n).normalize_or(Vec3::Y);
+        }
+        if place.scale != 1.0 {
+            warnings.push(format!("VRM export: the mesh was {}", place.note));
+        }
+        warnings.extend(vrm::rest_pose_note(&placed));
+        write_vrm(&exported, &rig, &skin, "body", &VrmMeta::default())?
+    } else {
+        write_glb(&exported, &rig, &skin, "body")?
+    };
+    let export_ms = clock() - export_start;
     if skin.unreached > 0 {
         warnings.push(format!(
             "{} vertices lie on pieces apart from the body and are bound by straight-line distance",

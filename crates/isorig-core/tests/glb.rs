@@ -257,8 +257,18 @@ fn glb_round_trip() {
             &bin,
             prim["attributes"]["POSITION"].as_u64().unwrap() as usize,
         );
+        // (A VRM is moved rigidly to VRM's placement: this one is in metres.)
+        let moved = names == BoneNames::Vrm;
         for (k, p) in m.mesh.positions.iter().enumerate().step_by(97) {
-            assert!(Vec3::new(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]).distance(*p) < 1e-6);
+            let written = Vec3::new(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]);
+            assert!(written.distance(rigged.mesh.positions[k]) < 1e-6);
+            if moved {
+                let d = (written - rigged.mesh.positions[0]).length()
+                    - (*p - m.mesh.positions[0]).length();
+                assert!(d.abs() < 1e-5, "{d}");
+            } else {
+                assert!(written.distance(*p) < 1e-6);
+            }
         }
         // Inverse bind × world bind = identity for every joint.
         let skin = &json["skins"][0];
@@ -334,4 +344,81 @@ fn the_exported_rig_uses_the_extracted_skeleton() {
     assert_eq!(rig, rigged.rig);
     let error = m.joints[j("elbow_l")].distance(rig.joints[j("elbow_l")].position);
     assert!(error < 0.05 * m.height, "elbow off by {error}");
+}
+
+#[test]
+fn vrm_export_is_vrm_1_0_in_metres_facing_z_on_the_ground() {
+    // The A-pose mannequin Z up, facing -Y, in centimetres.
+    let m = mannequin::build(&Pose::named(PoseName::A), 0.03);
+    let to_input = |p: Vec3| Vec3::new(p.x, -p.z, p.y) * 100.0 + Vec3::new(5.0, -20.0, 3.0);
+    let mesh = common::transformed(&m.mesh, &to_input);
+    let joints = m.joints.map(to_input);
+    let options = Options {
+        bones: BoneNames::Vrm,
+        ..Options::default()
+    };
+    let bound = isorig_core::bind(Input::Obj(mesh.to_obj().as_bytes()), &joints, &options).unwrap();
+    if let Ok(dir) = std::env::var("ISORIG_KEEP_VRM") {
+        std::fs::write(std::path::Path::new(&dir).join("a_pose.vrm"), &bound.glb).unwrap();
+    }
+    let (json, _) = parse_glb(&bound.glb).unwrap();
+    assert_eq!(json["extensionsUsed"], serde_json::json!(["VRMC_vrm"]));
+    let vrm = &json["extensions"]["VRMC_vrm"];
+    assert_eq!(vrm["specVersion"], "1.0");
+    for field in ["name", "licenseUrl", "avatarPermission", "commercialUsage"] {
+        assert!(vrm["meta"][field].is_string(), "{field}");
+    }
+    assert!(!vrm["meta"]["authors"].as_array().unwrap().is_empty());
+    let bones = vrm["humanoid"]["humanBones"].as_object().unwrap();
+    let mut ours: Vec<&str> = bound
+        .rig
+        .joints
+        .iter()
+        .map(|j| j.name.as_str())
+        .filter(|n| !n.ends_with("End"))
+        .collect();
+    ours.sort_unstable();
+    let mut mapped: Vec<&str> = bones.keys().map(String::as_str).collect();
+    mapped.sort_unstable();
+    assert_eq!(mapped, ours, "every joint but the tips is a human bone");
+    for (bone, entry) in bones {
+        let node = entry["node"].as_u64().unwrap() as usize;
+        assert_eq!(json["nodes"][node]["name"], bone.as_str());
+    }
+    // Metres, +Y up, facing +Z (the left hand on +X), feet on y = 0.
+    let p = &bound.mesh.positions;
+    let lo = p.iter().fold(Vec3::splat(f32::MAX), |a, b| a.min(*b));
+    let hi = p.iter().fold(Vec3::splat(f32::MIN), |a, b| a.max(*b));
+    assert!(lo.y.abs() < 1e-4, "{lo}");
+    assert!(
+        (hi.y
+            - lo.y
+            - (m.mesh
+                .positions
+                .iter()
+                .map(|q| q.y)
+                .fold(f32::MIN, f32::max)
+                - m.mesh
+                    .positions
+                    .iter()
+                    .map(|q| q.y)
+                    .fold(f32::MAX, f32::min)))
+        .abs()
+            < 1e-3
+    );
+    let hand = bound.rig.joints[bound.rig.index("leftHand").unwrap()].position;
+    assert!(hand.x > 0.3, "{hand}");
+    let toe = bound.rig.joints[bound.rig.index("leftFootEnd").unwrap()].position;
+    let ankle = bound.rig.joints[bound.rig.index("leftFoot").unwrap()].position;
+    assert!(toe.z > ankle.z + 0.05, "the feet point to +Z");
+    let hips = bound.rig.joints[0].position;
+    assert!(hips.x.abs() < 1e-4 && hips.z.abs() < 1e-4);
+    // Not a T-pose: said so.
+    assert!(
+        bound.warnings.iter().any(|w| w.contains("not a T-pose")),
+        "{:?}",
+        bound.warnings
+    );
+    let (worst, _) = check_frames(&bound.glb);
+    assert!(worst < 1.0);
 }

@@ -32,9 +32,11 @@
 mod bones;
 pub mod frames;
 mod parse;
+pub mod vrm;
 
 pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};
 pub use parse::parse_glb;
+pub use vrm::VrmMeta;
 
 use crate::input::{LoadedMesh, TexCoords};
 use crate::mesh::FastMap;
@@ -209,6 +211,29 @@ pub fn write_glb(
     skin: &SkinWeights,
     name: &str,
 ) -> Result<Vec<u8>, Error> {
+    write(mesh, rig, skin, name, None)
+}
+
+/// Write a VRM 1.0 file: the GLB of [`write_glb`] with the `VRMC_vrm`
+/// extension (`meta`, and the human bones among `rig`'s VRM names). The mesh
+/// and rig should already be placed as VRM asks ([`vrm::placement`]).
+pub fn write_vrm(
+    mesh: &ExportMesh,
+    rig: &Rig,
+    skin: &SkinWeights,
+    name: &str,
+    meta: &VrmMeta,
+) -> Result<Vec<u8>, Error> {
+    write(mesh, rig, skin, name, Some(meta))
+}
+
+fn write(
+    mesh: &ExportMesh,
+    rig: &Rig,
+    skin: &SkinWeights,
+    name: &str,
+    vrm_meta: Option<&VrmMeta>,
+) -> Result<Vec<u8>, Error> {
     check_inputs(mesh, rig, skin)?;
     let mut bin = Bin {
         data: Vec::new(),
@@ -221,7 +246,7 @@ pub fn write_glb(
     let inverse_bind = inverse_bind_accessor(&mut bin, rig, &frames);
     let nodes = nodes(rig, &frames, name);
     let joint_count = rig.joints.len();
-    let gltf = json!({
+    let mut gltf = json!({
         "asset": {
             "version": "2.0",
             "generator": concat!("isorig ", env!("CARGO_PKG_VERSION")),
@@ -243,6 +268,13 @@ pub fn write_glb(
         "bufferViews": bin.views,
         "buffers": [{ "byteLength": bin.data.len() }],
     });
+    if let (Some(meta), Value::Object(root)) = (vrm_meta, &mut gltf) {
+        root.insert("extensionsUsed".into(), json!(["VRMC_vrm"]));
+        root.insert(
+            "extensions".into(),
+            json!({ "VRMC_vrm": vrm::vrmc_vrm(rig, meta) }),
+        );
+    }
     let json_text = serde_json::to_string(&gltf)
         .map_err(|e| Error::BadOption(format!("cannot encode the glTF JSON: {e}")))?;
     Ok(assemble_glb(json_text.into_bytes(), bin.data))
