@@ -56,12 +56,27 @@ export function bonesByRole(root) {
 
 const SIDED = /^(Left|Right)/;
 
-/** The child a bone points to: its only bone child, or the one without a side (spine, neck). */
+/**
+ * The child a bone points to: its only bone child, the one without a side
+ * (the spine from the hips, the neck from the chest), or else the one that
+ * carries on most straight from the bone's parent (the middle finger from
+ * the hand). Positions are taken as they are now: call it in the rest pose.
+ */
 export function mainChild(bone) {
   const kids = bone.children.filter((c) => c.isBone);
   if (kids.length <= 1) return kids[0] ?? null;
   const trunk = kids.filter((c) => !SIDED.test(roleOf(c.name)));
-  return trunk.length === 1 ? trunk[0] : kids[0];
+  if (trunk.length === 1) return trunk[0];
+  const at = (o) => o.getWorldPosition(new THREE.Vector3());
+  const here = at(bone);
+  const incoming = bone.parent ? here.clone().sub(at(bone.parent)).normalize() : new THREE.Vector3();
+  let best = kids[0];
+  let bestCos = -Infinity;
+  for (const k of kids) {
+    const cos = at(k).sub(here).normalize().dot(incoming);
+    if (cos > bestCos) [best, bestCos] = [k, cos];
+  }
+  return best;
 }
 
 /** World (relative to `root`) rotation and position of every bone, as they are now. */
@@ -128,9 +143,10 @@ export function retargetClip(clip, source, target, { fps = 30 } = {}) {
     const role = roleOf(bone.name);
     const src = sourceBones.get(role);
     const child = mainChild(bone);
-    const srcChild = child && sourceBones.get(roleOf(child.name));
+    // A source without that child (end bones stripped) aims by its own main child.
+    const srcChild = child && src && (sourceBones.get(roleOf(child.name)) ?? mainChild(src));
     let turn = correction.get(bone.parent) ?? new THREE.Quaternion();
-    if (src && child && srcChild) {
+    if (src && child && srcChild && restS.has(srcChild)) {
       const dt = restT.get(child).position.clone().sub(restT.get(bone).position).normalize();
       const ds = restS.get(srcChild).position.clone().sub(restS.get(src).position).applyQuaternion(G).normalize();
       turn = new THREE.Quaternion().setFromUnitVectors(dt, ds);
