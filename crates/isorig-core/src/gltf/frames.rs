@@ -3,9 +3,10 @@
 //! that draw a bone along +Y (Blender) show the bones along the limbs and a
 //! clip's rotations mean the same on every rig we write.
 //!
-//! - The main child of the root is the one with the largest subtree (the
-//!   spine, not a leg); of any other joint, the child that carries its own
-//!   bone on most straight (the neck, not a clavicle, continues the chest).
+//! - The main child of a joint with several is the only one without a side
+//!   (the spine from the hips, the neck from the chest, however the neck
+//!   leans); failing that, of the root the one with the largest subtree, of
+//!   any other joint the one that carries its own bone on most straight.
 //! - Trunk joints (no side) take the body's left as +X, so that +Z is the
 //!   body's forward, as on a Mixamo rig in its T-pose.
 //! - A limb's joints (the chain from a clavicle or hip to its tip) all take
@@ -92,6 +93,14 @@ fn main_children_of(rig: &Rig, tree: &Tree) -> Vec<Option<usize>> {
             let incoming = rig.joints[k]
                 .parent
                 .and_then(|p| (pos(k) - pos(p)).try_normalize());
+            let trunk: Vec<usize> = kids
+                .iter()
+                .copied()
+                .filter(|&c| side(&rig.joints[c].name).is_none())
+                .collect();
+            if kids.len() > 1 && trunk.len() == 1 {
+                return Some(trunk[0]);
+            }
             match incoming {
                 Some(dir) => kids.iter().copied().max_by(|&a, &b| {
                     let cos = |c: usize| (pos(c) - pos(k)).normalize_or_zero().dot(dir);
@@ -311,6 +320,34 @@ mod tests {
         }
         // Both elbows and the lifted knee are bent 90°.
         assert!(checked >= 6, "{checked}");
+    }
+
+    #[test]
+    fn the_chest_points_to_the_neck_however_it_leans() {
+        // A neck leaning far forward and a clavicle straight above the chest
+        // (as extracted on two bench characters): the chest still aims at the neck.
+        let mut joints = mannequin::build(&Pose::rest(), 0.05).joints;
+        let chest = joints[crate::skeleton::joint_index("chest").unwrap()];
+        let neck = crate::skeleton::joint_index("neck").unwrap();
+        joints[neck] = chest + Vec3::new(0.0, 0.08, 0.12);
+        for names in BoneNames::ALL {
+            let rig = rig_from_positions(&joints, names);
+            let main = main_children(&rig);
+            let chest = rig
+                .joints
+                .iter()
+                .position(|j| ["chest", "mixamorig:Spine2"].contains(&j.name.as_str()))
+                .unwrap();
+            let neck = rig
+                .joints
+                .iter()
+                .position(|j| ["neck", "mixamorig:Neck"].contains(&j.name.as_str()))
+                .unwrap();
+            assert_eq!(main[chest], Some(neck), "{names:?}");
+            let y = bone_frames(&rig)[chest] * Vec3::Y;
+            let d = (rig.joints[neck].position - rig.joints[chest].position).normalize();
+            assert!(y.angle_between(d).to_degrees() < 0.1);
+        }
     }
 
     #[test]
