@@ -134,6 +134,7 @@ fn check_frames(glb: &[u8]) -> (f32, Vec<(String, Quat)>) {
         worst_shift < 1e-5,
         "the bind pose moves a vertex by {worst_shift} of the height"
     );
+    eprintln!("bind pose: every vertex within {worst_shift:.1e} of the height");
 
     let name = |node: usize| json["nodes"][node]["name"].as_str().unwrap().to_string();
     let mut worst_angle = 0.0f32;
