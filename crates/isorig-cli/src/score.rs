@@ -295,7 +295,7 @@ pub fn auc(low: &[f64], high: &[f64]) -> Option<f64> {
     let mut i = 0;
     while i < all.len() {
         let j = (i..all.len())
-            .find(|&j| all[j].0 != all[i].0)
+            .find(|&j| all[j].0.total_cmp(&all[i].0).is_ne())
             .unwrap_or(all.len());
         let rank = (i + j + 1) as f64 / 2.0;
         high_ranks += rank * all[i..j].iter().filter(|(_, is_low)| !is_low).count() as f64;
@@ -558,6 +558,14 @@ mod tests {
         let a = auc(&[0.3, 0.6], &[0.2, 0.4, 0.9]).unwrap();
         assert!((a - 3.0 / 6.0).abs() < 1e-12, "{a}");
         assert_eq!(auc(&[], &[0.5]), None);
+    }
+
+    #[test]
+    fn a_confidence_that_is_not_a_number_ends_the_ranking() {
+        // NaN is not equal to itself: ties must be told by total order, or
+        // the ranking never moves past it.
+        let a = auc(&[f64::NAN, 0.1], &[0.9, f64::NAN]).unwrap();
+        assert!((0.0..=1.0).contains(&a), "{a}");
     }
 
     #[test]
