@@ -19,6 +19,7 @@
 use crate::error::{Error, Refusal};
 use crate::geodesic::{Geodesic, GeodesicSolver};
 use crate::isolines;
+use crate::roles;
 
 /// Extremities by role, as vertex indices of the working mesh. Sides are still
 /// unknown here: `hands[0]` and `feet[0]` are on the same side of the body.
@@ -27,20 +28,6 @@ pub struct Extremities {
     pub head: u32,
     pub hands: [u32; 2],
     pub feet: [u32; 2],
-}
-
-/// The five most persistent maxima of the geodesic distance from the body's
-/// middle: the tips of the five longest protrusions. Also returns the
-/// persistence of the first six, for the "is this a human" check.
-fn persistent_extremities(geodesic: &Geodesic) -> Result<([u32; 5], Vec<f32>), Error> {
-    let peaks = ranked_peaks(geodesic)?;
-    if peaks.len() < 5 {
-        let n = peaks.len();
-        return Err(Error::NotHuman(Refusal::ExtremityCount(n)));
-    }
-    let points = [peaks[0].0, peaks[1].0, peaks[2].0, peaks[3].0, peaks[4].0];
-    let persistence: Vec<f32> = peaks.iter().take(6).map(|p| p.1).collect();
-    Ok((points, persistence))
 }
 
 /// A guess at the head top where the five extremities cannot all be told (a
@@ -85,7 +72,7 @@ pub fn likely_head(geodesic: &Geodesic) -> Option<u32> {
 }
 
 /// Persistent maxima of the distance from the body's middle, strongest first.
-fn ranked_peaks(geodesic: &Geodesic) -> Result<Vec<(u32, f32)>, Error> {
+pub(crate) fn ranked_peaks(geodesic: &Geodesic) -> Result<Vec<(u32, f32)>, Error> {
     // Three far-apart points, each with its own distance field: the farthest
     // point from an arbitrary start, the farthest from that, and the farthest
     // from both.
@@ -216,31 +203,48 @@ pub struct FeatureFields {
     pub leg_separation: f32,
     /// Mean head-to-foot geodesic distance: the body's own length scale.
     pub body_length: f32,
+    /// What the plausibility model of roles charges this assignment (see
+    /// [`roles::score`]): 0 for a body that shows nothing a body would not.
+    pub role_cost: f32,
 }
 
-pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields, Error> {
+/// The candidate extremities of a surface and the assignments of roles
+/// among them worth assembling, cheapest first (see [`roles::ranked`]).
+pub struct Found {
+    pub candidates: roles::Candidates,
+    pub choices: Vec<roles::Choice>,
+}
+
+/// The candidate extremities and the assignments of roles worth assembling.
+pub fn find_roles(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<Found, Error> {
     let n = geodesic.vertex_count();
     if n < 20 {
         return Err(Error::NotHuman(Refusal::TooFewVertices(n)));
     }
-    let (points, persistence) = persistent_extremities(geodesic)?;
-    let fields: Vec<Vec<f32>> = points
-        .iter()
-        .map(|&p| geodesic.distances(&[p], solver))
-        .collect();
-    let mut pair = [[0.0f32; 5]; 5];
-    for i in 0..5 {
-        for j in 0..5 {
-            // Average both directions: the solvers are not exactly symmetric.
-            pair[i][j] = 0.5 * (fields[i][points[j] as usize] + fields[j][points[i] as usize]);
-        }
+    let peaks = ranked_peaks(geodesic)?;
+    if peaks.len() < 5 {
+        return Err(Error::NotHuman(Refusal::ExtremityCount(peaks.len())));
     }
-    let extremities = identify(points, &pair);
-    let field_of = |v: u32| -> Vec<f32> {
-        let i = points.iter().position(|&p| p == v).unwrap_or(0);
-        fields[i].clone()
+    let candidates = roles::Candidates::new(geodesic, solver, &peaks);
+    let choices = roles::ranked(geodesic, &candidates)?;
+    Ok(Found {
+        candidates,
+        choices,
+    })
+}
+
+/// The feature fields of one assignment of roles.
+pub fn fields_for(geodesic: &Geodesic, found: &Found, choice: &roles::Choice) -> FeatureFields {
+    let r = choice.roles;
+    let candidates = &found.candidates;
+    let point = |i: usize| candidates.points[i];
+    let extremities = Extremities {
+        head: point(r.head),
+        hands: r.hands.map(point),
+        feet: r.feet.map(point),
     };
-    let from_head = field_of(extremities.head);
+    let field_of = |i: usize| candidates.fields[i].clone();
+    let from_head = field_of(r.head);
     let marks = [
         extremities.hands[0],
         extremities.hands[1],
@@ -254,58 +258,25 @@ pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields
     );
     let foot_reach = [from_head[marks[2] as usize], from_head[marks[3] as usize]];
     let body_length = 0.5 * (foot_reach[0] + foot_reach[1]);
-    let fields = FeatureFields {
+    FeatureFields {
         extremities,
-        from_hands: [
-            field_of(extremities.hands[0]),
-            field_of(extremities.hands[1]),
-        ],
-        from_feet: [field_of(extremities.feet[0]), field_of(extremities.feet[1])],
+        from_hands: r.hands.map(field_of),
+        from_feet: r.feet.map(field_of),
         from_head,
         arm_separation: [separation[0], separation[1]],
         leg_separation: separation[2].min(separation[3]),
         body_length,
-    };
-    check_human(&fields, &marks, &persistence)?;
-    Ok(fields)
+        role_cost: choice.cost(),
+    }
 }
 
-/// Refuse shapes whose five farthest points are not the ends of a head and four limbs.
-fn check_human(f: &FeatureFields, marks: &[u32; 4], persistence: &[f32]) -> Result<(), Error> {
-    let length = f.body_length;
-    if !(length.is_finite() && length > 0.0) {
-        return Err(Error::NotHuman(Refusal::ExtremitiesApart));
-    }
-    // Five protrusions stand out; a sixth (a nose, a knuckle, a cube's corner) must be
-    // clearly smaller than the smallest of them.
-    let fifth = persistence.get(4).copied().unwrap_or(0.0);
-    let sixth = persistence.get(5).copied().unwrap_or(0.0);
-    if fifth < 0.05 * length {
-        return Err(Error::NotHuman(Refusal::TooFewLimbs));
-    }
-    if sixth > 0.75 * fifth {
-        return Err(Error::NotHuman(Refusal::MoreThanFive));
-    }
-    let names = ["hand", "hand", "foot", "foot"];
-    let separations = [
-        f.arm_separation[0],
-        f.arm_separation[1],
-        f.leg_separation,
-        f.leg_separation,
-    ];
-    for ((&m, separation), name) in marks.iter().zip(separations).zip(names) {
-        let reach = f.from_head[m as usize];
-        // An arm or a leg sticks out by at least an eighth of the body's length
-        // (big shoulder armour makes arms look short).
-        if !separation.is_finite() || reach - separation < 0.12 * length {
-            return Err(Error::NotHuman(Refusal::NoClearLimb(name)));
-        }
-    }
-    // The arms branch off nearer the head than the legs do.
-    if f.arm_separation.iter().any(|&a| a >= f.leg_separation) {
-        return Err(Error::NotHuman(Refusal::LimbsDoNotBranch));
-    }
-    Ok(())
+/// The feature fields of the cheapest assignment of roles.
+pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields, Error> {
+    let found = find_roles(geodesic, solver)?;
+    let cheapest = found.choices.first();
+    cheapest
+        .map(|choice| fields_for(geodesic, &found, choice))
+        .ok_or(Error::NotHuman(Refusal::MoreThanFive))
 }
 
 #[cfg(test)]

@@ -280,6 +280,38 @@ pub fn separation_levels<I: IntoIterator<Item = u32>>(
     separation
 }
 
+/// For each pair of `marks` (vertices, at most 32), the level at which the
+/// superlevel regions `{values > level}` holding them first join, sweeping
+/// the level down from the maximum: `join[i][j]`, symmetric, `-inf` for marks
+/// never joined (and on the diagonal). [`separation_levels`] is, for each
+/// mark, the highest of its row.
+pub fn join_levels<I: IntoIterator<Item = u32>>(
+    neighbours: impl Fn(u32) -> I,
+    values: &[f32],
+    marks: &[u32],
+) -> Vec<Vec<f32>> {
+    let k = marks.len().min(32);
+    let mut holds = vec![0u32; values.len()];
+    for (i, &m) in marks.iter().take(k).enumerate() {
+        holds[m as usize] |= 1 << i;
+    }
+    let mut join = vec![vec![f32::NEG_INFINITY; k]; k];
+    sweep_down(neighbours, values, |v, kept, absorbed| {
+        let (hk, ha) = (holds[kept as usize], holds[absorbed as usize]);
+        if hk != 0 && ha != 0 {
+            let level = values[v as usize];
+            for i in (0..k).filter(|i| hk & (1 << i) != 0) {
+                for j in (0..k).filter(|j| ha & (1 << j) != 0) {
+                    join[i][j] = level;
+                    join[j][i] = level;
+                }
+            }
+        }
+        holds[kept as usize] = hk | ha;
+    });
+    join
+}
+
 /// Local maxima of `values` with their persistence (peak value minus the level at
 /// which the peak's region joins that of a higher peak), most persistent first.
 /// The highest peak has infinite persistence.
@@ -418,6 +450,13 @@ mod tests {
         };
         let levels = separation_levels(neighbours, &values, &[0, 6]);
         assert_eq!(levels, vec![2.0, 2.0]);
+        let join = join_levels(neighbours, &values, &[0, 6, 5]);
+        assert_eq!(join[0][1], 2.0);
+        assert_eq!(
+            join[1][2], 4.0,
+            "a mark on another's slope joins it at its own level"
+        );
+        assert_eq!(join[0][2], 2.0);
         let peaks = persistent_maxima(neighbours, &values);
         assert_eq!(peaks, vec![(6, f32::INFINITY), (0, 3.0)]);
         let region = region_beyond(neighbours, &values, 6, 3.5);

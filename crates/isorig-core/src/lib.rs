@@ -36,6 +36,7 @@ pub mod mesh;
 pub mod options;
 pub mod pipeline;
 pub mod rig;
+pub mod roles;
 pub mod skeleton;
 pub mod skin;
 pub mod surfaces;

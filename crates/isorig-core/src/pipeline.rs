@@ -159,13 +159,15 @@ fn extract_loaded(
         },
         torso,
         mut assembled,
+        role_share,
+        ..
     } = rigged;
     let mut skeleton = Skeleton::from_positions(&assembled.joints, assembled.features);
     skeleton.warnings.append(&mut assembled.warnings);
     if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
         skeleton.warnings.push(warning);
     }
-    let assessment = confidence::assess(&Evidence::of(&assembled, &limbs));
+    let assessment = confidence::assess(&Evidence::of(&assembled, &limbs)).with_rivals(role_share);
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());
     stages.lap("joints");
@@ -191,6 +193,11 @@ struct SurfaceRig {
     traced: Traced,
     torso: Centreline,
     assembled: skeleton::Assembled,
+    /// The chosen roles' share of the plausibility among their rivals (see
+    /// [`Figure::share`]).
+    role_share: f32,
+    /// How implausible the figure is (see [`Figure::cost`]).
+    cost: f32,
 }
 
 /// The extremities and limbs found on one surface.
@@ -237,17 +244,17 @@ fn rig_surface(
     let mut result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
     } else {
-        find_and_trace(
-            &surface,
-            &geodesic,
-            &bridges,
-            None,
+        rig_figure(
+            &Shape {
+                mesh: &surface,
+                geodesic: &geodesic,
+                bridges: &bridges,
+                cuts: None,
+            },
             options,
             rules,
-            &mut |stage| {
-                stages.lap(stage);
-                progress("isolines");
-            },
+            &mut |stage| stages.lap(stage),
+            &mut *progress,
         )
     };
     // A hand resting on the body closes a loop through it: cut the loop
@@ -263,14 +270,17 @@ fn rig_surface(
         stages.lap("surface");
         if let Some(cut) = cut {
             let cut_geodesic = Geodesic::new(&cut.mesh);
-            let again = find_and_trace(
-                &cut.mesh,
-                &cut_geodesic,
-                &[],
-                Some(&cut.cuts),
+            let again = rig_figure(
+                &Shape {
+                    mesh: &cut.mesh,
+                    geodesic: &cut_geodesic,
+                    bridges: &[],
+                    cuts: Some(&cut.cuts),
+                },
                 options,
                 rules,
                 &mut |stage| stages.lap(stage),
+                &mut |_| {},
             );
             if again.is_ok() {
                 surface = cut.mesh;
@@ -279,47 +289,54 @@ fn rig_surface(
             }
         }
     }
-    stages.lap("isolines");
-    // Placing the joints can refuse the surface too (no torso between the
-    // arms and the legs); the next one is tried then, as after any refusal,
-    // and the progress reports run from "surface" again.
-    let rigged = result.and_then(|traced| {
-        progress("joints");
-        let rigged = rig_on(surface, note, traced, rules);
-        stages.lap("joints");
-        rigged
+    let rigged = result.map(|figure| SurfaceRig {
+        surface,
+        note,
+        traced: figure.traced,
+        torso: figure.torso,
+        assembled: figure.assembled,
+        role_share: figure.share,
+        cost: figure.cost,
     });
-    // A skeleton no human could have is refused like a surface that shows
-    // no human, and the search goes on.
-    let rigged = rigged.and_then(
-        |rigged| match skeleton::implausible(&rigged.assembled.joints) {
-            Some(why) => Err(Error::NotHuman(why)),
-            None => Ok(rigged),
-        },
-    );
     match rigged {
         Ok(rig) => {
             let off = skeleton::disproportion(&rig.assembled.joints);
-            Outcome::Rigged { rig, off }
+            let cost = rig.cost;
+            Outcome::Rigged { rig, off, cost }
         }
         Err(Error::NotHuman(refusal)) => Outcome::Refused { refusal, loops },
         Err(e) => Outcome::Failed(e),
     }
 }
 
+/// A skeleton assembled for one assignment of roles, and how plausible it is.
+struct Figure {
+    traced: Traced,
+    torso: Centreline,
+    assembled: skeleton::Assembled,
+    /// The one score every assignment is compared by: the roles' charges
+    /// (see [`crate::roles::score`]) plus the skeleton's own doubts (see
+    /// [`confidence::Assessment::cost`]); 0 for a body that shows nothing a
+    /// body would not.
+    cost: f32,
+    /// This figure's share of the plausibility, 2^-cost, summed over every
+    /// assignment assembled on the surface: near 1 when no rival comes
+    /// close, 1/2 when one ties.
+    share: f32,
+}
+
 /// The trunk's centreline and the named joints, on a surface where the
 /// extremities and limbs were found.
 fn rig_on(
-    surface: TriMesh,
-    note: String,
-    traced: Traced,
+    surface: &TriMesh,
+    traced: &Traced,
     rules: &Rules,
-) -> Result<SurfaceRig, Error> {
+) -> Result<(Centreline, skeleton::Assembled), Error> {
     let Traced {
         fields,
         limbs,
         step,
-    } = &traced;
+    } = traced;
     let torso_triangles: Vec<usize> = (0..surface.triangles.len())
         .filter(|&t| {
             surface.triangles[t]
@@ -328,7 +345,7 @@ fn rig_on(
         })
         .collect();
     let torso = centreline::trace_torso(
-        &surface,
+        surface,
         &fields.from_head,
         &torso_triangles,
         *step,
@@ -346,30 +363,126 @@ fn rig_on(
         arm_separation: fields.arm_separation,
         elbows_by_proportion: rules.elbows_by_proportion,
     })?;
-    Ok(SurfaceRig {
-        surface,
-        note,
+    Ok((torso, assembled))
+}
+
+/// The figure on one surface: every assignment of roles worth assembling
+/// (see [`features::find_roles`]) traced and assembled, and the most
+/// plausible kept. An assignment whose limbs cannot be traced, or whose
+/// skeleton no human could have, drops out; when all do, the cheapest one's
+/// refusal is the surface's. `lap` is told each stage as it ends
+/// ("geodesic", then "isolines" and "joints" for each assignment),
+/// `progress` each as it starts.
+fn rig_figure(
+    shape: &Shape,
+    options: &Options,
+    rules: &Rules,
+    lap: &mut dyn FnMut(&str),
+    progress: &mut dyn FnMut(&str),
+) -> Result<Figure, Error> {
+    let found = features::find_roles(shape.geodesic, options.solver);
+    lap("geodesic");
+    let found = found?;
+    let mut figures: Vec<Figure> = Vec::new();
+    let mut first_refusal: Option<Error> = None;
+    for choice in &found.choices {
+        progress("isolines");
+        let fields = features::fields_for(shape.geodesic, &found, choice);
+        let traced = trace(shape, fields, options, rules);
+        lap("isolines");
+        progress("joints");
+        let figure = traced.and_then(|traced| assemble_figure(shape.mesh, traced, rules));
+        lap("joints");
+        match figure {
+            Ok(figure) => figures.push(figure),
+            Err(e) => {
+                first_refusal.get_or_insert(e);
+            }
+        }
+    }
+    let Some(at) = (0..figures.len()).min_by(|&a, &b| figures[a].cost.total_cmp(&figures[b].cost))
+    else {
+        return Err(first_refusal.unwrap_or(Error::NotHuman(Refusal::MoreThanFive)));
+    };
+    let mut best = figures.swap_remove(at);
+    // The rivals are the readings whose ends lie elsewhere; one that names
+    // another tip of the same head (a second crown of hair) is the same.
+    let plausibility = |f: &Figure| 2f32.powf(-f.cost);
+    let rivals: f32 = figures
+        .iter()
+        .filter(|f| {
+            let length = best.traced.fields.body_length;
+            !same_ends(&f.assembled.joints, &best.assembled.joints, length)
+        })
+        .map(plausibility)
+        .sum();
+    let own = plausibility(&best);
+    // Every figure infinitely implausible (joints that are not numbers): no
+    // share to tell, and the confidence is 0 anyway.
+    if own + rivals > 0.0 {
+        best.share = own / (own + rivals);
+    }
+    Ok(best)
+}
+
+/// Two skeletons' ends (head top, hand tips, toe tips, either side for
+/// either) within [`SAME_END`] of the body's `length` of each other.
+fn same_ends(a: &[glam::Vec3; 22], b: &[glam::Vec3; 22], length: f32) -> bool {
+    let at = |name: &str| skeleton::joint_index(name).unwrap_or(0);
+    let near = |x: glam::Vec3, y: glam::Vec3| x.distance(y) <= SAME_END * length;
+    let pair = |l: &str, r: &str| {
+        let (al, ar, bl, br) = (a[at(l)], a[at(r)], b[at(l)], b[at(r)]);
+        (near(al, bl) && near(ar, br)) || (near(al, br) && near(ar, bl))
+    };
+    near(a[at("head_top")], b[at("head_top")])
+        && pair("hand_tip_l", "hand_tip_r")
+        && pair("toe_tip_l", "toe_tip_r")
+}
+
+/// See [`same_ends`]: ends this share of the body's length apart are one end.
+const SAME_END: f32 = 0.1;
+
+/// The skeleton of one assignment of roles and its score. A skeleton no
+/// human could have is refused like a surface that shows no human.
+fn assemble_figure(surface: &TriMesh, traced: Traced, rules: &Rules) -> Result<Figure, Error> {
+    let (torso, assembled) = rig_on(surface, &traced, rules)?;
+    if let Some(why) = skeleton::implausible(&assembled.joints) {
+        return Err(Error::NotHuman(why));
+    }
+    let doubts = confidence::assess(&Evidence::of(&assembled, &traced.limbs)).cost();
+    let cost = traced.fields.role_cost + doubts;
+    Ok(Figure {
         traced,
         torso,
         assembled,
+        cost,
+        share: 1.0,
     })
 }
 
-/// The five extremities on one surface, then the four limbs. `geodesic_done`
-/// is told "geodesic" once the extremities are found. `cuts`: the vertices
-/// where the surface was cut open, where a hand or foot rests on the body.
-fn find_and_trace(
-    surface: &TriMesh,
-    geodesic: &Geodesic,
-    bridges: &[(u32, u32)],
-    cuts: Option<&[bool]>,
+/// A working surface as the figure is looked for on it.
+struct Shape<'a> {
+    mesh: &'a TriMesh,
+    geodesic: &'a Geodesic,
+    bridges: &'a [(u32, u32)],
+    /// The vertices where the surface was cut open, where a hand or foot
+    /// rests on the body.
+    cuts: Option<&'a [bool]>,
+}
+
+/// The four limbs of one assignment of roles.
+fn trace(
+    shape: &Shape,
+    mut fields: FeatureFields,
     options: &Options,
     rules: &Rules,
-    geodesic_done: &mut dyn FnMut(&str),
 ) -> Result<Traced, Error> {
-    let result = features::find(geodesic, options.solver);
-    geodesic_done("geodesic");
-    let mut fields = result?;
+    let Shape {
+        mesh: surface,
+        geodesic,
+        bridges,
+        cuts,
+    } = *shape;
     let step = options.step(fields.body_length);
     let one_piece = bridges.is_empty();
     let (mut limbs, crotch) =

@@ -96,6 +96,11 @@ pub fn trace_limbs(
     for (i, limb) in limbs.iter_mut().enumerate() {
         place_joints(limb, i < 2, fields.body_length, rules);
     }
+    for leg in &mut limbs[2..] {
+        if let Some(toes) = toes(surface, leg) {
+            leg.tip_point = toes;
+        }
+    }
     for (pair, name) in [([0, 1], "arms"), ([2, 3], "legs")] {
         let (a, b) = (limb_span(&limbs[pair[0]]), limb_span(&limbs[pair[1]]));
         if a.max(b) > 1.8 * a.min(b) {
@@ -104,6 +109,29 @@ pub fn trace_limbs(
     }
     Ok((limbs, crotch))
 }
+
+/// Where a foot's toes are, when they are not where its tip was found. The
+/// tip is the foot's point farthest from the body's middle, which on a short
+/// foot (a chibi's, a cartoon boy's) can be its heel; the ankle stands over
+/// the back of a foot, so its toes are the point beyond the ankle farthest
+/// from it. Only a point clearly farther ([`TOES_FARTHER`]) moves the tip:
+/// on a long foot the tip found is the toes already.
+fn toes(surface: &TriMesh, leg: &Limb) -> Option<Vec3> {
+    let ankle = leg.distal.position;
+    let level = leg.centreline.sections.get(leg.distal.section?)?.level;
+    let (far, at) = (0..surface.positions.len())
+        .filter(|&v| leg.region[v] && leg.from_tip[v] <= level)
+        .map(|v| (surface.positions[v].distance(ankle), surface.positions[v]))
+        .fold(
+            (0.0f32, ankle),
+            |best, x| if x.0 > best.0 { x } else { best },
+        );
+    (far > TOES_FARTHER * leg.tip_point.distance(ankle)).then_some(at)
+}
+
+/// How much farther from the ankle than the tip found the toes must lie to
+/// move it: a heel found as the tip lies at half the toes' distance or less.
+const TOES_FARTHER: f32 = 1.25;
 
 /// The part of the surface a limb's centreline may follow: its region, and
 /// beyond it the upper arm up towards the armpit, or the thigh up towards

@@ -292,11 +292,19 @@ pub struct Confidence {
     pub joints: [f32; 22],
 }
 
+/// Below this share of the plausibility among the readings of the roles, the
+/// doubt says another reading is nearly as likely.
+const RIVALLED: f32 = 0.75;
+
 /// The confidence, and the cues that lowered it, most first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Assessment {
     pub confidence: Confidence,
     pub doubts: Vec<Doubt>,
+    /// The chosen roles' share of the plausibility among other readings of
+    /// which end is the head, the hands and the feet (1 when none comes
+    /// close; see [`Assessment::with_rivals`]).
+    pub roles_share: f32,
 }
 
 /// Assess a skeleton (see the module's notes).
@@ -308,6 +316,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
                 joints: [0.0; 22],
             },
             doubts: Vec::new(),
+            roles_share: 1.0,
         };
     }
     let mut doubts: Vec<Doubt> = CUES
@@ -337,6 +346,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
     Assessment {
         confidence: Confidence { skeleton, joints },
         doubts,
+        roles_share: 1.0,
     }
 }
 
@@ -420,6 +430,29 @@ fn angle_at(a: Vec3, b: Vec3, c: Vec3) -> f32 {
 }
 
 impl Assessment {
+    /// The doubts as one cost: -log2 of the skeleton's confidence, the sum
+    /// of the squared tolerances each cue lies past its range (infinite for
+    /// joints that are not numbers). On the scale of the roles' charges.
+    pub fn cost(&self) -> f32 {
+        if self.confidence.skeleton <= 0.0 {
+            return f32::INFINITY;
+        }
+        self.doubts.iter().map(|d| d.z * d.z).sum()
+    }
+
+    /// The confidence when other readings of the roles were assembled too:
+    /// scaled by this one's share of the plausibility among them, so that a
+    /// reading another one ties with is doubtful however plausible it looks.
+    pub fn with_rivals(mut self, share: f32) -> Assessment {
+        let share = share.clamp(0.0, 1.0);
+        self.roles_share = share;
+        self.confidence.skeleton *= share;
+        for joint in &mut self.confidence.joints {
+            *joint *= share;
+        }
+        self
+    }
+
     /// What a doubtful skeleton says of itself: its confidence, the cues
     /// past their ranges (the three farthest) and what to check. None for a
     /// skeleton that is not doubtful.
@@ -459,12 +492,22 @@ impl Assessment {
                 (false, false) => {}
             }
         }
+        // Another reading of the roles nearly as plausible: the ends may be
+        // taken for one another whatever the skeleton's own cues say.
+        let rivalled = self.roles_share < RIVALLED;
+        if rivalled {
+            reasons.push(format!(
+                "another reading of which end is the head, the hands and the feet is nearly as likely ({:.0} % against {:.0} %)",
+                100.0 * self.roles_share,
+                100.0 * (1.0 - self.roles_share)
+            ));
+        }
         let why = if reasons.is_empty() {
             "its joints are not all numbers".to_string()
         } else {
             reasons.join(", ")
         };
-        let swapped = if parts.len() > 1 {
+        let swapped = if parts.len() > 1 || rivalled {
             " (the head, hands and feet may have been taken for one another)"
         } else {
             ""

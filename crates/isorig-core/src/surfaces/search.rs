@@ -10,11 +10,21 @@ use crate::error::{Error, Refusal};
 use crate::input::LoadedMesh;
 use std::collections::VecDeque;
 
+/// A figure scoring under this ends the search (a skeleton's confidence,
+/// 2^-doubts, is over one half there: not doubtful).
+const PLAUSIBLE: f32 = 1.0;
+
+/// How far out of proportion (see [`crate::skeleton::disproportion`]) counts
+/// as one tolerance of doubt.
+const DISPROPORTION_TOLERANCE: f32 = 0.1;
+
 /// What came of one attempt.
 pub enum Outcome<R> {
-    /// A skeleton, and how far it is from human proportions (0 within them;
-    /// see [`crate::skeleton::disproportion`]).
-    Rigged { rig: R, off: f32 },
+    /// A skeleton; how far it is from human proportions (0 within them;
+    /// see [`crate::skeleton::disproportion`]); and how implausible the
+    /// figure is: its roles' charges and the skeleton's own doubts (0 for a
+    /// body that shows nothing a body would not).
+    Rigged { rig: R, off: f32, cost: f32 },
     /// The surface shows no human; `loops`: how many loops it closes
     /// through itself, as far as it can tell.
     Refused { refusal: Refusal, loops: usize },
@@ -78,7 +88,7 @@ impl<R> Search<R> {
                 continue;
             }
             let done = match rig(attempt.kind) {
-                Outcome::Rigged { rig, off } => self.rigged(rig, off),
+                Outcome::Rigged { rig, off, cost } => self.rigged(rig, off, cost),
                 Outcome::Refused { refusal, loops } => {
                     self.refused(attempt.kind, refusal, loops);
                     false
@@ -104,15 +114,23 @@ impl<R> Search<R> {
     }
 
     /// Keep a skeleton if it is the best so far; whether the search is done.
-    fn rigged(&mut self, rig: R, off: f32) -> bool {
-        if self.best.as_ref().is_none_or(|(best, _)| off < *best) {
-            self.best = Some((off, rig));
+    fn rigged(&mut self, rig: R, off: f32, cost: f32) -> bool {
+        // Out of proportion by a tenth counts as one of the figure's doubts
+        // past its range by one tolerance (see the skeleton's confidence).
+        let disproportion = (off / DISPROPORTION_TOLERANCE).powi(2);
+        let score = cost + disproportion;
+        if self.best.as_ref().is_none_or(|(best, _)| score < *best) {
+            self.best = Some((score, rig));
         }
-        // A skeleton of human proportions ends the search; one that is not
-        // (armour taken for a hand) is kept while the other surfaces are
-        // tried, and the best one is used.
-        if off == 0.0 {
+        // A plausible figure ends the search; one that is not (armour taken
+        // for a hand, a head taken for a foot, or roles that bridges between
+        // pieces make lopsided) is kept while the other surfaces are tried,
+        // and the most plausible one is used.
+        if score < PLAUSIBLE {
             return true;
+        }
+        if off == 0.0 {
+            return false;
         }
         // Out of proportion mostly means a contact the trees of pieces cut
         // (xbot's forearms crossed over its head, each hand on the other
