@@ -24,6 +24,9 @@ pub enum Error {
     },
     /// All vertices coincide, or the mesh is flat: it has no volume to rig.
     Degenerate(String),
+    /// The mesh is larger or smaller than single precision rigs reliably:
+    /// its size, and what to do.
+    OutOfRange(String),
     /// The solid proxy has nothing inside: the mesh is open wide or thinner
     /// than a voxel. A proxy closing gaps may still do.
     EmptySolid,
@@ -49,6 +52,7 @@ impl fmt::Display for Error {
                 "the mesh has {count} {what}, more than the limit of {limit}; decimate it first"
             ),
             Error::Degenerate(why) => write!(f, "the mesh has no volume to rig: {why}"),
+            Error::OutOfRange(why) => write!(f, "the coordinates are out of range: {why}"),
             Error::EmptySolid => write!(
                 f,
                 "the mesh has no volume to rig: the solid proxy came out empty (the mesh is open wide enough to let the outside in, or thinner than a voxel)"

@@ -3,13 +3,18 @@
 //! [`LoadLimits`]; then [`clean`] welds the mesh and ranks its pieces by area
 //! (the steps are in [`crate::mesh`]). The loaded mesh keeps a map back to
 //! the input's vertices, so later stages (skin weights, export) can return
-//! per-vertex data in the input's order.
+//! per-vertex data in the input's order, and the point it was re-centred on
+//! when it lay far from the origin ([`LoadedMesh::origin`]).
 
 use crate::mesh::{drop_unused_vertices, weld, TriMesh};
 use crate::Error;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
+mod frame;
+mod lines;
 mod obj;
+
+pub use frame::{MAX_SIZE, MIN_SIZE};
 
 pub use obj::{parse_obj, parse_obj_with_uvs, TexCoords};
 
@@ -40,8 +45,8 @@ impl Input<'_> {
     ) -> Result<(LoadedMesh, Option<TexCoords>), Error> {
         match self {
             Input::Obj(bytes) => {
-                let (input, uvs) = parse_obj_with_uvs(bytes, limits)?;
-                Ok((clean(input)?, uvs))
+                let obj = obj::read_obj(bytes, limits, true)?;
+                Ok((clean_at(obj.mesh, obj.origin)?, obj.uvs))
             }
             Input::Arrays { positions, indices } => {
                 Ok((load_arrays(positions, indices, limits)?, None))
@@ -91,12 +96,19 @@ pub struct LoadedMesh {
     /// The whole mesh with its small holes filled, once a proxy of it came
     /// out empty (`None`: it had none to fill); each proxy tried asks.
     pub mesh_filled: std::cell::OnceCell<Option<TriMesh>>,
+    /// Where the input's frame has its origin in the frame of every position
+    /// here (`input_positions`, `mesh`, and so whatever the stages make of
+    /// them): zero, unless the input lay so far from its origin that single
+    /// precision would have rounded it coarsely, in which case the positions
+    /// are re-centred on its bounding box and a position `p` here is
+    /// `origin + p` in the input.
+    pub origin: DVec3,
 }
 
 /// Parse, weld and analyse a mesh.
 pub fn load_obj(bytes: &[u8], limits: LoadLimits) -> Result<LoadedMesh, Error> {
-    let input = parse_obj(bytes, limits)?;
-    clean(input)
+    let obj = obj::read_obj(bytes, limits, false)?;
+    clean_at(obj.mesh, obj.origin)
 }
 
 /// A mesh given as arrays (`positions` xyz per vertex, `indices` three per
@@ -121,7 +133,7 @@ pub fn load_arrays(
     }
     if indices.len() / 3 > limits.max_faces {
         return Err(Error::TooLarge {
-            what: "faces",
+            what: "triangles",
             count: indices.len() / 3,
             limit: limits.max_faces,
         });
@@ -138,12 +150,28 @@ pub fn load_arrays(
     })
 }
 
-/// Weld and analyse a mesh given as a [`TriMesh`]: validate it, weld its
-/// seams, drop the vertices no triangle uses and rank its pieces by area.
+/// Weld and analyse a mesh given as a [`TriMesh`]: validate it, refuse a
+/// size the stages cannot rig, re-centre it if it lies far from the origin,
+/// weld its seams, drop the vertices no triangle uses and rank its pieces by
+/// area.
 pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
+    clean_at(input, DVec3::ZERO)
+}
+
+/// [`clean`] for a mesh already re-centred on `origin`.
+fn clean_at(mut input: TriMesh, origin: DVec3) -> Result<LoadedMesh, Error> {
     input.validate()?;
     if input.triangles.is_empty() {
         return Err(Error::NoFaces);
+    }
+    let (lo, hi) = input.bounds();
+    let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+    frame::check_size((hi - lo).length(), || farthest(&input.positions))?;
+    let shift = frame::origin_for(lo, hi);
+    if shift != DVec3::ZERO {
+        for p in &mut input.positions {
+            *p = (p.as_dvec3() - shift).as_vec3();
+        }
     }
     let (lo, hi) = input.bounds();
     let diagonal = (hi - lo).length();
@@ -152,7 +180,7 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
     }
     // Seam duplicates are bit-identical or nearly so; 1e-6 of the size welds them
     // and leaves real, separate parts apart.
-    let (welded, mut welded_from_input) = weld(&input, diagonal * 1e-6);
+    let (welded, mut welded_from_input) = weld(&input, diagonal * frame::WELD_SHARE);
     if welded.triangles.is_empty() {
         return Err(Error::NoFaces);
     }
@@ -167,7 +195,21 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
         component_area,
         main_filled: std::cell::OnceCell::new(),
         mesh_filled: std::cell::OnceCell::new(),
+        origin: origin + shift,
     })
+}
+
+/// The vertex with the largest coordinate: its 1-based number and position.
+fn farthest(positions: &[Vec3]) -> (usize, DVec3) {
+    let far = positions
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().max_element().total_cmp(&b.1.abs().max_element()))
+        .map_or(0, |(i, _)| i);
+    (
+        far + 1,
+        positions.get(far).map_or(DVec3::ZERO, |p| p.as_dvec3()),
+    )
 }
 
 #[cfg(test)]
@@ -269,7 +311,7 @@ mod tests {
         assert_eq!(
             load_arrays(&positions, &indices, few_faces).err(),
             Some(Error::TooLarge {
-                what: "faces",
+                what: "triangles",
                 count: 4,
                 limit: 3
             })

@@ -1,9 +1,18 @@
-//! OBJ parsing (with tobj): polygons triangulated, texture coordinates kept
-//! per triangle corner, oversized and binary files refused before parsing.
+//! OBJ parsing: vertices (read in double precision), texture coordinates and
+//! faces, polygons triangulated as fans; points, lines, normals, materials
+//! and the other statements are skipped. A pre-scan counts vertices and
+//! triangles so the limits refuse a file before anything is allocated for it.
+//!
+//! The mesh comes out as the OBJ readers before it gave it (tobj, whose
+//! order the tests check this against): each group (`o`, `g`) takes the
+//! vertices its faces use, in the order they are first used, and the groups
+//! follow each other.
 
+use super::frame::{check_size, origin_for};
+use super::lines::{coordinate, for_each_line, integer, number, Line};
 use super::LoadLimits;
 use crate::{Error, TriMesh};
-use glam::Vec3;
+use glam::DVec3;
 
 /// Texture coordinates of a parsed OBJ. OBJ indexes them apart from the
 /// positions (`f v/vt`), so one vertex can carry different coordinates on
@@ -18,8 +27,9 @@ pub struct TexCoords {
 }
 
 /// Parse OBJ bytes. Polygons are triangulated; points and lines are ignored.
+/// The positions are in the file's frame, rounded to single precision.
 pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
-    parse_obj_inner(bytes, limits, false).map(|(mesh, _)| mesh)
+    read_obj(bytes, limits, false).map(|obj| obj.in_file_frame().mesh)
 }
 
 /// [`parse_obj`], also returning the texture coordinates when the file has any
@@ -28,153 +38,464 @@ pub fn parse_obj_with_uvs(
     bytes: &[u8],
     limits: LoadLimits,
 ) -> Result<(TriMesh, Option<TexCoords>), Error> {
-    parse_obj_inner(bytes, limits, true)
+    read_obj(bytes, limits, true).map(|obj| {
+        let obj = obj.in_file_frame();
+        (obj.mesh, obj.uvs)
+    })
 }
 
-fn parse_obj_inner(
-    bytes: &[u8],
-    limits: LoadLimits,
-    want_uvs: bool,
-) -> Result<(TriMesh, Option<TexCoords>), Error> {
-    if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+/// A parsed OBJ: its mesh with the positions less `origin` (zero unless the
+/// mesh lies far from the file's origin, see [`origin_for`]).
+pub(super) struct Obj {
+    pub mesh: TriMesh,
+    pub uvs: Option<TexCoords>,
+    pub origin: DVec3,
+}
+
+impl Obj {
+    fn in_file_frame(mut self) -> Obj {
+        if self.origin != DVec3::ZERO {
+            for p in &mut self.mesh.positions {
+                *p = (p.as_dvec3() + self.origin).as_vec3();
+            }
+            self.origin = DVec3::ZERO;
+        }
+        self
+    }
+}
+
+/// Parse `bytes` within `limits`, keeping texture coordinates if `want_uvs`.
+pub(super) fn read_obj(bytes: &[u8], limits: LoadLimits, want_uvs: bool) -> Result<Obj, Error> {
+    if bytes.iter().all(|b| b.is_ascii_whitespace()) || bytes == b"\xEF\xBB\xBF" {
         return Err(Error::EmptyInput);
     }
-    // A cheap pre-scan: refuse binary data and oversized files before the parser
-    // allocates for them.
+    if bytes.starts_with(b"\xFF\xFE") || bytes.starts_with(b"\xFE\xFF") {
+        return Err(Error::NotObj(
+            "it is UTF-16 text; save it as UTF-8 or ASCII".into(),
+        ));
+    }
     if bytes.contains(&0) {
         return Err(Error::NotObj("it contains binary data".into()));
     }
-    let (mut v_lines, mut f_lines) = (0usize, 0usize);
-    for line in bytes.split(|&b| b == b'\n') {
-        let line = line.trim_ascii_start();
-        if line.starts_with(b"v ") || line.starts_with(b"v\t") {
-            v_lines += 1;
-        } else if line.starts_with(b"f ") || line.starts_with(b"f\t") {
-            f_lines += 1;
+    let counts = Counts::of(bytes)?;
+    counts.check(limits)?;
+    let mut parsed = Parsed::with_room(&counts, want_uvs);
+    for_each_line(bytes, |line| parsed.line(line))?;
+    parsed.assemble()
+}
+
+/// What the pre-scan counts.
+#[derive(Debug, Default, PartialEq)]
+struct Counts {
+    vertices: usize,
+    texcoords: usize,
+    /// A polygon of n corners is n - 2 triangles.
+    triangles: usize,
+}
+
+impl Counts {
+    fn of(bytes: &[u8]) -> Result<Counts, Error> {
+        let mut counts = Counts::default();
+        for_each_line(bytes, |line| {
+            let mut words = line.words();
+            match words.next() {
+                Some(b"v") => counts.vertices += 1,
+                Some(b"vt") => counts.texcoords += 1,
+                Some(b"f") => counts.triangles += words.count().saturating_sub(2),
+                _ => {}
+            }
+            Ok(())
+        })?;
+        Ok(counts)
+    }
+
+    fn check(&self, limits: LoadLimits) -> Result<(), Error> {
+        if self.vertices == 0 {
+            return Err(Error::NotObj("it has no vertex ('v') lines".into()));
         }
-    }
-    if v_lines == 0 {
-        return Err(Error::NotObj("it has no vertex ('v') lines".into()));
-    }
-    if v_lines > limits.max_vertices {
-        return Err(Error::TooLarge {
-            what: "vertices",
-            count: v_lines,
-            limit: limits.max_vertices,
-        });
-    }
-    if f_lines == 0 {
-        return Err(Error::NoFaces);
-    }
-    if f_lines > limits.max_faces {
-        return Err(Error::TooLarge {
-            what: "faces",
-            count: f_lines,
-            limit: limits.max_faces,
-        });
-    }
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: false,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let mut reader = std::io::BufReader::new(bytes);
-    let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| match e {
-        tobj::LoadError::FaceVertexOutOfBounds => {
-            Error::BadIndex("a face index is out of range".into())
-        }
-        tobj::LoadError::ReadError => Error::NotObj("it is not valid UTF-8 text".into()),
-        other => Error::NotObj(other.to_string()),
-    })?;
-    let mut mesh = TriMesh::default();
-    // tobj gives every group the file's texture coordinates when there are any,
-    // or none to any group; a group whose corners do not line up gets (0, 0).
-    let has_uvs = want_uvs && models.iter().any(|m| !m.mesh.texcoords.is_empty());
-    let mut uvs = TexCoords::default();
-    for model in &models {
-        let base = mesh.positions.len() as u32;
-        let m = &model.mesh;
-        mesh.positions.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|c| Vec3::new(c[0], c[1], c[2])),
-        );
-        mesh.triangles.extend(
-            m.indices
-                .chunks_exact(3)
-                .map(|c| [c[0] + base, c[1] + base, c[2] + base]),
-        );
-        if has_uvs {
-            let uv_base = uvs.uvs.len() as u32;
-            let count = (m.texcoords.len() / 2) as u32;
-            let corners_ok = m.texcoord_indices.len() == m.indices.len()
-                && m.texcoord_indices.iter().all(|&i| i < count);
-            if corners_ok {
-                uvs.uvs
-                    .extend(m.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]));
-                uvs.triangles.extend(
-                    m.texcoord_indices
-                        .chunks_exact(3)
-                        .map(|c| [c[0] + uv_base, c[1] + uv_base, c[2] + uv_base]),
-                );
-            } else {
-                uvs.uvs.push([0.0, 0.0]);
-                uvs.triangles
-                    .extend(m.indices.chunks_exact(3).map(|_| [uv_base; 3]));
+        // A UV seam gives a vertex a second pair of coordinates; twice the
+        // vertex limit leaves room for every seam a mesh has.
+        let limits = [
+            ("vertices", self.vertices, limits.max_vertices),
+            ("triangles", self.triangles, limits.max_faces),
+            (
+                "texture coordinates",
+                self.texcoords,
+                limits.max_vertices.saturating_mul(2),
+            ),
+        ];
+        for (what, count, limit) in limits {
+            if count > limit {
+                return Err(Error::TooLarge { what, count, limit });
             }
         }
+        if self.triangles == 0 {
+            return Err(Error::NoFaces);
+        }
+        Ok(())
     }
-    mesh.validate()?;
-    if mesh.triangles.is_empty() {
-        return Err(Error::NoFaces);
+}
+
+/// A corner without texture coordinates.
+const NO_UV: u32 = u32::MAX;
+
+/// The file's statements as read, before the groups take their vertices.
+struct Parsed {
+    want_uvs: bool,
+    /// Every `v`, in file order.
+    positions: Vec<DVec3>,
+    /// Every `vt` when texture coordinates are wanted.
+    uvs: Vec<[f32; 2]>,
+    /// `vt` lines read so far (kept or not), for relative indices.
+    uv_lines: usize,
+    /// Triangles over file vertex numbers (0-based).
+    triangles: Vec<[u32; 3]>,
+    /// Texture coordinate numbers of each triangle's corners, or empty when
+    /// no corner names one.
+    uv_triangles: Vec<[u32; 3]>,
+    groups: Vec<Group>,
+    /// The largest vertex number a face uses, and its line.
+    max_vertex: Option<(u32, usize)>,
+}
+
+/// The triangles of one group end at `end`; `uv_lines` `vt` lines were read
+/// by its end (the readers before gave a group coordinates only then).
+struct Group {
+    end: usize,
+    uv_lines: usize,
+}
+
+impl Parsed {
+    fn with_room(counts: &Counts, want_uvs: bool) -> Parsed {
+        Parsed {
+            want_uvs,
+            positions: Vec::with_capacity(counts.vertices),
+            uvs: Vec::with_capacity(if want_uvs { counts.texcoords } else { 0 }),
+            uv_lines: 0,
+            triangles: Vec::with_capacity(counts.triangles),
+            uv_triangles: Vec::new(),
+            groups: Vec::new(),
+            max_vertex: None,
+        }
     }
-    Ok((mesh, has_uvs.then_some(uvs)))
+
+    fn line(&mut self, line: &Line) -> Result<(), Error> {
+        let mut words = line.words();
+        match words.next() {
+            Some(b"v") => self.vertex(line, words),
+            Some(b"vt") => {
+                self.uv_lines += 1;
+                if self.want_uvs {
+                    // Unreadable coordinates are 0: they only colour the
+                    // rigged file, and the mesh is still worth rigging.
+                    let mut uv = [0.0f32; 2];
+                    for (c, word) in uv.iter_mut().zip(words) {
+                        *c = number(word).map_or(0.0, |x| x as f32);
+                        if !c.is_finite() {
+                            *c = 0.0;
+                        }
+                    }
+                    self.uvs.push(uv);
+                }
+                Ok(())
+            }
+            Some(b"f") => self.face(line, words),
+            Some(b"o" | b"g") => {
+                self.end_group();
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn vertex<'a>(
+        &mut self,
+        line: &Line,
+        mut words: impl Iterator<Item = &'a [u8]>,
+    ) -> Result<(), Error> {
+        let number_in_file = self.positions.len() + 1;
+        let mut p = [0.0f64; 3];
+        for (k, c) in p.iter_mut().enumerate() {
+            let word = words.next().ok_or_else(|| {
+                Error::NotObj(format!(
+                    "line {}: vertex {number_in_file} has {k} coordinates, not three",
+                    line.number
+                ))
+            })?;
+            *c = coordinate(word).ok_or_else(|| {
+                Error::NotObj(format!(
+                    "line {}: vertex {number_in_file} has '{}' where a number should be",
+                    line.number,
+                    shown(word)
+                ))
+            })?;
+        }
+        let mut p = DVec3::from_array(p);
+        // One more number is a weight to divide by; three more are a colour.
+        if let (Some(w), None) = (words.next().and_then(number), words.next()) {
+            if w == 0.0 {
+                return Err(Error::NotObj(format!(
+                    "line {}: vertex {number_in_file} has a weight of 0",
+                    line.number
+                )));
+            }
+            p /= w;
+        }
+        self.positions.push(p);
+        Ok(())
+    }
+
+    fn face<'a>(
+        &mut self,
+        line: &Line,
+        words: impl Iterator<Item = &'a [u8]>,
+    ) -> Result<(), Error> {
+        let (mut first, mut previous) = (None, None);
+        for word in words {
+            let corner = self.corner(line, word)?;
+            match (first, previous) {
+                (None, _) => first = Some(corner),
+                (Some(_), None) => previous = Some(corner),
+                (Some(a), Some(b)) => {
+                    self.push_triangle([a, b, corner]);
+                    previous = Some(corner);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn push_triangle(&mut self, corners: [(u32, u32); 3]) {
+        self.triangles.push(corners.map(|c| c.0));
+        let uv = corners.map(|c| c.1);
+        if uv != [NO_UV; 3] && self.uv_triangles.is_empty() {
+            self.uv_triangles.reserve_exact(self.triangles.capacity());
+            self.uv_triangles
+                .resize(self.triangles.len() - 1, [NO_UV; 3]);
+        }
+        if !self.uv_triangles.is_empty() || uv != [NO_UV; 3] {
+            self.uv_triangles.push(uv);
+        }
+    }
+
+    /// One face corner, `v`, `v/vt`, `v//vn` or `v/vt/vn`: its vertex and
+    /// texture coordinate numbers (0-based; negative numbers count back from
+    /// the last one read).
+    fn corner(&mut self, line: &Line, word: &[u8]) -> Result<(u32, u32), Error> {
+        let not_corner = || {
+            Error::NotObj(format!(
+                "line {}: '{}' is not a face corner (v, v/vt, v//vn or v/vt/vn)",
+                line.number,
+                shown(word)
+            ))
+        };
+        let mut parts = word.split(|&b| b == b'/');
+        let v = parts
+            .next()
+            .filter(|p| !p.is_empty())
+            .ok_or_else(not_corner)?;
+        let v = resolve(
+            integer(v).ok_or_else(not_corner)?,
+            self.positions.len(),
+            line,
+        )?;
+        let vt = match parts.next() {
+            Some(vt) if !vt.is_empty() => {
+                resolve(integer(vt).ok_or_else(not_corner)?, self.uv_lines, line)?
+            }
+            _ => NO_UV,
+        };
+        if parts.nth(1).is_some() {
+            return Err(not_corner());
+        }
+        if self.max_vertex.is_none_or(|(max, _)| v > max) {
+            self.max_vertex = Some((v, line.number));
+        }
+        Ok((v, vt))
+    }
+
+    fn end_group(&mut self) {
+        let start = self.groups.last().map_or(0, |g| g.end);
+        if self.triangles.len() > start {
+            self.groups.push(Group {
+                end: self.triangles.len(),
+                uv_lines: self.uv_lines,
+            });
+        }
+    }
+
+    /// Give each group its vertices and coordinates, re-centre if the mesh
+    /// lies far out, and round to single precision.
+    fn assemble(mut self) -> Result<Obj, Error> {
+        self.end_group();
+        let n = self.positions.len();
+        if let Some((max, line)) = self.max_vertex.filter(|&(max, _)| max as usize >= n) {
+            return Err(Error::BadIndex(format!(
+                "line {line}: a face uses vertex {}, but the file has {n}",
+                max as u64 + 1
+            )));
+        }
+        let uvs = if self.want_uvs {
+            group_uvs(&self.groups, &self.uvs, &self.uv_triangles)
+        } else {
+            None
+        };
+        let used = self.take_vertices()?;
+        let mesh_positions = used.positions;
+        if mesh_positions.is_empty() {
+            return Err(Error::NoFaces);
+        }
+        let (lo, hi) = mesh_positions
+            .iter()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            });
+        let origin = origin_for(lo, hi);
+        check_size((hi - lo).length(), || {
+            let v = used.farthest as usize;
+            (v + 1, self.positions[v])
+        })?;
+        let positions = mesh_positions
+            .iter()
+            .map(|p| (*p - origin).as_vec3())
+            .collect();
+        Ok(Obj {
+            mesh: TriMesh {
+                positions,
+                triangles: self.triangles,
+            },
+            uvs,
+            origin,
+        })
+    }
+
+    /// Renumber the triangles over the vertices each group uses, in the order
+    /// first used; refuse a used vertex that is not finite (named by its
+    /// number in the file, the lowest if several are).
+    fn take_vertices(&mut self) -> Result<Used, Error> {
+        let n = self.positions.len();
+        let mut new_number = vec![0u32; n];
+        let mut group_of = vec![u32::MAX; n];
+        let mut used = Used {
+            positions: Vec::with_capacity(n),
+            farthest: 0,
+        };
+        let (mut far, mut bad) = (-1.0f64, None::<usize>);
+        let mut start = 0;
+        for (g, group) in self.groups.iter().enumerate() {
+            for t in &mut self.triangles[start..group.end] {
+                for v in t.iter_mut() {
+                    let i = *v as usize;
+                    if group_of[i] != g as u32 {
+                        group_of[i] = g as u32;
+                        new_number[i] = used.positions.len() as u32;
+                        let p = self.positions[i];
+                        if !p.is_finite() {
+                            bad = Some(bad.map_or(i, |b| b.min(i)));
+                        } else if p.abs().max_element() > far {
+                            far = p.abs().max_element();
+                            used.farthest = i as u32;
+                        }
+                        used.positions.push(p);
+                    }
+                    *v = new_number[i];
+                }
+            }
+            start = group.end;
+        }
+        match bad {
+            Some(i) => Err(Error::NonFiniteVertex(i + 1)),
+            None => Ok(used),
+        }
+    }
+}
+
+/// The vertices the groups use, and the file number (0-based) of the one
+/// with the largest coordinate.
+struct Used {
+    positions: Vec<DVec3>,
+    farthest: u32,
+}
+
+/// A number in a face resolved to a 0-based index among `count` read so far.
+fn resolve(index: i64, count: usize, line: &Line) -> Result<u32, Error> {
+    let resolved = match index {
+        0 => {
+            return Err(Error::BadIndex(format!(
+                "line {}: index 0 (OBJ counts from 1)",
+                line.number
+            )))
+        }
+        i if i > 0 => i - 1,
+        i => count as i64 + i,
+    };
+    if resolved < 0 {
+        return Err(Error::BadIndex(format!(
+            "line {}: index {index} counts back past the first of {count}",
+            line.number
+        )));
+    }
+    u32::try_from(resolved)
+        .ok()
+        .filter(|&i| i != NO_UV)
+        .ok_or_else(|| Error::BadIndex(format!("line {}: index {index}", line.number)))
+}
+
+/// Texture coordinates per group, as the readers before gave them: a group
+/// keeps the coordinates its corners use, in the order first used; a corner
+/// without one takes the previous corner's (the first coordinate for a
+/// group's first corner). A group read before any `vt` line, or whose
+/// corners name a coordinate the file does not have, gets (0, 0) throughout.
+/// `None` when no group has coordinates.
+fn group_uvs(groups: &[Group], uvs: &[[f32; 2]], corners: &[[u32; 3]]) -> Option<TexCoords> {
+    let corner = |t: usize| corners.get(t).copied().unwrap_or([NO_UV; 3]);
+    let mut out = TexCoords::default();
+    let mut new_number = vec![0u32; uvs.len()];
+    let mut group_of = vec![u32::MAX; uvs.len()];
+    let mut any = false;
+    let mut start = 0;
+    for (g, group) in groups.iter().enumerate() {
+        let range = start..group.end;
+        start = group.end;
+        let base = out.uvs.len() as u32;
+        let usable = group.uv_lines > 0
+            && range
+                .clone()
+                .flat_map(corner)
+                .all(|c| c == NO_UV || (c as usize) < group.uv_lines);
+        if !usable {
+            out.uvs.push([0.0, 0.0]);
+            out.triangles.extend(range.map(|_| [base; 3]));
+            continue;
+        }
+        any = true;
+        let mut last = 0;
+        for t in range {
+            let tri = corner(t).map(|c| {
+                if c != NO_UV {
+                    last = c as usize;
+                }
+                if group_of[last] != g as u32 {
+                    group_of[last] = g as u32;
+                    new_number[last] = out.uvs.len() as u32;
+                    out.uvs.push(uvs[last]);
+                }
+                new_number[last]
+            });
+            out.triangles.push(tri);
+        }
+    }
+    any.then_some(out)
+}
+
+/// A word for a message: lossy, and cut short.
+fn shown(word: &[u8]) -> String {
+    let text = String::from_utf8_lossy(word);
+    match text.char_indices().nth(24) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text.into_owned(),
+    }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn bad_inputs_get_their_own_errors() {
-        let limits = LoadLimits::default();
-        assert_eq!(parse_obj(b"", limits), Err(Error::EmptyInput));
-        assert_eq!(parse_obj(b"  \n", limits), Err(Error::EmptyInput));
-        assert!(matches!(
-            parse_obj(b"hello world\n", limits),
-            Err(Error::NotObj(_))
-        ));
-        assert!(matches!(
-            parse_obj(&[0x89, b'P', b'N', b'G', 0, 1, 2], limits),
-            Err(Error::NotObj(_))
-        ));
-        assert_eq!(
-            parse_obj(b"v 0 0 0\nv 1 0 0\n", limits),
-            Err(Error::NoFaces)
-        );
-        assert_eq!(
-            parse_obj(b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n", limits),
-            Err(Error::NonFiniteVertex(2))
-        );
-        assert_eq!(
-            parse_obj(b"v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n", limits),
-            Err(Error::NonFiniteVertex(2))
-        );
-        assert!(matches!(
-            parse_obj(b"v 0 0 0\nv 1 0 0\nf 1 2 7\n", limits),
-            Err(Error::BadIndex(_))
-        ));
-        let small = LoadLimits {
-            max_vertices: 2,
-            max_faces: 10,
-        };
-        assert!(matches!(
-            parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", small),
-            Err(Error::TooLarge { .. })
-        ));
-    }
-}
+mod tests;
