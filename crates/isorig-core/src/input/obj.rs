@@ -69,13 +69,13 @@ pub(super) fn read_obj(bytes: &[u8], limits: LoadLimits, want_uvs: bool) -> Resu
     if bytes.iter().all(|b| b.is_ascii_whitespace()) || bytes == b"\xEF\xBB\xBF" {
         return Err(Error::EmptyInput);
     }
-    if bytes.starts_with(b"\xFF\xFE") || bytes.starts_with(b"\xFE\xFF") {
-        return Err(Error::NotObj(
-            "it is UTF-16 text; save it as UTF-8 or ASCII".into(),
-        ));
-    }
     if bytes.contains(&0) {
-        return Err(Error::NotObj("it contains binary data".into()));
+        let utf16 = bytes.starts_with(b"\xFF\xFE") || bytes.starts_with(b"\xFE\xFF");
+        return Err(Error::NotObj(if utf16 {
+            "it is UTF-16 text; save it as UTF-8 or ASCII".into()
+        } else {
+            "it contains binary data".into()
+        }));
     }
     let counts = Counts::of(bytes)?;
     counts.check(limits)?;
