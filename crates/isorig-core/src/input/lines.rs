@@ -120,9 +120,25 @@ fn step_toward(x: f64, target: f64) -> f64 {
     f64::from_bits(if away_from_zero { bits + 1 } else { bits - 1 })
 }
 
-/// A whole-number word (`12`, `-3`, `+4`), or `None`.
+/// A whole-number word (`12`, `-3`, `+4`), or `None` (also when it
+/// overflows). Read by hand: faces are most of a file's words.
 pub(super) fn integer(word: &[u8]) -> Option<i64> {
-    std::str::from_utf8(word).ok()?.parse().ok()
+    let (negative, digits) = match word {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, word),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut value: i64 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        value = value.checked_mul(10)?.checked_add(i64::from(d - b'0'))?;
+    }
+    Some(if negative { -value } else { value })
 }
 
 #[cfg(test)]
@@ -205,6 +221,11 @@ mod tests {
         }
         assert_eq!(coordinate(b"1,5"), None);
         assert_eq!(integer(b"+4"), Some(4));
+        assert_eq!(integer(b"-12"), Some(-12));
         assert_eq!(integer(b"4.0"), None);
+        assert_eq!(integer(b"-"), None);
+        assert_eq!(integer(b"1-2"), None);
+        assert_eq!(integer(b"9223372036854775807"), Some(i64::MAX));
+        assert_eq!(integer(b"9223372036854775808"), None);
     }
 }

@@ -341,23 +341,15 @@ impl Parsed {
             None
         };
         let used = self.take_vertices()?;
-        let mesh_positions = used.positions;
-        if mesh_positions.is_empty() {
+        if used.order.is_empty() {
             return Err(Error::NoFaces);
         }
-        let (lo, hi) = mesh_positions
+        let origin = origin_for(used.lo, used.hi);
+        check_size((used.hi - used.lo).length(), || used.farthest)?;
+        let positions = used
+            .order
             .iter()
-            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(*p), hi.max(*p))
-            });
-        let origin = origin_for(lo, hi);
-        check_size((hi - lo).length(), || {
-            let v = used.farthest as usize;
-            (v + 1, self.positions[v])
-        })?;
-        let positions = mesh_positions
-            .iter()
-            .map(|p| (*p - origin).as_vec3())
+            .map(|&i| (self.positions[i as usize] - origin).as_vec3())
             .collect();
         Ok(Obj {
             mesh: TriMesh {
@@ -377,8 +369,10 @@ impl Parsed {
         let mut new_number = vec![0u32; n];
         let mut group_of = vec![u32::MAX; n];
         let mut used = Used {
-            positions: Vec::with_capacity(n),
-            farthest: 0,
+            order: Vec::with_capacity(n),
+            lo: DVec3::INFINITY,
+            hi: DVec3::NEG_INFINITY,
+            farthest: (0, DVec3::ZERO),
         };
         let (mut far, mut bad) = (-1.0f64, None::<usize>);
         let mut start = 0;
@@ -388,15 +382,17 @@ impl Parsed {
                     let i = *v as usize;
                     if group_of[i] != g as u32 {
                         group_of[i] = g as u32;
-                        new_number[i] = used.positions.len() as u32;
+                        new_number[i] = used.order.len() as u32;
+                        used.order.push(i as u32);
                         let p = self.positions[i];
                         if !p.is_finite() {
                             bad = Some(bad.map_or(i, |b| b.min(i)));
                         } else if p.abs().max_element() > far {
                             far = p.abs().max_element();
-                            used.farthest = i as u32;
+                            used.farthest = (i + 1, p);
                         }
-                        used.positions.push(p);
+                        used.lo = used.lo.min(p);
+                        used.hi = used.hi.max(p);
                     }
                     *v = new_number[i];
                 }
@@ -410,11 +406,14 @@ impl Parsed {
     }
 }
 
-/// The vertices the groups use, and the file number (0-based) of the one
-/// with the largest coordinate.
+/// The vertices the groups use, as file numbers (0-based) in their new
+/// order; their bounds; and the one with the largest coordinate (its number
+/// in the file and its position).
 struct Used {
-    positions: Vec<DVec3>,
-    farthest: u32,
+    order: Vec<u32>,
+    lo: DVec3,
+    hi: DVec3,
+    farthest: (usize, DVec3),
 }
 
 /// A number in a face resolved to a 0-based index among `count` read so far.
