@@ -206,6 +206,66 @@ test('bad files show their message and the page keeps working', async ({ page, b
   expect(foreign).toEqual([]);
 });
 
+test('OBJs as exporters write them are rigged as the plain file', async ({ page }) => {
+  const errors = await openApp(page);
+  const text = walker.toString();
+  const lines = text.trimEnd().split('\n');
+  const shownVertices = () => page.evaluate(() => window.isorig.lastResult && document.querySelector('#summary').textContent);
+  await page.locator('#file').setInputFiles({ name: 'walker.obj', mimeType: 'text/plain', buffer: walker });
+  await expect(page.locator('#model-name')).toHaveText('walker.obj');
+  const plain = await joints(page);
+  const plainSummary = await shownVertices();
+  const latin1 = Buffer.concat([Buffer.from('# mod\xe8le caf\xe9\no Mod\xe8le\n', 'latin1'), walker]);
+  const accepted = [
+    ['bom.obj', Buffer.concat([Buffer.from('\ufeff'), walker])],
+    ['cr.obj', Buffer.from(lines.join('\r') + '\r')],
+    ['latin1.obj', latin1],
+    ['comments.obj', Buffer.from(lines.map((l) => `${l} # note`).join('\n'))],
+    ['continued.obj', Buffer.from(lines.map((l) => l.replace(' ', ' \\\n ')).join('\n'))],
+  ];
+  for (const [name, buffer] of accepted) {
+    await page.locator('#file').setInputFiles({ name, mimeType: 'text/plain', buffer });
+    await expect(page.locator('#model-name')).toHaveText(name);
+    await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+    expect(await joints(page), name).toEqual(plain);
+    // The mesh shown is three.js's reading of the file (worker.js), which
+    // ends lines at LF only (a CR-only file is shown without its mesh) and
+    // reads a comment after a face as more corners.
+    const shownAlike = !['cr.obj', 'comments.obj'].includes(name);
+    if (shownAlike) expect(await shownVertices(), name).toEqual(plainSummary.replace('walker.obj', name));
+  }
+  expect(errors).toEqual([]);
+});
+
+test('hostile OBJs show their fault, and the page keeps working', async ({ page }) => {
+  const errors = await openApp(page);
+  const message = page.locator('#message');
+  const before = await joints(page);
+  // One face of 10 000 003 corners: one triangle over the limit.
+  const corners = 10_000_003;
+  const polygon = Buffer.alloc(corners * 2 + 40, 0x20);
+  polygon.write('v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf');
+  for (let i = 0; i < corners; i++) polygon[36 + 2 * i + 1] = 0x31 + (i % 4);
+  polygon[polygon.length - 1] = 0x0a;
+  const tetrahedron = (v4) => `v 0 0 0\nv 1 0 0\nv 0 1 0\n${v4}\nf 4 2 3\nf 1 3 2\nf 1 4 3\nf 1 2 4\n`;
+  const refused = [
+    ['nan.obj', Buffer.from(tetrahedron('v nan 0 0')), /vertex 4 has a NaN or infinite coordinate/],
+    ['far.obj', Buffer.from(tetrahedron('v 3e38 0 0')), /coordinates are out of range.*scale it down/],
+    ['polygon.obj', polygon, /10000001 triangles, more than the limit of 10000000/],
+  ];
+  for (const [name, buffer, expected] of refused) {
+    await page.locator('#file').setInputFiles({ name, mimeType: 'text/plain', buffer });
+    await expect(message).toContainText(name);
+    await expect(message).toContainText(expected);
+    await expect(page.locator('body')).toHaveAttribute('data-state', 'error');
+    expect(await joints(page)).toEqual(before);
+  }
+  await page.locator('#file').setInputFiles({ name: 'walker.obj', mimeType: 'text/plain', buffer: walker });
+  await expect(page.locator('#model-name')).toHaveText('walker.obj');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  expect(errors).toEqual([]);
+});
+
 test('the parameter panel re-runs the extraction; a bad value is explained', async ({ page }) => {
   await openApp(page);
   await page.locator('select[name="method"]').selectOption('paper');

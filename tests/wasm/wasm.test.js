@@ -10,6 +10,7 @@ import {
   pose_names,
   rig_arrays,
   rig_arrays_with_joints,
+  rig_glb,
   rig_with_joints,
 } from '../../web/pkg/isorig_wasm.js';
 import { meshToObj } from '../../web/obj.js';
@@ -121,5 +122,53 @@ describe('isorig-wasm from Node', () => {
     expect(elbow).toBeDefined();
     expect(() => rig_with_joints(obj, new Float32Array(65), null)).toThrow(/66 numbers/);
     expect(() => rig_arrays_with_joints(m.positions, m.indices, m.joints, 'unreal')).toThrow(/unknown bone names/);
+  });
+
+  it('reads what exporters write as the plain file, and names each hostile file\'s fault', () => {
+    const m = mannequin('t', 0.03);
+    const text = meshToObj(m.positions, m.indices);
+    const bytes = (s) => new TextEncoder().encode(s);
+    const options = { keepDebug: false };
+    const plain = Array.from(extract_obj(bytes(text), options, null).joints);
+    const lines = text.trimEnd().split('\n');
+    const latin1 = Uint8Array.from([...'# mod\xe8le caf\xe9\no Mod\xe8le\n'].map((c) => c.charCodeAt(0)));
+    const variants = {
+      bom: bytes('\ufeff' + text),
+      cr: bytes(lines.join('\r') + '\r'),
+      crlf: bytes(lines.join('\r\n')),
+      latin1: new Uint8Array([...latin1, ...bytes(text)]),
+      comments: bytes(lines.map((l) => `${l} # note`).join('\n')),
+      continued: bytes(lines.map((l) => l.replace(' ', ' \\\n ')).join('\n')),
+    };
+    for (const [name, file] of Object.entries(variants)) {
+      expect(Array.from(extract_obj(file, options, null).joints), name).toEqual(plain);
+    }
+    const tetrahedron = (v4) => bytes(`v 0 0 0\nv 1 0 0\nv 0 1 0\n${v4}\nf 4 2 3\nf 1 3 2\nf 1 4 3\nf 1 2 4\n`);
+    const hostile = [
+      [tetrahedron('v nan 0 0'), /vertex 4 has a NaN or infinite coordinate/],
+      [tetrahedron('v 3e38 0 0'), /out of range: it spans 3\.0e38 units \(vertex 4 .*scale it down/],
+      [tetrahedron('v 1 2'), /line 4: vertex 4 has 2 coordinates, not three/],
+      [bytes('v 0 0 0\nv 1 0 0\nf 1 2 0\n'), /line 3: index 0/],
+      [bytes('v 0 0 0\x00\x01'), /binary data/],
+      [bytes('\ufeff'), /the file is empty/],
+    ];
+    for (const [file, message] of hostile) {
+      expect(() => extract_obj(file, options, null)).toThrow(message);
+      expect(() => rig_glb(file, undefined, options, null)).toThrow(message);
+    }
+    // One face of 21 million corners: refused by the count of its triangles
+    // before the reader allocates for them.
+    const head = bytes('v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf');
+    const corners = 21_000_000;
+    const polygon = new Uint8Array(head.length + 2 * corners + 1);
+    polygon.set(head);
+    for (let i = 0; i < corners; i++) {
+      polygon[head.length + 2 * i] = 0x20;
+      polygon[head.length + 2 * i + 1] = 0x31 + (i % 4);
+    }
+    polygon[polygon.length - 1] = 0x0a;
+    expect(() => extract_obj(polygon, options, null)).toThrow(/20999998 triangles, more than the limit of 10000000/);
+    // The module still works.
+    expect(extract_obj(bytes(text), options, null).joints).toHaveLength(66);
   });
 });
