@@ -40,6 +40,38 @@ pub struct DebugData {
     pub step: f32,
 }
 
+impl DebugData {
+    /// Every position moved from the frame of a mesh re-centred on `origin`
+    /// into the input's frame. The debug data stays in single precision, as
+    /// the viewer draws it: far from the origin it is rounded to the spacing
+    /// of single precision there (the skeleton file is not).
+    pub fn in_input_frame(mut self, origin: glam::DVec3) -> DebugData {
+        if origin == glam::DVec3::ZERO {
+            return self;
+        }
+        let mv = |p: &mut [f32; 3]| {
+            let q = crate::input::in_input_frame(glam::Vec3::from_array(*p), origin);
+            *p = [q[0] as f32, q[1] as f32, q[2] as f32];
+        };
+        self.head_isolines
+            .iter_mut()
+            .flat_map(|(_, line)| line.iter_mut())
+            .chain(
+                self.limb_isolines
+                    .iter_mut()
+                    .flat_map(|(_, loops)| loops.iter_mut().flatten()),
+            )
+            .chain(self.centrelines.iter_mut().flat_map(|(_, l)| l.iter_mut()))
+            .chain(self.surface_positions.iter_mut())
+            .for_each(mv);
+        for (_, tip, root) in &mut self.limb_ends {
+            mv(tip);
+            mv(root);
+        }
+        self
+    }
+}
+
 /// Everything the viewer draws of one rigged surface.
 pub fn debug_data(
     surface: &TriMesh,

@@ -49,7 +49,7 @@ pub use options::Options;
 pub use pipeline::{Clock, Extraction};
 pub use rig::{Bound, Rigged};
 
-use glam::Vec3;
+use glam::DVec3;
 
 /// The named skeleton of a human mesh.
 pub fn extract(input: Input, options: &Options) -> Result<Extraction, Error> {
@@ -87,7 +87,8 @@ pub fn rig_with(
 }
 
 /// Skin weights and a rigged GLB for joints the caller gives (22 canonical
-/// joints in [`skeleton::JOINT_NAMES`] order): an edited or imported skeleton.
-pub fn bind(input: Input, joints: &[Vec3; 22], options: &Options) -> Result<Bound, Error> {
+/// joints in [`skeleton::JOINT_NAMES`] order, the input's frame): an edited or
+/// imported skeleton.
+pub fn bind(input: Input, joints: &[DVec3; 22], options: &Options) -> Result<Bound, Error> {
     rig::bind(input, joints, options)
 }

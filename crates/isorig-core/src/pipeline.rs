@@ -160,7 +160,8 @@ fn extract_loaded(
         torso,
         mut assembled,
     } = rigged;
-    let mut skeleton = Skeleton::from_positions(&assembled.joints, assembled.features);
+    let mut skeleton =
+        Skeleton::from_positions_at(&assembled.joints, assembled.features, loaded.origin);
     skeleton.warnings.append(&mut assembled.warnings);
     if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
         skeleton.warnings.push(warning);
@@ -180,6 +181,7 @@ fn extract_loaded(
             step,
             note,
         )
+        .in_input_frame(loaded.origin)
     });
     Ok(Extraction { skeleton, debug })
 }

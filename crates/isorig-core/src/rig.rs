@@ -2,13 +2,14 @@
 //! rigged GLB ([`crate::gltf`]), or bind a mesh to joints given by the caller.
 
 use crate::gltf::{export_mesh, rig_from_positions, write_glb, BoneNames, ExportMesh};
+use crate::input::in_mesh_frame;
 use crate::input::{LoadedMesh, TexCoords};
 use crate::options::Options;
 use crate::pipeline::{self, Clock};
 use crate::skeleton::{Skeleton, JOINT_NAMES};
 use crate::skin::{self, Rig, SkinOptions, SkinWeights};
 use crate::{Error, Input};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use std::collections::BTreeMap;
 
 /// A rigged mesh: the GLB bytes and what went into them.
@@ -43,13 +44,15 @@ pub fn rig(
 }
 
 /// Bind a mesh to given canonical joint positions (no extraction): an edited
-/// or imported skeleton. An OBJ's texture coordinates are kept.
-pub fn bind(input: Input, joints: &[Vec3; 22], options: &Options) -> Result<Bound, Error> {
+/// or imported skeleton, in the input's frame. An OBJ's texture coordinates
+/// are kept.
+pub fn bind(input: Input, joints: &[DVec3; 22], options: &Options) -> Result<Bound, Error> {
     let (loaded, uvs) = input.load_with_uvs(options.limits)?;
+    let joints = joints.map(|p| in_mesh_frame(p, loaded.origin));
     bind_loaded(
         &loaded,
         uvs.as_ref(),
-        joints,
+        &joints,
         options.bones,
         &options.skin,
         &mut |_| {},
@@ -70,7 +73,7 @@ fn rig_loaded(
     let extraction = pipeline::extract_from_loaded(loaded, options, clock, progress)?;
     let extracted_at = clock();
     progress("weights");
-    let positions = skeleton_positions(&extraction.skeleton)?;
+    let positions = skeleton_positions(&extraction.skeleton, loaded.origin)?;
     let bound = bind_loaded(
         loaded,
         uvs,
@@ -101,20 +104,21 @@ fn rig_loaded(
     })
 }
 
-/// The 22 canonical joint positions of a skeleton ([`JOINT_NAMES`] order).
-fn skeleton_positions(skeleton: &Skeleton) -> Result<[Vec3; 22], Error> {
+/// The 22 canonical joint positions of a skeleton ([`JOINT_NAMES`] order), in
+/// the frame of the mesh re-centred on `origin`.
+fn skeleton_positions(skeleton: &Skeleton, origin: DVec3) -> Result<[Vec3; 22], Error> {
     let mut positions = [Vec3::ZERO; 22];
     for (k, name) in JOINT_NAMES.iter().enumerate() {
         positions[k] = skeleton
-            .joint(name)
+            .joint_at(name, origin)
             .ok_or_else(|| Error::BadOption(format!("the skeleton has no joint '{name}'")))?;
     }
     Ok(positions)
 }
 
 /// Canonical joint positions from 66 numbers (xyz per joint, [`JOINT_NAMES`]
-/// order), as the page sends an edited skeleton.
-pub fn joint_positions(flat: &[f32]) -> Result<[Vec3; 22], Error> {
+/// order, the input's frame), as the page sends an edited skeleton.
+pub fn joint_positions(flat: &[f64]) -> Result<[DVec3; 22], Error> {
     if flat.len() != 66 {
         return Err(Error::BadOption(format!(
             "joints must hold 66 numbers (xyz of 22 joints), not {}",
@@ -126,9 +130,9 @@ pub fn joint_positions(flat: &[f32]) -> Result<[Vec3; 22], Error> {
             "a joint has a NaN or infinite coordinate".into(),
         ));
     }
-    let mut out = [Vec3::ZERO; 22];
+    let mut out = [DVec3::ZERO; 22];
     for (k, c) in flat.chunks_exact(3).enumerate() {
-        out[k] = Vec3::new(c[0], c[1], c[2]);
+        out[k] = DVec3::new(c[0], c[1], c[2]);
     }
     Ok(out)
 }
@@ -212,7 +216,8 @@ mod tests {
             positions: &positions,
             indices: &indices,
         };
-        let bound = bind(arrays, &m.joints, &options).unwrap();
+        let joints = m.joints.map(|p| p.as_dvec3());
+        let bound = bind(arrays, &joints, &options).unwrap();
         assert_eq!(bound.mesh.positions.len(), m.mesh.positions.len());
         assert_eq!(bound.rig.joints.len(), 25);
         for w in &bound.skin.weights {
@@ -222,7 +227,7 @@ mod tests {
         assert_eq!(json["skins"][0]["joints"].as_array().unwrap().len(), 25);
         // The OBJ path with the same joints gives the same weights.
         let obj = m.mesh.to_obj();
-        let from_obj = bind(Input::Obj(obj.as_bytes()), &m.joints, &options).unwrap();
+        let from_obj = bind(Input::Obj(obj.as_bytes()), &joints, &options).unwrap();
         assert_eq!(from_obj.skin.joints, bound.skin.joints);
         let short = Input::Arrays {
             positions: &positions[..7],
@@ -230,7 +235,7 @@ mod tests {
         };
         let bad = bind(
             short,
-            &m.joints,
+            &joints,
             &Options {
                 bones: BoneNames::Canonical,
                 ..options.clone()

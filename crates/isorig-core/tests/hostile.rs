@@ -16,7 +16,7 @@ fn mannequin_obj() -> String {
         .to_obj()
 }
 
-fn joints(bytes: &[u8]) -> Vec<[f32; 3]> {
+fn joints(bytes: &[u8]) -> Vec<[f64; 3]> {
     let options = Options {
         keep_debug: false,
         ..Options::default()
@@ -272,6 +272,90 @@ fn a_mesh_far_from_its_origin_keeps_its_shape() {
     // In the file's frame, as `parse_obj` gives it, single precision rounds.
     let rounded = parse_obj(text.as_bytes(), LoadLimits::default()).unwrap();
     assert!(rounded.positions.iter().all(|p| p.x.fract() == 0.0));
+}
+
+/// `mesh` as OBJ text with every vertex moved by `offset`, in double precision.
+fn offset_obj(mesh: &isorig_core::TriMesh, offset: DVec3) -> String {
+    let mut text = String::new();
+    for p in &mesh.positions {
+        let q = p.as_dvec3() + offset;
+        text += &format!("v {} {} {}\n", q.x, q.y, q.z);
+    }
+    for t in &mesh.triangles {
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    text
+}
+
+#[test]
+fn far_from_the_origin_every_output_comes_back_moved() {
+    // At 1e7 single precision spaces values 1 unit apart, more than the
+    // mannequin's height: joints rounded there would land on whole units.
+    let offset = DVec3::new(1e7, -1e7, 1e7);
+    let m = mannequin::build(&Pose::named(PoseName::T), 0.03);
+    let height = m.height as f64;
+    let (near_obj, far_obj) = (
+        offset_obj(&m.mesh, DVec3::ZERO),
+        offset_obj(&m.mesh, offset),
+    );
+    let options = Options {
+        keep_debug: true,
+        ..Options::default()
+    };
+    let near = isorig_core::extract(Input::Obj(near_obj.as_bytes()), &options).unwrap();
+    let far = isorig_core::extract(Input::Obj(far_obj.as_bytes()), &options).unwrap();
+    // The skeleton file: each joint where the unmoved one is, plus the
+    // offset, to 0.05 % of the height (measured: 0.008 %, at the shoulders;
+    // the re-centred mesh rounds differently from the unmoved one).
+    for (a, b) in near.skeleton.joints.iter().zip(&far.skeleton.joints) {
+        let moved = DVec3::from_array(a.position) + offset;
+        let off = (DVec3::from_array(b.position) - moved).length();
+        assert!(off < 5e-4 * height, "{}: {off} units off", a.name);
+    }
+    let json: serde_json::Value = serde_json::from_str(&far.skeleton.to_json()).unwrap();
+    let x = json["joints"][0]["position"][0].as_f64().unwrap();
+    assert!((x - (near.skeleton.joints[0].position[0] + offset.x)).abs() < 1e-3 * height);
+    let head = DVec3::from_array(far.skeleton.features.head);
+    assert!(
+        (head - DVec3::from_array(near.skeleton.features.head) - offset).length() < 1e-3 * height
+    );
+    // The debug dump, in single precision: within the spacing there (1 unit).
+    let (dn, df) = (near.debug.unwrap(), far.debug.unwrap());
+    let (cn, cf) = (&dn.centrelines[0].1, &df.centrelines[0].1);
+    assert_eq!(cn.len(), cf.len());
+    for (a, b) in cn.iter().zip(cf) {
+        let moved = glam::Vec3::from_array(*a).as_dvec3() + offset;
+        assert!((glam::Vec3::from_array(*b).as_dvec3() - moved).length() < 2.0);
+    }
+    // The GLB: the mesh in its re-centred frame, the root joint carrying the
+    // origin in double precision; binding the far skeleton's own joints gives
+    // the rig's weights.
+    let rig_options = Options {
+        skin: isorig_core::skin::SkinOptions {
+            resolution: 48,
+            ..Default::default()
+        },
+        ..Options::default()
+    };
+    let near_rig = isorig_core::rig(Input::Obj(near_obj.as_bytes()), &rig_options).unwrap();
+    let far_rig = isorig_core::rig(Input::Obj(far_obj.as_bytes()), &rig_options).unwrap();
+    assert_eq!(near_rig.mesh.origin, DVec3::ZERO);
+    for (a, b) in near_rig.mesh.positions.iter().zip(&far_rig.mesh.positions) {
+        let back = b.as_dvec3() + far_rig.mesh.origin;
+        assert!((back - a.as_dvec3() - offset).length() < 1e-6 * height);
+    }
+    let root = |glb: &[u8]| {
+        let (json, _) = isorig_core::gltf::parse_glb(glb).unwrap();
+        let t = &json["nodes"][1]["translation"];
+        DVec3::from_array([0, 1, 2].map(|k| t[k].as_f64().unwrap()))
+    };
+    let off = (root(&far_rig.glb) - root(&near_rig.glb) - offset).length();
+    assert!(off < 1e-3 * height, "the GLB root is {off} units off");
+    let joints: [DVec3; 22] =
+        std::array::from_fn(|k| DVec3::from_array(far_rig.skeleton.joints[k].position));
+    let bound = isorig_core::bind(Input::Obj(far_obj.as_bytes()), &joints, &rig_options).unwrap();
+    assert_eq!(bound.skin.joints, far_rig.skin.joints);
+    assert!((root(&bound.glb) - root(&far_rig.glb)).length() < 1e-9 * offset.length());
 }
 
 #[test]

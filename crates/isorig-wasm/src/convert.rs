@@ -79,7 +79,8 @@ fn whole(what: &str, value: f64) -> Result<usize, String> {
 /// Everything the page needs from one extraction, flattened.
 #[derive(Debug, Clone, Default)]
 pub struct Flat {
-    /// xyz per joint, [`JOINT_NAMES`] order (66 floats).
+    /// xyz per joint, [`JOINT_NAMES`] order (66 floats), for drawing: single
+    /// precision (the skeleton file has them in double).
     pub joints: Vec<f32>,
     /// Index of each joint's parent in [`JOINT_NAMES`], -1 for the root.
     pub parents: Vec<i32>,
@@ -132,7 +133,7 @@ pub fn flatten(extraction: &Extraction) -> Flat {
     let joints = skeleton
         .joints
         .iter()
-        .flat_map(|j| j.position)
+        .flat_map(|j| j.position.map(|x| x as f32))
         .collect::<Vec<f32>>();
     let parents = JOINT_PARENTS
         .iter()
@@ -145,7 +146,7 @@ pub fn flatten(extraction: &Extraction) -> Flat {
     let features = [f.head, f.hand_l, f.hand_r, f.foot_l, f.foot_r]
         .iter()
         .flatten()
-        .copied()
+        .map(|&x| x as f32)
         .collect();
     let mut flat = Flat {
         joints,

@@ -525,13 +525,14 @@ pub fn rig_arrays(
 }
 
 /// Bind an OBJ to the given joints (no extraction: an edited skeleton) and
-/// return the rigged GLB (Uint8Array). `joints`: Float32Array(66), xyz per
-/// joint in `joint_names()` order, the OBJ's frame and units. `bones` as for
+/// return the rigged GLB (Uint8Array). `joints`: 66 numbers (a Float32Array
+/// or Float64Array), xyz per joint in `joint_names()` order, the OBJ's frame
+/// and units. `bones` as for
 /// [`rig_glb`]; the extra Mixamo/VRM joints are placed from these.
 #[wasm_bindgen]
 pub fn rig_with_joints(
     bytes: &[u8],
-    joints: &[f32],
+    joints: &[f64],
     bones: Option<String>,
 ) -> Result<Vec<u8>, JsError> {
     let options = Options {
@@ -549,7 +550,7 @@ pub fn rig_with_joints(
 pub fn rig_arrays_with_joints(
     positions: &[f32],
     indices: &[u32],
-    joints: &[f32],
+    joints: &[f64],
     bones: Option<String>,
 ) -> Result<Vec<u8>, JsError> {
     let options = Options {

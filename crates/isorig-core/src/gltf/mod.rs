@@ -8,6 +8,11 @@
 //!   skinned mesh); nodes 1.. are the joints, parents first, each translated
 //!   from its parent and not rotated, so every joint's bind matrix is a pure
 //!   translation and its inverse bind matrix is the opposite translation;
+//! - a mesh that was re-centred because it lay far from its origin
+//!   ([`ExportMesh::origin`]) keeps its vertices, joints and inverse bind
+//!   matrices in the re-centred frame, in single precision, and the root
+//!   joint's translation (JSON, double precision) carries the origin: the
+//!   skinned mesh lands where the input had it, with no precision lost;
 //! - one primitive with `POSITION` (with min/max), `NORMAL` (area-weighted,
 //!   smooth across UV seams), `TEXCOORD_0` when the OBJ has `vt`, `JOINTS_0`
 //!   (unsigned byte, or short past 256 joints), `WEIGHTS_0` (float) and
@@ -38,7 +43,7 @@ use crate::input::{LoadedMesh, TexCoords};
 use crate::mesh::FastMap;
 use crate::skin::{Rig, SkinWeights};
 use crate::Error;
-use glam::{Mat4, Vec3};
+use glam::{DVec3, Mat4, Vec3};
 use serde_json::{json, Map, Value};
 
 /// The mesh as exported: the input's vertices in the input's order, plus the
@@ -54,6 +59,10 @@ pub struct ExportMesh {
     /// The input vertex each exported vertex comes from (`i` for the first
     /// `input_positions.len()`).
     pub source: Vec<u32>,
+    /// Where the input's frame has its origin in the frame of `positions`
+    /// ([`LoadedMesh::origin`]): a position `p` here is `origin + p` in the
+    /// input.
+    pub origin: DVec3,
 }
 
 /// Build the exported mesh from a loaded OBJ (and its texture coordinates, as
@@ -68,6 +77,7 @@ pub fn export_mesh(loaded: &LoadedMesh, uvs: Option<&TexCoords>) -> ExportMesh {
         uvs: None,
         triangles: Vec::with_capacity(loaded.input_triangles.len()),
         source: (0..n as u32).collect(),
+        origin: loaded.origin,
     };
     match uvs {
         None => {
@@ -216,7 +226,7 @@ pub fn write_glb(
     let attributes = vertex_attributes(&mut bin, mesh, skin, rig.joints.len());
     let indices = index_accessor(&mut bin, mesh);
     let inverse_bind = inverse_bind_accessor(&mut bin, rig);
-    let nodes = nodes(rig, name);
+    let nodes = nodes(rig, name, mesh.origin);
     let joint_count = rig.joints.len();
     let gltf = json!({
         "asset": {
@@ -417,8 +427,8 @@ fn inverse_bind_accessor(bin: &mut Bin, rig: &Rig) -> usize {
 }
 
 /// Nodes: the mesh, then the joints (node 1 + joint index), each translated
-/// from its parent.
-fn nodes(rig: &Rig, name: &str) -> Vec<Value> {
+/// from its parent; the root from `origin`, in double precision.
+fn nodes(rig: &Rig, name: &str, origin: DVec3) -> Vec<Value> {
     let mut nodes = vec![json!({ "name": name, "mesh": 0, "skin": 0 })];
     for (k, j) in rig.joints.iter().enumerate() {
         let local = match j.parent {
@@ -434,7 +444,11 @@ fn nodes(rig: &Rig, name: &str) -> Vec<Value> {
             .collect();
         let mut node = Map::new();
         node.insert("name".into(), json!(j.name));
-        node.insert("translation".into(), json!(local.to_array()));
+        let translation = match (j.parent, origin == DVec3::ZERO) {
+            (None, false) => json!(crate::input::in_input_frame(local, origin)),
+            _ => json!(local.to_array()),
+        };
+        node.insert("translation".into(), translation);
         if !children.is_empty() {
             node.insert("children".into(), json!(children));
         }

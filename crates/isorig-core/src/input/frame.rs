@@ -4,7 +4,7 @@
 //! compute in is refused with its size.
 
 use crate::Error;
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 
 /// Seam duplicates closer than this share of the bounding box diagonal are
 /// welded (see [`super::clean`]).
@@ -36,6 +36,25 @@ pub(super) fn origin_for(lo: DVec3, hi: DVec3) -> DVec3 {
     } else {
         DVec3::ZERO
     }
+}
+
+/// A position of the stages (single precision, re-centred on `origin`) in
+/// the input's frame, in double precision. With no re-centring each value is
+/// the shortest decimal that reads back as the single-precision one, so a
+/// file written from it shows `0.1`, not `0.10000000149011612`.
+pub fn in_input_frame(p: Vec3, origin: DVec3) -> [f64; 3] {
+    let shortest = |x: f32| x.to_string().parse::<f64>().unwrap_or(x as f64);
+    [
+        origin.x + shortest(p.x),
+        origin.y + shortest(p.y),
+        origin.z + shortest(p.z),
+    ]
+}
+
+/// A position in the input's frame (double precision) in the frame of the
+/// stages, re-centred on `origin`.
+pub fn in_mesh_frame(p: DVec3, origin: DVec3) -> Vec3 {
+    (p - origin).as_vec3()
 }
 
 /// Refuse a mesh whose bounding box diagonal is outside [`MIN_SIZE`],

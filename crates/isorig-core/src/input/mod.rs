@@ -14,7 +14,7 @@ mod frame;
 mod lines;
 mod obj;
 
-pub use frame::{MAX_SIZE, MIN_SIZE};
+pub use frame::{in_input_frame, in_mesh_frame, MAX_SIZE, MIN_SIZE};
 
 pub use obj::{parse_obj, parse_obj_with_uvs, TexCoords};
 

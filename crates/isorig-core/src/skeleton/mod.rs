@@ -13,7 +13,8 @@ mod proportions;
 pub use assemble::{assemble, Assembled, BodyParts};
 pub use proportions::{disproportion, implausible, proportion_warnings};
 
-use glam::Vec3;
+use crate::input::{in_input_frame, in_mesh_frame};
+use glam::{DVec3, Vec3};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -79,11 +80,13 @@ pub fn joint_index(name: &str) -> Option<usize> {
 pub struct Joint {
     pub name: &'static str,
     pub parent: Option<&'static str>,
-    /// In the input's frame and units.
-    pub position: [f32; 3],
+    /// In the input's frame and units, in double precision (a mesh far from
+    /// its origin is rigged re-centred and moved back here).
+    pub position: [f64; 3],
 }
 
-/// The five extremities found on the surface, in the input's frame.
+/// The five extremities found on the surface, in the frame of the mesh the
+/// stages see (re-centred on [`crate::input::LoadedMesh::origin`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Features {
     pub head: [f32; 3],
@@ -91,6 +94,29 @@ pub struct Features {
     pub hand_r: [f32; 3],
     pub foot_l: [f32; 3],
     pub foot_r: [f32; 3],
+}
+
+/// The five extremities in the input's frame, as the skeleton file has them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Extremities {
+    pub head: [f64; 3],
+    pub hand_l: [f64; 3],
+    pub hand_r: [f64; 3],
+    pub foot_l: [f64; 3],
+    pub foot_r: [f64; 3],
+}
+
+impl Extremities {
+    fn of(f: &Features, origin: DVec3) -> Extremities {
+        let at = |p: [f32; 3]| in_input_frame(Vec3::from_array(p), origin);
+        Extremities {
+            head: at(f.head),
+            hand_l: at(f.hand_l),
+            hand_r: at(f.hand_r),
+            foot_l: at(f.foot_l),
+            foot_r: at(f.foot_r),
+        }
+    }
 }
 
 /// The skeleton file of the bench protocol (`format: isorig-skeleton`,
@@ -101,7 +127,7 @@ pub struct Skeleton {
     pub version: u32,
     pub units: &'static str,
     pub joints: Vec<Joint>,
-    pub features: Features,
+    pub features: Extremities,
     /// How sure the tool is of the skeleton and of each joint (see [`confidence`]).
     pub confidence: confidence::Confidence,
     /// Things that went less than well but did not stop the extraction.
@@ -113,6 +139,16 @@ pub struct Skeleton {
 impl Skeleton {
     /// Build from joint positions in [`JOINT_NAMES`] order.
     pub fn from_positions(positions: &[Vec3; 22], features: Features) -> Skeleton {
+        Skeleton::from_positions_at(positions, features, DVec3::ZERO)
+    }
+
+    /// Build from joint positions and extremities in the frame of a mesh
+    /// re-centred on `origin`: the skeleton holds them in the input's frame.
+    pub fn from_positions_at(
+        positions: &[Vec3; 22],
+        features: Features,
+        origin: DVec3,
+    ) -> Skeleton {
         let joints = JOINT_NAMES
             .iter()
             .zip(JOINT_PARENTS.iter())
@@ -120,7 +156,7 @@ impl Skeleton {
             .map(|((name, parent), p)| Joint {
                 name,
                 parent: *parent,
-                position: p.to_array(),
+                position: in_input_frame(*p, origin),
             })
             .collect();
         Skeleton {
@@ -128,18 +164,29 @@ impl Skeleton {
             version: 2,
             units: "same as the input",
             joints,
-            features,
+            features: Extremities::of(&features, origin),
             confidence: confidence::assess(&confidence::Evidence::of_joints(*positions)).confidence,
             warnings: Vec::new(),
             timings_ms: BTreeMap::new(),
         }
     }
 
+    /// A joint's position in the input's frame, rounded to single precision.
     pub fn joint(&self, name: &str) -> Option<Vec3> {
+        self.joint_at(name, DVec3::ZERO)
+    }
+
+    /// A joint's position in the input's frame, in double precision.
+    pub fn joint_f64(&self, name: &str) -> Option<DVec3> {
         self.joints
             .iter()
             .find(|j| j.name == name)
-            .map(|j| Vec3::from_array(j.position))
+            .map(|j| DVec3::from_array(j.position))
+    }
+
+    /// A joint's position in the frame of a mesh re-centred on `origin`.
+    pub fn joint_at(&self, name: &str, origin: DVec3) -> Option<Vec3> {
+        self.joint_f64(name).map(|p| in_mesh_frame(p, origin))
     }
 
     pub fn to_json(&self) -> String {
