@@ -1022,6 +1022,20 @@ fn isorig_rig_writes_a_valid_glb_beside_the_input() {
     let out = isorig(&["rig".as_ref(), uv_input.as_os_str(), "-q".as_ref()], None);
     assert!(out.status.success());
     files.push(dir.join("man_uv.glb"));
+    // Far from the origin: re-centred, the root joint carrying the origin.
+    let far_input = dir.join("man_far.obj");
+    let mut far = String::new();
+    for p in &m.mesh.positions {
+        let [x, y, z] = p.to_array().map(|c| c as f64 + 1e7);
+        far += &format!("v {x} {y} {z}\n");
+    }
+    for t in &m.mesh.triangles {
+        far += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    fs::write(&far_input, far).unwrap();
+    let out = isorig(&["rig".as_ref(), far_input.as_os_str(), "-q".as_ref()], None);
+    assert!(out.status.success());
+    files.push(dir.join("man_far.glb"));
 
     match validate(&files) {
         None => println!(
