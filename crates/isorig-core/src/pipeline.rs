@@ -166,6 +166,9 @@ fn extract_loaded(
     if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
         skeleton.warnings.push(warning);
     }
+    skeleton
+        .warnings
+        .extend(loaded.left_out.as_ref().map(|l| l.warning()));
     let assessment = confidence::assess(&Evidence::of(&assembled, &limbs));
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());

@@ -87,3 +87,83 @@ fn a_second_figure_in_the_file_is_left_out_with_a_warning() {
         .iter()
         .all(|w| !w.contains("not connected")));
 }
+
+/// The mannequin standing on a flat ground quad `side` times its height
+/// across, `gap` below its lowest point (two triangles, facing up).
+fn on_ground(m: &mannequin::Mannequin, side: f32, gap: f32) -> isorig_core::TriMesh {
+    let mut mesh = m.mesh.clone();
+    let (lo, hi) = mesh.bounds();
+    let centre = (lo + hi) * 0.5;
+    let half = 0.5 * side * m.height;
+    let y = lo.y - gap;
+    let base = mesh.positions.len() as u32;
+    for (dx, dz) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+        mesh.positions
+            .push(Vec3::new(centre.x + dx * half, y, centre.z + dz * half));
+    }
+    mesh.triangles
+        .extend([[0, 2, 1], [0, 3, 2]].map(|t| t.map(|v| v + base)));
+    mesh
+}
+
+/// The ground outranks the figure by area; flat, it is not taken for the
+/// main piece: the figure is rigged as if alone, and the ground left out with
+/// a warning that says what it was.
+#[test]
+fn a_figure_on_a_large_ground_quad_is_rigged_and_the_ground_left_out() {
+    let m = mannequin::build(&Pose::named(PoseName::A), 0.02);
+    let alone = extract(&m.mesh, &Options::default()).unwrap();
+    for (side, gap) in [(6.0, 0.0), (6.0, 0.01), (20.0, 0.0)] {
+        let mesh = on_ground(&m, side, gap);
+        let result = extract(&mesh, &Options::default())
+            .unwrap_or_else(|e| panic!("ground {side} x height, {gap} below: {e}"));
+        for name in JOINT_NAMES {
+            let moved = alone
+                .skeleton
+                .joint(name)
+                .unwrap()
+                .distance(result.skeleton.joint(name).unwrap());
+            assert!(
+                moved < 1e-4 * m.height,
+                "on a ground {side} x height, {gap} below: {name} moved by {moved}"
+            );
+        }
+        let warnings = &result.skeleton.warnings;
+        assert!(
+            warnings.iter().any(
+                |w| w.contains("1 flat piece larger than the figure") && w.contains("left out")
+            ),
+            "{warnings:?}"
+        );
+        assert!(
+            warnings.iter().all(|w| !w.contains("doubtful")),
+            "{warnings:?}"
+        );
+    }
+    // Rigged, the ground is exported with its own normal, facing up.
+    let mesh = on_ground(&m, 6.0, 0.0);
+    let positions: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
+    let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+    let options = Options {
+        skin: isorig_core::skin::SkinOptions {
+            resolution: 48,
+            ..Default::default()
+        },
+        ..Options::default()
+    };
+    let arrays = isorig_core::Input::Arrays {
+        positions: &positions,
+        indices: &indices,
+    };
+    let rigged = isorig_core::rig(arrays, &options).unwrap();
+    let n = rigged.mesh.normals.len();
+    assert!(rigged.mesh.normals[n - 4..].iter().all(|v| v.y > 0.999));
+    // A flat piece smaller than the figure (a hair card, a badge) stays.
+    let small = on_ground(&m, 0.2, 0.0);
+    let result = extract(&small, &Options::default()).unwrap();
+    assert!(result
+        .skeleton
+        .warnings
+        .iter()
+        .all(|w| !w.contains("flat piece")));
+}

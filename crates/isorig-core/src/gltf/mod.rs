@@ -134,12 +134,27 @@ pub fn export_mesh(loaded: &LoadedMesh, uvs: Option<&TexCoords>) -> ExportMesh {
             acc[v as usize] += n;
         }
     }
+    // Flat pieces left out of the welded mesh take their own triangles' normal.
+    let mut own: FastMap<u32, Vec3> = FastMap::default();
+    if let Some(left_out) = &loaded.left_out {
+        own.extend(left_out.input_vertices.iter().map(|&v| (v, Vec3::ZERO)));
+        for t in &loaded.input_triangles {
+            if own.contains_key(&t[0]) {
+                let [a, b, c] = t.map(|v| loaded.input_positions[v as usize]);
+                let n = (b - a).cross(c - a);
+                for v in t {
+                    *own.entry(*v).or_default() += n;
+                }
+            }
+        }
+    }
     out.normals = out
         .source
         .iter()
         .map(|&s| {
             let w = loaded.welded_from_input[s as usize] as usize;
-            acc.get(w)
+            own.get(&s)
+                .or(acc.get(w))
                 .and_then(|n| n.try_normalize())
                 .unwrap_or(Vec3::Y)
         })

@@ -13,10 +13,12 @@ use glam::{DVec3, Vec3};
 mod frame;
 mod lines;
 mod obj;
+mod sheets;
 
 pub use frame::{in_input_frame, in_mesh_frame, MAX_SIZE, MIN_SIZE};
 
 pub use obj::{parse_obj, parse_obj_with_uvs, TexCoords};
+pub use sheets::LeftOut;
 
 /// What to rig: the bytes of an OBJ file, or a mesh as a renderer holds it.
 #[derive(Debug, Clone, Copy)]
@@ -103,6 +105,9 @@ pub struct LoadedMesh {
     /// are re-centred on its bounding box and a position `p` here is
     /// `origin + p` in the input.
     pub origin: DVec3,
+    /// Flat pieces larger than the figure (a ground, a backdrop), left out of
+    /// `mesh`: their input vertices map to one vertex of the figure.
+    pub left_out: Option<LeftOut>,
 }
 
 /// Parse, weld and analyse a mesh.
@@ -184,8 +189,15 @@ fn clean_at(mut input: TriMesh, origin: DVec3) -> Result<LoadedMesh, Error> {
     if welded.triangles.is_empty() {
         return Err(Error::NoFaces);
     }
-    let mesh = drop_unused_vertices(welded, &mut welded_from_input);
-    let (component, component_area) = mesh.components_by_area();
+    let mut mesh = drop_unused_vertices(welded, &mut welded_from_input);
+    let (mut component, mut component_area) = mesh.components_by_area();
+    let left_out =
+        sheets::without_large_sheets(&mesh, &component, &component_area, &mut welded_from_input)
+            .map(|(figure, left_out)| {
+                mesh = figure;
+                (component, component_area) = mesh.components_by_area();
+                left_out
+            });
     Ok(LoadedMesh {
         input_positions: input.positions,
         input_triangles: input.triangles,
@@ -196,6 +208,7 @@ fn clean_at(mut input: TriMesh, origin: DVec3) -> Result<LoadedMesh, Error> {
         main_filled: std::cell::OnceCell::new(),
         mesh_filled: std::cell::OnceCell::new(),
         origin: origin + shift,
+        left_out,
     })
 }
 

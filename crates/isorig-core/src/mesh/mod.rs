@@ -25,7 +25,10 @@ pub(crate) use clean::drop_unused_vertices;
 pub use clean::weld;
 pub use cluster::cluster_vertices;
 pub use hash::{FastHasher, FastMap, FastSet};
-pub use pieces::{largest_group_share, link_apart, proximity_bridges, seams, tree_of_pieces};
+pub use pieces::{
+    largest_group_share, link_apart, proximity_bridges, seams, sheets, tree_of_pieces,
+    SHEET_THICKNESS,
+};
 pub(crate) use topology::edge;
 pub use topology::{Shape, Topology};
 pub(crate) use union_find::find_root;

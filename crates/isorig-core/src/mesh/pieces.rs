@@ -2,7 +2,7 @@
 //! links across small gaps, and the tree that cuts the loops pieces close.
 
 use super::{find_root, frame::symmetric_eigenvectors, FastMap, FastSet, TriMesh};
-use glam::{DMat3, Vec3};
+use glam::{DMat3, DVec3, Vec3};
 
 /// Edges that join separate pieces of a mesh (`component` labels each vertex's piece).
 ///
@@ -109,6 +109,47 @@ pub fn seams(mesh: &TriMesh, component: &[u32], radius: f32) -> Vec<(u32, u32)> 
     };
     near.into_iter()
         .filter(|&(a, b)| joined(component[a as usize], component[b as usize]))
+        .collect()
+}
+
+/// A piece is a sheet when its extent along its thinnest principal axis is
+/// less than this share of its extent along its longest. The mannequin
+/// standing, sitting or lying measures 0.1 to 0.2, a ground quad 0, a floor
+/// slab 5 cm thick and six heights wide 0.005.
+pub const SHEET_THICKNESS: f32 = 0.02;
+
+/// Which of the `pieces` pieces (`component` labels each vertex's) are
+/// sheets: flat, with no thickness to hold a skeleton (a ground, a backdrop).
+pub fn sheets(positions: &[Vec3], component: &[u32], pieces: usize) -> Vec<bool> {
+    let mut sum = vec![DVec3::ZERO; pieces];
+    let mut count = vec![0usize; pieces];
+    for (p, &c) in positions.iter().zip(component) {
+        sum[c as usize] += p.as_dvec3();
+        count[c as usize] += 1;
+    }
+    let centre: Vec<DVec3> = (0..pieces)
+        .map(|k| sum[k] / count[k].max(1) as f64)
+        .collect();
+    let mut cov = vec![DMat3::ZERO; pieces];
+    for (p, &c) in positions.iter().zip(component) {
+        let d = p.as_dvec3() - centre[c as usize];
+        cov[c as usize] += DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+    }
+    let axes: Vec<DMat3> = cov.into_iter().map(symmetric_eigenvectors).collect();
+    let mut lo = vec![DVec3::INFINITY; pieces];
+    let mut hi = vec![DVec3::NEG_INFINITY; pieces];
+    for (p, &c) in positions.iter().zip(component) {
+        let k = c as usize;
+        let t = axes[k].transpose() * (p.as_dvec3() - centre[k]);
+        lo[k] = lo[k].min(t);
+        hi[k] = hi[k].max(t);
+    }
+    (0..pieces)
+        .map(|k| {
+            let span = hi[k] - lo[k];
+            span.max_element() > 0.0
+                && span.min_element() < SHEET_THICKNESS as f64 * span.max_element()
+        })
         .collect()
 }
 
