@@ -1033,7 +1033,10 @@ fn isorig_rig_writes_a_valid_glb_beside_the_input() {
         far += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
     }
     fs::write(&far_input, far).unwrap();
-    let out = isorig(&["rig".as_ref(), far_input.as_os_str(), "-q".as_ref()], None);
+    let out = isorig(
+        &["rig".as_ref(), far_input.as_os_str(), "-q".as_ref()],
+        None,
+    );
     assert!(out.status.success());
     files.push(dir.join("man_far.glb"));
 
