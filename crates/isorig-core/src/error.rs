@@ -57,6 +57,7 @@ impl fmt::Display for Error {
                 f,
                 "the mesh has no volume to rig: the solid proxy came out empty (the mesh is open wide enough to let the outside in, or thinner than a voxel)"
             ),
+            Error::NotHuman(why @ Refusal::SeparateFigures(_)) => write!(f, "{why}"),
             Error::NotHuman(why) => write!(f, "this does not look like a human figure: {why}"),
             Error::BadOption(why) => write!(f, "bad option: {why}"),
         }
@@ -99,6 +100,9 @@ pub enum Refusal {
     /// The pieces lie apart: the largest group that touches holds this share
     /// of the surface.
     PiecesApart { pieces: usize, held: f32 },
+    /// The file holds this many separate figures of similar size (groups of
+    /// pieces lying apart, each about as large as the largest).
+    SeparateFigures(usize),
     /// A surface tried only cut open had no loop that could be cut.
     NoLoopCut,
     /// No surface showed an extremity.
@@ -176,6 +180,10 @@ impl fmt::Display for Refusal {
                 f,
                 "its {pieces} pieces lie apart: the largest group of them that touch holds {:.0} % of its surface",
                 100.0 * held
+            ),
+            Refusal::SeparateFigures(count) => write!(
+                f,
+                "the file holds {count} separate figures of similar size; rig one at a time"
             ),
             Refusal::NoLoopCut => write!(f, "no loop could be cut"),
             Refusal::NoExtremities => write!(f, "no extremities were found"),

@@ -143,6 +143,7 @@ fn extract_loaded(
     clock: Clock,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Extraction, Error> {
+    loaded.one_figure()?;
     let mut stages = StageClock::start(clock);
     let rules = Rules::of(options);
     let search = Search::new(surfaces::plan(loaded, options));

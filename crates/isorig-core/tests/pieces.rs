@@ -9,7 +9,7 @@ use common::{errors, extract, transformed, worst, LIMB};
 use glam::{Mat3, Quat, Vec3};
 use isorig_core::mannequin::{self, Pose, PoseName};
 use isorig_core::skeleton::JOINT_NAMES;
-use isorig_core::Options;
+use isorig_core::{Error, Options, Refusal, TriMesh};
 
 #[test]
 fn a_figure_in_pieces_moves_with_a_rigid_motion_too() {
@@ -44,48 +44,98 @@ fn a_figure_made_of_separate_pieces_still_gets_a_skeleton() {
     }
 }
 
-/// Two figures in one file: the first is rigged, and the skeleton says that
-/// half the surface was left out rather than dropping it silently.
+/// `mesh` with copies of `other` added, each moved by one of `offsets`.
+fn with_copies(mesh: &TriMesh, other: &TriMesh, offsets: &[Vec3]) -> TriMesh {
+    let mut out = mesh.clone();
+    for offset in offsets {
+        let base = out.positions.len() as u32;
+        out.positions
+            .extend(other.positions.iter().map(|p| *p + *offset));
+        out.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|v| v + base)));
+    }
+    out
+}
+
+/// Two or three figures side by side in one file are refused: rigging one
+/// would leave the others out, and which is meant is the user's to say.
 #[test]
-fn a_second_figure_in_the_file_is_left_out_with_a_warning() {
+fn separate_figures_of_similar_size_are_refused() {
     let m = mannequin::build(&Pose::named(PoseName::A), 0.02);
-    let mut both = m.mesh.clone();
-    let base = both.positions.len() as u32;
-    both.positions.extend(
-        m.mesh
-            .positions
-            .iter()
-            .map(|p| *p + Vec3::new(2.5, 0.0, 0.0)),
-    );
-    both.triangles
-        .extend(m.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
-    let result = extract(&both, &Options::default()).expect("one figure is rigged");
-    let e = errors(&m, &result, &|p| p, 1.0);
-    let (_, limbs) = worst(&e, &LIMB);
-    let (_, other) = {
-        let shifted = |p: Vec3| p + Vec3::new(2.5, 0.0, 0.0);
-        worst(&errors(&m, &result, &shifted, 1.0), &LIMB)
-    };
-    assert!(
-        limbs < 3.0 || other < 3.0,
-        "one of the two figures is rigged"
-    );
-    assert!(
-        result
-            .skeleton
-            .warnings
-            .iter()
-            .any(|w| w.contains("50 % of the surface is not connected")),
-        "{:?}",
-        result.skeleton.warnings
-    );
-    // One figure alone has no such warning.
+    let other = mannequin::build(&Pose::named(PoseName::T), 0.02);
+    let seated = mannequin::build(&Pose::named(PoseName::Sitting), 0.02);
+    let step = Vec3::new(2.5, 0.0, 0.0);
+    for (offsets, count) in [(vec![step], 2), (vec![step, -step], 3)] {
+        let mesh = with_copies(&m.mesh, &other.mesh, &offsets);
+        let error = extract(&mesh, &Options::default()).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            format!("the file holds {count} separate figures of similar size; rig one at a time")
+        );
+    }
+    // Seated beside one in the T pose, the smallest of the poses beside the
+    // largest.
+    let mesh = with_copies(&other.mesh, &seated.mesh, &[Vec3::new(-2.5, 0.0, 0.0)]);
+    assert!(matches!(
+        extract(&mesh, &Options::default()),
+        Err(Error::NotHuman(Refusal::SeparateFigures(2)))
+    ));
+    // Side by side in depth, nearer: boxes apart still.
+    let mesh = with_copies(&m.mesh, &m.mesh, &[Vec3::new(0.0, 0.0, 1.0)]);
+    assert!(matches!(
+        extract(&mesh, &Options::default()),
+        Err(Error::NotHuman(Refusal::SeparateFigures(2)))
+    ));
+}
+
+/// A figure with props lying apart, or a much smaller figure beside it, is
+/// rigged: only figures of similar size are refused.
+#[test]
+fn a_figure_with_small_things_apart_is_rigged() {
+    let m = mannequin::build(&Pose::named(PoseName::A), 0.02);
     let alone = extract(&m.mesh, &Options::default()).unwrap();
-    assert!(alone
-        .skeleton
-        .warnings
-        .iter()
-        .all(|w| !w.contains("not connected")));
+    let cube = |size: f32| {
+        let mut c = TriMesh::default();
+        for k in 0..8 {
+            let bit = |b: u32| if k & (1 << b) == 0 { 0.0 } else { size };
+            c.positions.push(Vec3::new(bit(0), bit(1), bit(2)));
+        }
+        for [a, b, c2, d] in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            c.triangles.push([a, b, c2]);
+            c.triangles.push([a, c2, d]);
+        }
+        c
+    };
+    let props = with_copies(
+        &with_copies(&m.mesh, &cube(0.3), &[Vec3::new(1.2, 0.0, 0.0)]),
+        &cube(0.1),
+        &[Vec3::new(-1.0, 0.0, 0.5)],
+    );
+    let result = extract(&props, &Options::default()).expect("props apart are rigged");
+    for name in JOINT_NAMES {
+        let moved = alone
+            .skeleton
+            .joint(name)
+            .unwrap()
+            .distance(result.skeleton.joint(name).unwrap());
+        assert!(moved < 0.01 * m.height, "{name} moved by {moved}");
+    }
+    // A figure a third as tall (a ninth of the area) beside it.
+    let small: TriMesh = TriMesh {
+        positions: m.mesh.positions.iter().map(|p| *p / 3.0).collect(),
+        triangles: m.mesh.triangles.clone(),
+    };
+    let both = with_copies(&m.mesh, &small, &[Vec3::new(1.5, 0.0, 0.0)]);
+    let result = extract(&both, &Options::default()).expect("a small figure beside is not similar");
+    let (name, limb) = worst(&errors(&m, &result, &|p| p, 1.0), &LIMB);
+    assert!(limb < 3.0, "{name} is {limb:.2} % of height off");
 }
 
 /// The mannequin standing on a flat ground quad `side` times its height

@@ -110,6 +110,18 @@ pub struct LoadedMesh {
     pub left_out: Option<LeftOut>,
 }
 
+impl LoadedMesh {
+    /// Refuse a file that holds two or more separate figures of similar size
+    /// (see [`crate::mesh::similar_figures`]): rigging the largest would
+    /// leave the others out, and which one is meant is the user's to say.
+    pub fn one_figure(&self) -> Result<(), Error> {
+        match crate::mesh::similar_figures(&self.mesh, &self.component, &self.component_area) {
+            n if n >= 2 => Err(Error::NotHuman(crate::Refusal::SeparateFigures(n))),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Parse, weld and analyse a mesh.
 pub fn load_obj(bytes: &[u8], limits: LoadLimits) -> Result<LoadedMesh, Error> {
     let obj = obj::read_obj(bytes, limits, false)?;

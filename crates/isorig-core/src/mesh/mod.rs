@@ -26,8 +26,8 @@ pub use clean::weld;
 pub use cluster::cluster_vertices;
 pub use hash::{FastHasher, FastMap, FastSet};
 pub use pieces::{
-    largest_group_share, link_apart, proximity_bridges, seams, sheets, tree_of_pieces,
-    SHEET_THICKNESS,
+    largest_group_share, link_apart, proximity_bridges, seams, sheets, similar_figures,
+    tree_of_pieces, SHEET_THICKNESS, SIMILAR_FIGURE, SIMILAR_SIZE,
 };
 pub(crate) use topology::edge;
 pub use topology::{Shape, Topology};

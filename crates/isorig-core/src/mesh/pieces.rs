@@ -153,6 +153,82 @@ pub fn sheets(positions: &[Vec3], component: &[u32], pieces: usize) -> Vec<bool>
         .collect()
 }
 
+/// Groups of pieces whose boxes come within this share of the whole mesh's
+/// box diagonal of each other are one figure: armour, clothes, eyes and hair
+/// lie on or in the body's box; two figures side by side with a gap of a
+/// quarter of their height between their boxes stay apart.
+const FIGURE_MARGIN: f32 = 0.02;
+
+/// A second group at least this share of the largest's area, and with a box
+/// diagonal within [`SIMILAR_SIZE`] of its (either way), is a figure of similar size,
+/// not a prop: a child beside an adult is about a third to a half of the
+/// area, a sword or a hat under a tenth.
+pub const SIMILAR_FIGURE: f32 = 0.5;
+
+/// See [`SIMILAR_FIGURE`]. The mannequin's poses measure 0.65 (seated
+/// against the T pose) to 1 of each other; a robot of the bench lying in
+/// two halves 1.2 units apart, 0.56 (rigged as before: its larger half, with
+/// the warning that half was left out).
+pub const SIMILAR_SIZE: f32 = 0.6;
+
+/// Pieces below this share of the area are left out of the grouping (crumbs
+/// cannot make a figure, and they keep the pairwise test small).
+const FIGURE_CRUMB: f32 = 1e-3;
+
+/// How many separate groups of pieces (boxes apart, see [`FIGURE_MARGIN`])
+/// are figures of similar size to the largest ([`SIMILAR_FIGURE`]),
+/// counting it: 1 for a figure alone or with props lying apart.
+pub fn similar_figures(mesh: &TriMesh, component: &[u32], piece_area: &[f32]) -> usize {
+    let pieces = piece_area.len();
+    let total: f32 = piece_area.iter().sum();
+    let mut lo = vec![Vec3::INFINITY; pieces];
+    let mut hi = vec![Vec3::NEG_INFINITY; pieces];
+    for (p, &c) in mesh.positions.iter().zip(component) {
+        lo[c as usize] = lo[c as usize].min(*p);
+        hi[c as usize] = hi[c as usize].max(*p);
+    }
+    let (all_lo, all_hi) = mesh.bounds();
+    let margin = FIGURE_MARGIN * (all_hi - all_lo).length();
+    let big: Vec<usize> = (0..pieces)
+        .filter(|&k| piece_area[k] >= FIGURE_CRUMB * total)
+        .collect();
+    let mut parent: Vec<u32> = (0..pieces as u32).collect();
+    for (i, &a) in big.iter().enumerate() {
+        for &b in &big[i + 1..] {
+            let near = (lo[a] - margin).cmple(hi[b]).all() && (lo[b] - margin).cmple(hi[a]).all();
+            if near {
+                let (ra, rb) = (
+                    find_root(&mut parent, a as u32),
+                    find_root(&mut parent, b as u32),
+                );
+                parent[ra as usize] = rb;
+            }
+        }
+    }
+    let mut groups: FastMap<u32, (f32, Vec3, Vec3)> = FastMap::default();
+    for &k in &big {
+        let g = groups.entry(find_root(&mut parent, k as u32)).or_insert((
+            0.0,
+            Vec3::INFINITY,
+            Vec3::NEG_INFINITY,
+        ));
+        g.0 += piece_area[k];
+        g.1 = g.1.min(lo[k]);
+        g.2 = g.2.max(hi[k]);
+    }
+    let groups: Vec<(f32, f32)> = groups
+        .into_values()
+        .map(|(area, lo, hi)| (area, (hi - lo).length()))
+        .collect();
+    let Some(&(area, size)) = groups.iter().max_by(|a, b| a.0.total_cmp(&b.0)) else {
+        return 0;
+    };
+    groups
+        .iter()
+        .filter(|(a, d)| *a >= SIMILAR_FIGURE * area && d.min(size) >= SIMILAR_SIZE * d.max(size))
+        .count()
+}
+
 /// The largest share of the area (`piece_area`: each piece's) that `bridges`
 /// join into one group of pieces.
 pub fn largest_group_share(component: &[u32], piece_area: &[f32], bridges: &[(u32, u32)]) -> f32 {
