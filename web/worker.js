@@ -3,7 +3,8 @@
 // In:  { id, type: 'mannequin', pose, cell, options }
 //      { id, type: 'obj', bytes: ArrayBuffer, options }
 //      { id, type: 'arrays', positions: Float32Array, indices: Uint32Array, options }
-//      (obj: haveMesh true skips parsing the file a second time for display;
+//      (obj: the mesh for display is the one the core read and welded, so a file
+//       three.js would misread shows as it was rigged; haveMesh true leaves it out;
 //       bind: 'canonical' | 'mixamo' | 'vrm' also binds the mesh to the extracted
 //       joints and adds `glb`, the rigged GLB as a Uint8Array)
 //      { id, type: 'bind', bytes: ArrayBuffer (OBJ) | positions + indices, joints: Float32Array(66), bones }
@@ -15,9 +16,6 @@
 import init, {
   extract_arrays, extract_obj, joint_names, mannequin, rig_arrays_with_joints, rig_with_joints,
 } from './pkg/isorig_wasm.js';
-import { BufferAttribute, BufferGeometry } from 'three';
-import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
-import { mergeVertices } from 'three/addons/utils/BufferGeometryUtils.js';
 import { pack, transferables } from './lib/pack.js';
 
 const ready = init();
@@ -46,8 +44,9 @@ self.onmessage = async (event) => {
     } else if (job.type === 'obj') {
       const bytes = new Uint8Array(job.bytes);
       extraction = extract_obj(bytes, job.options, progress);
-      // The core read the file; read it again with three.js for display.
-      if (!job.haveMesh) mesh = objMesh(bytes);
+      if (!job.haveMesh) {
+        mesh = { positions: extraction.mesh_positions, indices: extraction.mesh_indices };
+      }
     } else if (job.type === 'arrays') {
       arrays = job;
       extraction = extract_arrays(job.positions, job.indices, job.options, progress);
@@ -82,30 +81,4 @@ self.onmessage = async (event) => {
 function bind(source, joints, bones) {
   if (source.bytes) return rig_with_joints(new Uint8Array(source.bytes), joints, bones);
   return rig_arrays_with_joints(source.positions, source.indices, joints, bones);
-}
-
-/** OBJ bytes to one indexed triangle mesh (all groups merged) for display. */
-function objMesh(bytes) {
-  const text = new TextDecoder().decode(bytes);
-  const group = new OBJLoader().parse(text);
-  const parts = [];
-  group.traverse((o) => {
-    if (o.isMesh) parts.push(o.geometry.getAttribute('position').array);
-  });
-  const total = parts.reduce((n, p) => n + p.length, 0);
-  const positions = new Float32Array(total);
-  let at = 0;
-  for (const p of parts) {
-    positions.set(p, at);
-    at += p.length;
-  }
-  // OBJLoader un-indexes; weld back for smooth shading.
-  const geometry = new BufferGeometry();
-  geometry.setAttribute('position', new BufferAttribute(positions, 3));
-  const welded = mergeVertices(geometry);
-  const index = welded.getIndex();
-  return {
-    positions: welded.getAttribute('position').array,
-    indices: Uint32Array.from(index.array),
-  };
 }

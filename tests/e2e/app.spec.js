@@ -228,12 +228,11 @@ test('OBJs as exporters write them are rigged as the plain file', async ({ page 
     await expect(page.locator('#model-name')).toHaveText(name);
     await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
     expect(await joints(page), name).toEqual(plain);
-    // The mesh shown is three.js's reading of the file (worker.js), which
-    // ends lines at LF only (a CR-only file is shown without its mesh) and
-    // reads a comment after a face as more corners.
-    const shownAlike = !['cr.obj', 'comments.obj'].includes(name);
-    if (shownAlike) expect(await shownVertices(), name).toEqual(plainSummary.replace('walker.obj', name));
+    // The mesh shown is the one the core read (worker.js), so a CR-only file
+    // or a comment after a face shows as the plain file does.
+    expect(await shownVertices(), name).toEqual(plainSummary.replace('walker.obj', name));
   }
+  expect(plainSummary).toMatch(/[1-9][\d,]* vertices, [1-9][\d,]* triangles/);
   expect(errors).toEqual([]);
 });
 

@@ -140,8 +140,15 @@ describe('isorig-wasm from Node', () => {
       comments: bytes(lines.map((l) => `${l} # note`).join('\n')),
       continued: bytes(lines.map((l) => l.replace(' ', ' \\\n ')).join('\n')),
     };
+    const shown = extract_obj(bytes(text), options, null);
+    expect(shown.mesh_positions.length).toBe(m.positions.length);
+    expect(shown.mesh_indices.length).toBe(m.indices.length);
     for (const [name, file] of Object.entries(variants)) {
-      expect(Array.from(extract_obj(file, options, null).joints), name).toEqual(plain);
+      const read = extract_obj(file, options, null);
+      expect(Array.from(read.joints), name).toEqual(plain);
+      // The mesh the page shows is the one the core read.
+      expect(Array.from(read.mesh_positions), name).toEqual(Array.from(shown.mesh_positions));
+      expect(Array.from(read.mesh_indices), name).toEqual(Array.from(shown.mesh_indices));
     }
     const tetrahedron = (v4) => bytes(`v 0 0 0\nv 1 0 0\nv 0 1 0\n${v4}\nf 4 2 3\nf 1 3 2\nf 1 4 3\nf 1 2 4\n`);
     const hostile = [

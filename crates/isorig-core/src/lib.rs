@@ -69,6 +69,19 @@ pub fn extract_with(
     pipeline::extract(input, options, clock, progress)
 }
 
+/// [`extract_with`] on a mesh the caller has loaded ([`input::load_obj`],
+/// [`input::load_arrays`]) and keeps: a viewer shows the mesh the core read,
+/// so what is shown is what was rigged. The load time is the caller's to
+/// report; `progress` hears the stages after `load`.
+pub fn extract_loaded_with(
+    loaded: &input::LoadedMesh,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Extraction, Error> {
+    pipeline::extract_from_loaded(loaded, options, clock, progress)
+}
+
 /// The skeleton, skin weights and a rigged GLB of a human mesh.
 pub fn rig(input: Input, options: &Options) -> Result<Rigged, Error> {
     let clock = pipeline::native_clock();

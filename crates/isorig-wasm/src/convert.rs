@@ -3,9 +3,10 @@
 //! here touches JavaScript, so it is tested natively.
 
 use isorig_core::debug::DebugData;
+use isorig_core::input::{in_input_frame, LoadedMesh};
 use isorig_core::options::{Options, UnknownName};
 use isorig_core::pipeline::Extraction;
-use isorig_core::skeleton::{JOINT_NAMES, JOINT_PARENTS};
+use isorig_core::skeleton::{Skeleton, JOINT_NAMES, JOINT_PARENTS};
 use serde::Serialize;
 
 /// Extraction settings as the page gives them: every field optional, names as
@@ -104,6 +105,10 @@ pub struct Flat {
     pub from_head: Vec<f32>,
     /// Isoline spacing: head isoline level `k` lies at distance `k * step`.
     pub step: f32,
+    /// The mesh the core read (welded), for display: xyz per vertex, input frame.
+    pub mesh_positions: Vec<f32>,
+    /// Three vertex indices per triangle of `mesh_positions`.
+    pub mesh_indices: Vec<u32>,
 }
 
 /// The debug data for the viewer, without the head isolines (those go out as flat
@@ -183,6 +188,27 @@ fn debug_view(debug: &DebugData) -> DebugView {
         body_length: debug.body_length,
         leg_separation: debug.leg_separation,
         surface: debug.surface.clone(),
+    }
+}
+
+/// The welded mesh the core read, as flat arrays in the input's frame
+/// (single precision, as it is drawn).
+pub fn display_mesh(loaded: &LoadedMesh) -> (Vec<f32>, Vec<u32>) {
+    let positions = loaded
+        .mesh
+        .positions
+        .iter()
+        .flat_map(|&p| in_input_frame(p, loaded.origin).map(|x| x as f32))
+        .collect();
+    let indices = loaded.mesh.triangles.iter().flatten().copied().collect();
+    (positions, indices)
+}
+
+/// Count `load_ms`, spent loading before the extraction, in its timings.
+pub fn add_load_time(skeleton: &mut Skeleton, load_ms: f64) {
+    skeleton.timings_ms.insert("load".into(), load_ms);
+    if let Some(total) = skeleton.timings_ms.get_mut("total") {
+        *total += load_ms;
     }
 }
 

@@ -202,6 +202,21 @@ impl Extraction {
         self.flat.isoline_starts.clone()
     }
 
+    /// For an OBJ, the mesh as the core read and welded it, in the input's
+    /// frame: xyz per vertex (Float32Array; empty for arrays, which the
+    /// caller has). The page shows this, not its own reading of the file.
+    #[wasm_bindgen(getter)]
+    pub fn mesh_positions(&self) -> Vec<f32> {
+        self.flat.mesh_positions.clone()
+    }
+
+    /// Three vertex indices per triangle of [`Extraction::mesh_positions`]
+    /// (Uint32Array).
+    #[wasm_bindgen(getter)]
+    pub fn mesh_indices(&self) -> Vec<u32> {
+        self.flat.mesh_indices.clone()
+    }
+
     /// Level of each head isoline, 1 nearest the head (Uint32Array).
     #[wasm_bindgen(getter)]
     pub fn isoline_levels(&self) -> Vec<u32> {
@@ -227,12 +242,19 @@ pub fn extract_obj(
         .to_options()
         .map_err(|e| JsError::new(&e))?;
     let mut report = reporter(progress);
-    let extraction =
-        isorig_core::extract_with(Input::Obj(bytes), &options, &performance_now, &mut report)
-            .map_err(|e| JsError::new(&e.to_string()))?;
-    Ok(Extraction {
-        flat: convert::flatten(&extraction),
-    })
+    let fail = |e: isorig_core::Error| JsError::new(&e.to_string());
+    options.validate().map_err(fail)?;
+    let start = performance_now();
+    report("load");
+    let loaded = isorig_core::input::load_obj(bytes, options.limits).map_err(fail)?;
+    let load_ms = performance_now() - start;
+    let mut extraction =
+        isorig_core::extract_loaded_with(&loaded, &options, &performance_now, &mut report)
+            .map_err(fail)?;
+    convert::add_load_time(&mut extraction.skeleton, load_ms);
+    let mut flat = convert::flatten(&extraction);
+    (flat.mesh_positions, flat.mesh_indices) = convert::display_mesh(&loaded);
+    Ok(Extraction { flat })
 }
 
 /// Extract the skeleton of a mesh given as arrays: `positions` xyz per vertex,
