@@ -4,7 +4,7 @@ use crate::args::{ExtractArgs, Output};
 use crate::files;
 use crate::Failure;
 use isorig_core::debug::DebugData;
-use isorig_core::{Error, Input};
+use isorig_core::{Error, Extraction, Options};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -19,6 +19,27 @@ pub fn exit_code(e: &Error) -> u8 {
         Error::BadOption(_) => 2,
         _ => 1,
     }
+}
+
+/// Read the file, let its text go, then weld and extract: the text is a
+/// second copy of the mesh, as large as the welding's working memory in the
+/// largest files (a 434 MB file of 4.8M vertices: 1.37 GB at the peak with
+/// the text kept through the run).
+fn load_then_extract(bytes: Vec<u8>, options: &Options) -> Result<Extraction, Error> {
+    options.validate()?;
+    let start = Instant::now();
+    let ms = || start.elapsed().as_secs_f64() * 1000.0;
+    let read = isorig_core::input::read_obj(&bytes, options.limits)?;
+    drop(bytes);
+    let loaded = read.clean()?;
+    let load_ms = ms();
+    let mut extraction = isorig_core::extract_loaded_with(&loaded, options, &ms, &mut |_| {})?;
+    let timings = &mut extraction.skeleton.timings_ms;
+    timings.insert("load".into(), load_ms);
+    if let Some(total) = timings.get_mut("total") {
+        *total += load_ms;
+    }
+    Ok(extraction)
 }
 
 pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
@@ -40,11 +61,10 @@ pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
     let start = Instant::now();
-    let extraction = files::catch_panic(|| isorig_core::extract(Input::Obj(&bytes), &a.options))
+    let extraction = files::catch_panic(move || load_then_extract(bytes, &a.options))
         .map_err(|why| fail(101, why))?
         .map_err(|e| fail(exit_code(&e), e.to_string()))?;
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
-    drop(bytes);
 
     let skeleton = &extraction.skeleton;
     let mut skeleton_json = skeleton.to_json();

@@ -4,13 +4,26 @@ use crate::args::{Output, RigArgs};
 use crate::extract::exit_code;
 use crate::files;
 use crate::Failure;
-use isorig_core::Input;
+use isorig_core::{Error, Options, Rigged};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// IN's stem + `.glb`, in IN's folder.
 pub fn default_output(input: &Path) -> PathBuf {
     files::beside(input, ".glb")
+}
+
+/// Read the file, let its text go, then weld, extract and bind (see
+/// `extract::load_then_extract`; a 434 MB file of 4.8M vertices: 1.95 GB at
+/// the peak with the text kept through the run).
+fn load_then_rig(bytes: Vec<u8>, options: &Options) -> Result<Rigged, Error> {
+    options.validate()?;
+    let start = Instant::now();
+    let ms = || start.elapsed().as_secs_f64() * 1000.0;
+    let read = isorig_core::input::read_obj_with_uvs(&bytes, options.limits)?;
+    drop(bytes);
+    let (loaded, uvs) = read.clean_with_uvs()?;
+    isorig_core::rig_loaded_with(&loaded, uvs.as_ref(), options, &ms, &mut |_| {}, 0.0)
 }
 
 pub fn run(a: &RigArgs) -> Result<(), Failure> {
@@ -28,11 +41,10 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
     let start = Instant::now();
-    let rigged = files::catch_panic(|| isorig_core::rig(Input::Obj(&bytes), &a.options))
+    let rigged = files::catch_panic(move || load_then_rig(bytes, &a.options))
         .map_err(|why| fail(101, why))?
         .map_err(|e| fail(exit_code(&e), e.to_string()))?;
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
-    drop(bytes);
 
     files::write_outputs(&[(&targets[0], &rigged.glb)]).map_err(|why| fail(1, why))?;
     let out_label = &targets[0].shown;

@@ -99,6 +99,21 @@ pub fn rig_with(
     rig::rig(input, options, clock, progress)
 }
 
+/// [`rig_with`] on a mesh the caller has loaded
+/// ([`input::ReadObj::clean_with_uvs`]), with its texture coordinates: the
+/// caller can let the file's bytes go first. `start` is the clock's reading
+/// when loading began, for the timings.
+pub fn rig_loaded_with(
+    loaded: &input::LoadedMesh,
+    uvs: Option<&input::TexCoords>,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+    start: f64,
+) -> Result<Rigged, Error> {
+    rig::rig_loaded(loaded, uvs, options, clock, progress, start)
+}
+
 /// Skin weights and a rigged GLB for joints the caller gives (22 canonical
 /// joints in [`skeleton::JOINT_NAMES`] order, the input's frame): an edited or
 /// imported skeleton.

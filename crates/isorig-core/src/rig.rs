@@ -61,7 +61,7 @@ pub fn bind(input: Input, joints: &[DVec3; 22], options: &Options) -> Result<Bou
 
 /// Extract the skeleton of a loaded mesh, bind it and write the GLB; `start`
 /// is when loading began, for the timings.
-fn rig_loaded(
+pub(crate) fn rig_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
     options: &Options,

@@ -124,8 +124,34 @@ impl LoadedMesh {
 
 /// Parse, weld and analyse a mesh.
 pub fn load_obj(bytes: &[u8], limits: LoadLimits) -> Result<LoadedMesh, Error> {
-    let obj = obj::read_obj(bytes, limits, false)?;
-    clean_at(obj.mesh, obj.origin)
+    read_obj(bytes, limits)?.clean()
+}
+
+/// An OBJ file read but not yet welded: the caller can let the file's bytes
+/// go before [`ReadObj::clean`], which holds the mesh twice while it welds.
+pub struct ReadObj(obj::Obj);
+
+/// Parse an OBJ file (see [`load_obj`], which also cleans it).
+pub fn read_obj(bytes: &[u8], limits: LoadLimits) -> Result<ReadObj, Error> {
+    obj::read_obj(bytes, limits, false).map(ReadObj)
+}
+
+/// [`read_obj`], keeping the texture coordinates (for a rigged file).
+pub fn read_obj_with_uvs(bytes: &[u8], limits: LoadLimits) -> Result<ReadObj, Error> {
+    obj::read_obj(bytes, limits, true).map(ReadObj)
+}
+
+impl ReadObj {
+    /// Weld and analyse the mesh, as [`load_obj`] does.
+    pub fn clean(self) -> Result<LoadedMesh, Error> {
+        clean_at(self.0.mesh, self.0.origin)
+    }
+
+    /// [`ReadObj::clean`], and the texture coordinates when the file was
+    /// read with them and has any.
+    pub fn clean_with_uvs(self) -> Result<(LoadedMesh, Option<TexCoords>), Error> {
+        Ok((clean_at(self.0.mesh, self.0.origin)?, self.0.uvs))
+    }
 }
 
 /// A mesh given as arrays (`positions` xyz per vertex, `indices` three per
