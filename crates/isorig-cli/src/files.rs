@@ -12,11 +12,12 @@ use crate::Failure;
 /// Larger inputs are refused before reading. The core stops at 5M vertices and
 /// 10M triangles: as `v x y z` and `f a b c` lines at full float precision,
 /// about 40 and 26 bytes a line, that is 200 + 260 MB, so a mesh at the core's
-/// limits fits. The text stays in memory through the run, on top of the core's
-/// working memory, and the cap bounds its share. Measured peaks (release
-/// build): a 512 MB file of comments around a 52k-vertex human, 0.55 GB; 282 MB
-/// of text for 3.4M vertices and 6.7M triangles, 1.19 GB extracting and 1.37 GB
-/// rigging, most of it the core's. Normals and texture coordinates can take a
+/// limits fits. The text is held while it is parsed and let go before the
+/// mesh is welded, and the cap bounds its share. Measured peaks (release
+/// build): a 512 MB file of comments around a 52k-vertex human, 0.55 GB; a
+/// 512 MB file of one face of 10M corners, 0.64 GB; 434 MB of text for 4.8M
+/// vertices and 9.6M triangles, 0.95 GB extracting and 1.52 GB rigging, most
+/// of it the core's. Normals and texture coordinates can take a
 /// mesh near the vertex limit past the cap; such a mesh is far finer than a
 /// skeleton needs.
 pub const MAX_INPUT_BYTES: u64 = 512 * 1024 * 1024;
