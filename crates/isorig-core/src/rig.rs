@@ -18,7 +18,8 @@ pub struct Rigged {
     pub glb: Vec<u8>,
     /// The extracted skeleton (canonical joints, input frame).
     pub skeleton: Skeleton,
-    /// The exported joints.
+    /// The exported joints, in the frame of `mesh` (the input's, less
+    /// [`ExportMesh::origin`]).
     pub rig: Rig,
     pub mesh: ExportMesh,
     /// One entry per vertex of `mesh`.
