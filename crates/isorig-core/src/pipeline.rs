@@ -143,13 +143,15 @@ fn extract_loaded(
     clock: Clock,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Extraction, Error> {
-    loaded.one_figure()?;
     let mut stages = StageClock::start(clock);
     let rules = Rules::of(options);
     let search = Search::new(surfaces::plan(loaded, options));
     let rigged = search.run(loaded, |kind| {
         rig_surface(loaded, kind, options, &rules, &mut stages, &mut *progress)
     })?;
+    // Checked once a figure is found: pieces that show none (balls apart)
+    // are refused for that, not counted as figures.
+    loaded.one_figure()?;
     let SurfaceRig {
         surface,
         note,
