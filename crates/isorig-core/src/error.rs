@@ -24,6 +24,9 @@ pub enum Error {
     },
     /// All vertices coincide, or the mesh is flat: it has no volume to rig.
     Degenerate(String),
+    /// The mesh is larger or smaller than single precision rigs reliably:
+    /// its size, and what to do.
+    OutOfRange(String),
     /// The solid proxy has nothing inside: the mesh is open wide or thinner
     /// than a voxel. A proxy closing gaps may still do.
     EmptySolid,
@@ -49,10 +52,12 @@ impl fmt::Display for Error {
                 "the mesh has {count} {what}, more than the limit of {limit}; decimate it first"
             ),
             Error::Degenerate(why) => write!(f, "the mesh has no volume to rig: {why}"),
+            Error::OutOfRange(why) => write!(f, "the coordinates are out of range: {why}"),
             Error::EmptySolid => write!(
                 f,
                 "the mesh has no volume to rig: the solid proxy came out empty (the mesh is open wide enough to let the outside in, or thinner than a voxel)"
             ),
+            Error::NotHuman(why @ Refusal::SeparateFigures(_)) => write!(f, "{why}"),
             Error::NotHuman(why) => write!(f, "this does not look like a human figure: {why}"),
             Error::BadOption(why) => write!(f, "bad option: {why}"),
         }
@@ -95,6 +100,9 @@ pub enum Refusal {
     /// The pieces lie apart: the largest group that touches holds this share
     /// of the surface.
     PiecesApart { pieces: usize, held: f32 },
+    /// The file holds this many separate figures of similar size (groups of
+    /// pieces lying apart, each about as large as the largest).
+    SeparateFigures(usize),
     /// A surface tried only cut open had no loop that could be cut.
     NoLoopCut,
     /// No surface showed an extremity.
@@ -172,6 +180,10 @@ impl fmt::Display for Refusal {
                 f,
                 "its {pieces} pieces lie apart: the largest group of them that touch holds {:.0} % of its surface",
                 100.0 * held
+            ),
+            Refusal::SeparateFigures(count) => write!(
+                f,
+                "the file holds {count} separate figures of similar size; rig one at a time"
             ),
             Refusal::NoLoopCut => write!(f, "no loop could be cut"),
             Refusal::NoExtremities => write!(f, "no extremities were found"),

@@ -50,7 +50,7 @@ pub use options::Options;
 pub use pipeline::{Clock, Extraction};
 pub use rig::{Bound, Rigged};
 
-use glam::Vec3;
+use glam::DVec3;
 
 /// The named skeleton of a human mesh.
 pub fn extract(input: Input, options: &Options) -> Result<Extraction, Error> {
@@ -70,6 +70,19 @@ pub fn extract_with(
     pipeline::extract(input, options, clock, progress)
 }
 
+/// [`extract_with`] on a mesh the caller has loaded ([`input::load_obj`],
+/// [`input::load_arrays`]) and keeps: a viewer shows the mesh the core read,
+/// so what is shown is what was rigged. The load time is the caller's to
+/// report; `progress` hears the stages after `load`.
+pub fn extract_loaded_with(
+    loaded: &input::LoadedMesh,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Extraction, Error> {
+    pipeline::extract_from_loaded(loaded, options, clock, progress)
+}
+
 /// The skeleton, skin weights and a rigged GLB of a human mesh.
 pub fn rig(input: Input, options: &Options) -> Result<Rigged, Error> {
     let clock = pipeline::native_clock();
@@ -87,8 +100,24 @@ pub fn rig_with(
     rig::rig(input, options, clock, progress)
 }
 
+/// [`rig_with`] on a mesh the caller has loaded
+/// ([`input::ReadObj::clean_with_uvs`]), with its texture coordinates: the
+/// caller can let the file's bytes go first. `start` is the clock's reading
+/// when loading began, for the timings.
+pub fn rig_loaded_with(
+    loaded: &input::LoadedMesh,
+    uvs: Option<&input::TexCoords>,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+    start: f64,
+) -> Result<Rigged, Error> {
+    rig::rig_loaded(loaded, uvs, options, clock, progress, start)
+}
+
 /// Skin weights and a rigged GLB for joints the caller gives (22 canonical
-/// joints in [`skeleton::JOINT_NAMES`] order): an edited or imported skeleton.
-pub fn bind(input: Input, joints: &[Vec3; 22], options: &Options) -> Result<Bound, Error> {
+/// joints in [`skeleton::JOINT_NAMES`] order, the input's frame): an edited or
+/// imported skeleton.
+pub fn bind(input: Input, joints: &[DVec3; 22], options: &Options) -> Result<Bound, Error> {
     rig::bind(input, joints, options)
 }

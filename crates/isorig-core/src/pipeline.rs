@@ -149,6 +149,9 @@ fn extract_loaded(
     let rigged = search.run(loaded, |kind| {
         rig_surface(loaded, kind, options, &rules, &mut stages, &mut *progress)
     })?;
+    // Checked once a figure is found: pieces that show none (balls apart)
+    // are refused for that, not counted as figures.
+    loaded.one_figure()?;
     let SurfaceRig {
         surface,
         note,
@@ -162,11 +165,15 @@ fn extract_loaded(
         role_share,
         ..
     } = rigged;
-    let mut skeleton = Skeleton::from_positions(&assembled.joints, assembled.features);
+    let mut skeleton =
+        Skeleton::from_positions_at(&assembled.joints, assembled.features, loaded.origin);
     skeleton.warnings.append(&mut assembled.warnings);
     if let Some(warning) = left_out_warning(&surface, &fields.from_head) {
         skeleton.warnings.push(warning);
     }
+    skeleton
+        .warnings
+        .extend(loaded.left_out.as_ref().map(|l| l.warning()));
     let assessment = confidence::assess(&Evidence::of(&assembled, &limbs)).with_rivals(role_share);
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());
@@ -182,6 +189,7 @@ fn extract_loaded(
             step,
             note,
         )
+        .in_input_frame(loaded.origin)
     });
     Ok(Extraction { skeleton, debug })
 }

@@ -187,9 +187,12 @@ fn bone_frames_follow_the_bones_and_mirror() {
                 bones: names,
                 ..Options::default()
             };
-            let bound =
-                isorig_core::bind(Input::Obj(m.mesh.to_obj().as_bytes()), &m.joints, &options)
-                    .unwrap();
+            let bound = isorig_core::bind(
+                Input::Obj(m.mesh.to_obj().as_bytes()),
+                &m.joints.map(|p| p.as_dvec3()),
+                &options,
+            )
+            .unwrap();
             let (worst, rotations) = check_frames(&bound.glb);
             eprintln!("{pose:?} {names:?}: +Y within {worst:.4}° of every bone");
             let mut pairs = 0;
@@ -358,7 +361,12 @@ fn vrm_export_is_vrm_1_0_in_metres_facing_z_on_the_ground() {
         bones: BoneNames::Vrm,
         ..Options::default()
     };
-    let bound = isorig_core::bind(Input::Obj(mesh.to_obj().as_bytes()), &joints, &options).unwrap();
+    let bound = isorig_core::bind(
+        Input::Obj(mesh.to_obj().as_bytes()),
+        &joints.map(|p| p.as_dvec3()),
+        &options,
+    )
+    .unwrap();
     if let Ok(dir) = std::env::var("ISORIG_KEEP_VRM") {
         std::fs::write(std::path::Path::new(&dir).join("a_pose.vrm"), &bound.glb).unwrap();
     }

@@ -9,6 +9,11 @@
 //!   from its parent and rotated to its bone frame ([`frames`]: +Y along the
 //!   bone, +X the bend axis), and each inverse bind matrix is the inverse of
 //!   its joint's world transform, so the mesh in the bind pose is the input;
+//! - a mesh that was re-centred because it lay far from its origin
+//!   ([`ExportMesh::origin`]) keeps its vertices, joints and inverse bind
+//!   matrices in the re-centred frame, in single precision, and the root
+//!   joint's translation (JSON, double precision) carries the origin: the
+//!   skinned mesh lands where the input had it, with no precision lost;
 //! - one primitive with `POSITION` (with min/max), `NORMAL` (area-weighted,
 //!   smooth across UV seams), `TEXCOORD_0` when the OBJ has `vt`, `JOINTS_0`
 //!   (unsigned byte, or short past 256 joints), `WEIGHTS_0` (float) and
@@ -42,7 +47,7 @@ use crate::input::{LoadedMesh, TexCoords};
 use crate::mesh::FastMap;
 use crate::skin::{Rig, SkinWeights};
 use crate::Error;
-use glam::{Mat4, Quat, Vec3};
+use glam::{DVec3, Mat4, Quat, Vec3};
 use serde_json::{json, Map, Value};
 
 /// The mesh as exported: the input's vertices in the input's order, plus the
@@ -58,6 +63,10 @@ pub struct ExportMesh {
     /// The input vertex each exported vertex comes from (`i` for the first
     /// `input_positions.len()`).
     pub source: Vec<u32>,
+    /// Where the input's frame has its origin in the frame of `positions`
+    /// ([`LoadedMesh::origin`]): a position `p` here is `origin + p` in the
+    /// input.
+    pub origin: DVec3,
 }
 
 /// Build the exported mesh from a loaded OBJ (and its texture coordinates, as
@@ -72,6 +81,7 @@ pub fn export_mesh(loaded: &LoadedMesh, uvs: Option<&TexCoords>) -> ExportMesh {
         uvs: None,
         triangles: Vec::with_capacity(loaded.input_triangles.len()),
         source: (0..n as u32).collect(),
+        origin: loaded.origin,
     };
     match uvs {
         None => {
@@ -128,12 +138,27 @@ pub fn export_mesh(loaded: &LoadedMesh, uvs: Option<&TexCoords>) -> ExportMesh {
             acc[v as usize] += n;
         }
     }
+    // Flat pieces left out of the welded mesh take their own triangles' normal.
+    let mut own: FastMap<u32, Vec3> = FastMap::default();
+    if let Some(left_out) = &loaded.left_out {
+        own.extend(left_out.input_vertices.iter().map(|&v| (v, Vec3::ZERO)));
+        for t in &loaded.input_triangles {
+            if own.contains_key(&t[0]) {
+                let [a, b, c] = t.map(|v| loaded.input_positions[v as usize]);
+                let n = (b - a).cross(c - a);
+                for v in t {
+                    *own.entry(*v).or_default() += n;
+                }
+            }
+        }
+    }
     out.normals = out
         .source
         .iter()
         .map(|&s| {
             let w = loaded.welded_from_input[s as usize] as usize;
-            acc.get(w)
+            own.get(&s)
+                .or(acc.get(w))
                 .and_then(|n| n.try_normalize())
                 .unwrap_or(Vec3::Y)
         })
@@ -244,7 +269,7 @@ fn write(
     let indices = index_accessor(&mut bin, mesh);
     let frames = frames::bone_frames(rig);
     let inverse_bind = inverse_bind_accessor(&mut bin, rig, &frames);
-    let nodes = nodes(rig, &frames, name);
+    let nodes = nodes(rig, &frames, name, mesh.origin);
     let joint_count = rig.joints.len();
     let mut gltf = json!({
         "asset": {
@@ -453,8 +478,8 @@ fn inverse_bind_accessor(bin: &mut Bin, rig: &Rig, frames: &[Quat]) -> usize {
 
 /// Nodes: the mesh, then the joints (node 1 + joint index), each placed and
 /// turned in its parent's frame; a joint that keeps its parent's frame has
-/// no rotation.
-fn nodes(rig: &Rig, frames: &[Quat], name: &str) -> Vec<Value> {
+/// no rotation. The root is placed from `origin`, in double precision.
+fn nodes(rig: &Rig, frames: &[Quat], name: &str, origin: DVec3) -> Vec<Value> {
     let mut nodes = vec![json!({ "name": name, "mesh": 0, "skin": 0 })];
     for (k, j) in rig.joints.iter().enumerate() {
         let (local, turn) = match j.parent {
@@ -476,7 +501,11 @@ fn nodes(rig: &Rig, frames: &[Quat], name: &str) -> Vec<Value> {
             .collect();
         let mut node = Map::new();
         node.insert("name".into(), json!(j.name));
-        node.insert("translation".into(), json!(local.to_array()));
+        let translation = match (j.parent, origin == DVec3::ZERO) {
+            (None, false) => json!(crate::input::in_input_frame(local, origin)),
+            _ => json!(local.to_array()),
+        };
+        node.insert("translation".into(), translation);
         if !turn.abs_diff_eq(Quat::IDENTITY, 1e-7) {
             node.insert("rotation".into(), json!(turn.to_array()));
         }

@@ -3,15 +3,22 @@
 //! [`LoadLimits`]; then [`clean`] welds the mesh and ranks its pieces by area
 //! (the steps are in [`crate::mesh`]). The loaded mesh keeps a map back to
 //! the input's vertices, so later stages (skin weights, export) can return
-//! per-vertex data in the input's order.
+//! per-vertex data in the input's order, and the point it was re-centred on
+//! when it lay far from the origin ([`LoadedMesh::origin`]).
 
 use crate::mesh::{drop_unused_vertices, weld, TriMesh};
 use crate::Error;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
+mod frame;
+mod lines;
 mod obj;
+mod sheets;
+
+pub use frame::{in_input_frame, in_mesh_frame, MAX_SIZE, MIN_SIZE};
 
 pub use obj::{parse_obj, parse_obj_with_uvs, TexCoords};
+pub use sheets::LeftOut;
 
 /// What to rig: the bytes of an OBJ file, or a mesh as a renderer holds it.
 #[derive(Debug, Clone, Copy)]
@@ -40,8 +47,8 @@ impl Input<'_> {
     ) -> Result<(LoadedMesh, Option<TexCoords>), Error> {
         match self {
             Input::Obj(bytes) => {
-                let (input, uvs) = parse_obj_with_uvs(bytes, limits)?;
-                Ok((clean(input)?, uvs))
+                let obj = obj::read_obj(bytes, limits, true)?;
+                Ok((clean_at(obj.mesh, obj.origin)?, obj.uvs))
             }
             Input::Arrays { positions, indices } => {
                 Ok((load_arrays(positions, indices, limits)?, None))
@@ -91,12 +98,60 @@ pub struct LoadedMesh {
     /// The whole mesh with its small holes filled, once a proxy of it came
     /// out empty (`None`: it had none to fill); each proxy tried asks.
     pub mesh_filled: std::cell::OnceCell<Option<TriMesh>>,
+    /// Where the input's frame has its origin in the frame of every position
+    /// here (`input_positions`, `mesh`, and so whatever the stages make of
+    /// them): zero, unless the input lay so far from its origin that single
+    /// precision would have rounded it coarsely, in which case the positions
+    /// are re-centred on its bounding box and a position `p` here is
+    /// `origin + p` in the input.
+    pub origin: DVec3,
+    /// Flat pieces larger than the figure (a ground, a backdrop), left out of
+    /// `mesh`: their input vertices map to one vertex of the figure.
+    pub left_out: Option<LeftOut>,
+}
+
+impl LoadedMesh {
+    /// Refuse a file that holds two or more separate figures of similar size
+    /// (see [`crate::mesh::similar_figures`]): rigging the largest would
+    /// leave the others out, and which one is meant is the user's to say.
+    pub fn one_figure(&self) -> Result<(), Error> {
+        match crate::mesh::similar_figures(&self.mesh, &self.component, &self.component_area) {
+            n if n >= 2 => Err(Error::NotHuman(crate::Refusal::SeparateFigures(n))),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Parse, weld and analyse a mesh.
 pub fn load_obj(bytes: &[u8], limits: LoadLimits) -> Result<LoadedMesh, Error> {
-    let input = parse_obj(bytes, limits)?;
-    clean(input)
+    read_obj(bytes, limits)?.clean()
+}
+
+/// An OBJ file read but not yet welded: the caller can let the file's bytes
+/// go before [`ReadObj::clean`], which holds the mesh twice while it welds.
+pub struct ReadObj(obj::Obj);
+
+/// Parse an OBJ file (see [`load_obj`], which also cleans it).
+pub fn read_obj(bytes: &[u8], limits: LoadLimits) -> Result<ReadObj, Error> {
+    obj::read_obj(bytes, limits, false).map(ReadObj)
+}
+
+/// [`read_obj`], keeping the texture coordinates (for a rigged file).
+pub fn read_obj_with_uvs(bytes: &[u8], limits: LoadLimits) -> Result<ReadObj, Error> {
+    obj::read_obj(bytes, limits, true).map(ReadObj)
+}
+
+impl ReadObj {
+    /// Weld and analyse the mesh, as [`load_obj`] does.
+    pub fn clean(self) -> Result<LoadedMesh, Error> {
+        clean_at(self.0.mesh, self.0.origin)
+    }
+
+    /// [`ReadObj::clean`], and the texture coordinates when the file was
+    /// read with them and has any.
+    pub fn clean_with_uvs(self) -> Result<(LoadedMesh, Option<TexCoords>), Error> {
+        Ok((clean_at(self.0.mesh, self.0.origin)?, self.0.uvs))
+    }
 }
 
 /// A mesh given as arrays (`positions` xyz per vertex, `indices` three per
@@ -121,7 +176,7 @@ pub fn load_arrays(
     }
     if indices.len() / 3 > limits.max_faces {
         return Err(Error::TooLarge {
-            what: "faces",
+            what: "triangles",
             count: indices.len() / 3,
             limit: limits.max_faces,
         });
@@ -138,12 +193,28 @@ pub fn load_arrays(
     })
 }
 
-/// Weld and analyse a mesh given as a [`TriMesh`]: validate it, weld its
-/// seams, drop the vertices no triangle uses and rank its pieces by area.
+/// Weld and analyse a mesh given as a [`TriMesh`]: validate it, refuse a
+/// size the stages cannot rig, re-centre it if it lies far from the origin,
+/// weld its seams, drop the vertices no triangle uses and rank its pieces by
+/// area.
 pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
+    clean_at(input, DVec3::ZERO)
+}
+
+/// [`clean`] for a mesh already re-centred on `origin`.
+fn clean_at(mut input: TriMesh, origin: DVec3) -> Result<LoadedMesh, Error> {
     input.validate()?;
     if input.triangles.is_empty() {
         return Err(Error::NoFaces);
+    }
+    let (lo, hi) = input.bounds();
+    let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+    frame::check_size((hi - lo).length(), || farthest(&input.positions))?;
+    let shift = frame::origin_for(lo, hi);
+    if shift != DVec3::ZERO {
+        for p in &mut input.positions {
+            *p = (p.as_dvec3() - shift).as_vec3();
+        }
     }
     let (lo, hi) = input.bounds();
     let diagonal = (hi - lo).length();
@@ -152,12 +223,19 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
     }
     // Seam duplicates are bit-identical or nearly so; 1e-6 of the size welds them
     // and leaves real, separate parts apart.
-    let (welded, mut welded_from_input) = weld(&input, diagonal * 1e-6);
+    let (welded, mut welded_from_input) = weld(&input, diagonal * frame::WELD_SHARE);
     if welded.triangles.is_empty() {
         return Err(Error::NoFaces);
     }
-    let mesh = drop_unused_vertices(welded, &mut welded_from_input);
-    let (component, component_area) = mesh.components_by_area();
+    let mut mesh = drop_unused_vertices(welded, &mut welded_from_input);
+    let (mut component, mut component_area) = mesh.components_by_area();
+    let left_out =
+        sheets::without_large_sheets(&mesh, &component, &component_area, &mut welded_from_input)
+            .map(|(figure, left_out)| {
+                mesh = figure;
+                (component, component_area) = mesh.components_by_area();
+                left_out
+            });
     Ok(LoadedMesh {
         input_positions: input.positions,
         input_triangles: input.triangles,
@@ -167,7 +245,22 @@ pub fn clean(input: TriMesh) -> Result<LoadedMesh, Error> {
         component_area,
         main_filled: std::cell::OnceCell::new(),
         mesh_filled: std::cell::OnceCell::new(),
+        origin: origin + shift,
+        left_out,
     })
+}
+
+/// The vertex with the largest coordinate: its 1-based number and position.
+fn farthest(positions: &[Vec3]) -> (usize, DVec3) {
+    let far = positions
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.abs().max_element().total_cmp(&b.1.abs().max_element()))
+        .map_or(0, |(i, _)| i);
+    (
+        far + 1,
+        positions.get(far).map_or(DVec3::ZERO, |p| p.as_dvec3()),
+    )
 }
 
 #[cfg(test)]
@@ -269,7 +362,7 @@ mod tests {
         assert_eq!(
             load_arrays(&positions, &indices, few_faces).err(),
             Some(Error::TooLarge {
-                what: "faces",
+                what: "triangles",
                 count: 4,
                 limit: 3
             })

@@ -359,7 +359,7 @@ fn pipeline_roles(bytes: &[u8], joints: &BTreeMap<String, Vec3>, height: f32) ->
             let f = x.skeleton.features;
             let named: Vec<String> = [f.head, f.hand_l, f.hand_r, f.foot_l, f.foot_r]
                 .iter()
-                .map(|p| Label::of(Vec3::from_array(*p), joints, height).short())
+                .map(|p| Label::of(glam::DVec3::from_array(*p).as_vec3(), joints, height).short())
                 .collect();
             let note = x.debug.map(|d| d.surface).unwrap_or_default();
             (
