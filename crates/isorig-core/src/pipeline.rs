@@ -380,7 +380,7 @@ fn rig_on(
 /// skeleton no human could have, drops out; when all do, the cheapest one's
 /// refusal is the surface's. `lap` is told each stage as it ends
 /// ("geodesic", then "isolines" and "joints" for each assignment),
-/// `progress` each as it starts.
+/// `progress` each as it starts, once.
 fn rig_figure(
     shape: &Shape,
     options: &Options,
@@ -393,14 +393,24 @@ fn rig_figure(
     let found = found?;
     let mut figures: Vec<Figure> = Vec::new();
     let mut first_refusal: Option<Error> = None;
+    // Progress is told once per surface, in stage order: the rival readings
+    // after the first run through the same two stages again, timed but not
+    // reported.
+    let mut progress = Some(progress);
     for choice in &found.choices {
-        progress("isolines");
+        let mut tell = |stage: &str| {
+            if let Some(progress) = progress.as_mut() {
+                progress(stage);
+            }
+        };
+        tell("isolines");
         let fields = features::fields_for(shape.geodesic, &found, choice);
         let traced = trace(shape, fields, options, rules);
         lap("isolines");
-        progress("joints");
+        tell("joints");
         let figure = traced.and_then(|traced| assemble_figure(shape.mesh, traced, rules));
         lap("joints");
+        progress = None;
         match figure {
             Ok(figure) => figures.push(figure),
             Err(e) => {
