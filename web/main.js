@@ -10,6 +10,7 @@ import * as retarget from './retarget.js';
 import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
+import { TIERS, countTiers, splitDoubt, tierOf } from './lib/confidence.js';
 import initWasm, { option_specs } from './pkg/isorig_wasm.js';
 /** Larger files are refused before reading (a wasm32 tab has 4 GB in all). */
 const MAX_FILE_BYTES = 512 * 1024 * 1024;
@@ -207,7 +208,7 @@ function showResult(result, source) {
     ['joints', String(result.names.length)],
     ['surface', result.debug?.surface ?? '—'],
   ];
-  $('summary').replaceChildren(...summary.flatMap(([k, v]) => [el('dt', k), el('dd', v)]));
+  $('summary').replaceChildren(...summary.flatMap(([k, v]) => [el('dt', k), el('dd', v)]), ...confidenceRow(result));
   const rows = [...STAGES, 'total']
     .filter((s) => result.timings[s] !== undefined)
     .map((s) => {
@@ -216,10 +217,67 @@ function showResult(result, source) {
       return tr;
     });
   $('timings').replaceChildren(...rows);
-  $('warnings').replaceChildren(...result.warnings.map((w) => el('li', w)));
+  showDoubt(result);
   $('export-json').disabled = false;
   $('export-glb').disabled = false;
   redrawProfile();
+}
+
+// ---- how sure the core is ------------------------------------------------------
+
+/** The summary's confidence row (nothing from a core that writes none). */
+function confidenceRow(result) {
+  const c = result.confidence?.skeleton;
+  const tier = tierOf(c);
+  if (!tier) return [];
+  const dd = el('dd');
+  dd.id = 'confidence';
+  dd.dataset.tier = tier;
+  dd.append(el('span', c.toFixed(2)), swatch(tier), el('span', TIERS.find((t) => t.key === tier).words.split(' ')[0]));
+  dd.title = 'How sure the extractor is of this skeleton, 0 to 1; below 0.5 it is doubtful';
+  return [el('dt', 'confidence'), dd];
+}
+
+/**
+ * The core's doubt warning as a banner over the view (a caution: the skeleton
+ * is shown, it may be wrong) and first among the warnings; the joints' legend.
+ */
+function showDoubt(result) {
+  const { doubt, others } = splitDoubt(result.warnings);
+  $('doubt-text').textContent = doubt ?? '';
+  $('doubt').hidden = !doubt;
+  document.body.dataset.doubtful = String(Boolean(doubt));
+  const items = others.map((w) => el('li', w));
+  if (doubt) {
+    const first = el('li', doubt);
+    first.className = 'doubt';
+    items.unshift(first);
+  }
+  $('warnings').replaceChildren(...items);
+  showJointLegend(result.confidence?.joints);
+}
+
+/** What the joints' colours mean, with how many joints are in each tier. */
+function showJointLegend(joints) {
+  const counts = countTiers(joints);
+  const legend = $('joint-legend');
+  legend.hidden = !joints;
+  if (!joints) return;
+  legend.replaceChildren(el('span', 'joint confidence'), ...TIERS.map(({ key, words }) => {
+    const row = el('span');
+    row.className = 'tier';
+    row.dataset.tier = key;
+    row.dataset.count = String(counts[key]);
+    row.append(swatch(key), el('span', `${words}: ${counts[key]}`));
+    return row;
+  }));
+  legend.firstChild.className = 'title';
+}
+
+function swatch(tier) {
+  const s = el('span');
+  s.className = `swatch ${tier}`;
+  return s;
 }
 
 function el(tag, text) {
@@ -310,8 +368,13 @@ $('xray').addEventListener('change', (e) => viewer.setXray(e.target.checked));
 viewer.setDistanceView($('distance').checked);
 $('distance').addEventListener('change', (e) => viewer.setDistanceView(e.target.checked));
 for (const box of document.querySelectorAll('[data-layer]')) {
-  viewer.setLayer(box.dataset.layer, box.checked);
-  box.addEventListener('change', () => viewer.setLayer(box.dataset.layer, box.checked));
+  const apply = () => {
+    viewer.setLayer(box.dataset.layer, box.checked);
+    // The joints' legend goes with the joints.
+    if (box.dataset.layer === 'skeleton') document.body.dataset.skeleton = box.checked ? 'on' : 'off';
+  };
+  apply();
+  box.addEventListener('change', apply);
 }
 
 // ---- export -------------------------------------------------------------------

@@ -7,6 +7,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { CSS2DObject, CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
 import { onRest, restRotations } from './retarget.js';
+import { colourOf, tierOf } from './lib/confidence.js';
 
 const FEATURES = [
   ['head', 'head', 0xffd400],
@@ -254,10 +255,16 @@ export class Viewer {
     this.jointPositions = Float32Array.from(result.joints);
     result.names.forEach((name, j) => {
       const p = at(result.joints, j);
-      const joint = new THREE.Mesh(jointGeometry, material(`j${side(name)}`, 0xffffff));
+      // Coloured by how sure the core is of the joint; white without a confidence.
+      const confidence = result.confidence?.joints?.[name];
+      const tier = tierOf(confidence);
+      const joint = new THREE.Mesh(jointGeometry, tier
+        ? material(`c${tier}`, colourOf(tier))
+        : material(`j${side(name)}`, 0xffffff));
       joint.position.copy(p);
       joint.name = name;
-      joint.userData.label = `joint ${name}`;
+      joint.userData.tier = tier;
+      joint.userData.label = tier ? `joint ${name} (confidence ${confidence.toFixed(2)})` : `joint ${name}`;
       joint.renderOrder = 3;
       skeleton.add(joint);
       this.pickable.push(joint);

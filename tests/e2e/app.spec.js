@@ -82,17 +82,18 @@ test('opens with the mannequin rigged: 22 joints, a drawn canvas', async ({ page
   await expect(page.locator('#timings')).toContainText('total');
   const drawn = await page.evaluate(() => window.isorig.viewer.drawnPixels());
   expect(drawn.count / drawn.total).toBeGreaterThan(0.03);
-  // A joint is named on hover.
+  // A joint is named on hover, with the core's confidence in it.
   const knee = await page.evaluate(() => {
     const { viewer, lastResult } = window.isorig;
     const joint = viewer.layers.skeleton.getObjectByName('knee_l');
     const p = joint.getWorldPosition(joint.position.clone()).project(viewer.camera);
     const rect = viewer.canvas.getBoundingClientRect();
-    void lastResult;
-    return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height };
+    const confidence = lastResult.confidence.joints.knee_l;
+    return { x: rect.left + ((p.x + 1) / 2) * rect.width, y: rect.top + ((1 - p.y) / 2) * rect.height, confidence };
   });
   await page.mouse.move(knee.x, knee.y);
-  await expect(page.locator('.tooltip')).toHaveText('joint knee_l');
+  expect(knee.confidence).toBeGreaterThanOrEqual(0.75);
+  await expect(page.locator('.tooltip')).toHaveText(`joint knee_l (confidence ${knee.confidence.toFixed(2)})`);
   await page.screenshot({ path: shot('default.png') });
   await page.locator('#xray').uncheck();
   await page.waitForTimeout(200);

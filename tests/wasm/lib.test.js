@@ -50,6 +50,11 @@ describe('pack and toPublicResult', () => {
     expect(JSON.parse(result.skeletonJson).format).toBe('isorig-skeleton');
     expect(result.debug.workingSurface).toBe(packed.distance);
     expect(result.debug.headIsolines.starts.length).toBe(result.debug.headIsolines.levels.length + 1);
+    // The core's confidence, passed through to the page and the library.
+    expect(Object.keys(packed.confidence.joints)).toEqual(joint_names());
+    expect(packed.confidence.skeleton).toBeGreaterThanOrEqual(0);
+    expect(packed.confidence.skeleton).toBeLessThanOrEqual(1);
+    expect(result.confidence).toEqual(packed.confidence);
   });
 
   it('leave debug out when it was not kept', () => {

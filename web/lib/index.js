@@ -39,7 +39,7 @@ let shared = null;
  *   reason (an AbortError DOMException by default).
  *
  * Resolves with `{ joints: [{ name, parent, position }], features, timings,
- * warnings, skeletonJson, debug? }` (see pack.js `toPublicResult`); rejects with
+ * warnings, confidence, skeletonJson, debug? }` (see pack.js `toPublicResult`); rejects with
  * an Error carrying the core's message ("not a readable OBJ file: ...", "the
  * mesh does not look like a human ...").
  *

@@ -19,6 +19,8 @@ export function pack(extraction, names) {
     skeletonJson,
     timings: skeleton.timings_ms,
     warnings: skeleton.warnings ?? [],
+    // { skeleton, joints: { name: c } } in [0, 1]; null from a core that does not write it.
+    confidence: skeleton.confidence ?? null,
     debug: debugJson ? JSON.parse(debugJson) : null,
     isolines: {
       points: extraction.isoline_points,
@@ -55,7 +57,8 @@ export function transferables(packed) {
  *   joints:       [{ name, parent (a name or null), position: [x, y, z] }], 22, in the input's frame and units
  *   features:     { head, hand_l, hand_r, foot_l, foot_r }: [x, y, z] each
  *   timings:      { load, surface, geodesic, isolines, joints, total } in ms
- *   warnings:     [string]
+ *   warnings:     [string]; when the skeleton is doubtful, one begins "the skeleton is doubtful"
+ *   confidence:   { skeleton, joints: { name: c } }, each in [0, 1] (below 0.5: doubtful)
  *   skeletonJson: the skeleton file as the core writes it (`format: isorig-skeleton`)
  *   debug:        only with `keepDebug`: the core's debug data (profiles, centrelines,
  *                 limb_isolines, limb_ends, joint_rows, body_length, leg_separation,
@@ -69,6 +72,7 @@ export function toPublicResult(packed) {
     features: file.features,
     timings: file.timings_ms,
     warnings: file.warnings ?? [],
+    confidence: file.confidence ?? null,
     skeletonJson: packed.skeletonJson,
   };
   if (packed.debug) {
