@@ -233,7 +233,7 @@ function confidenceRow(result) {
   const dd = el('dd');
   dd.id = 'confidence';
   dd.dataset.tier = tier;
-  dd.append(el('span', c.toFixed(2)), swatch(tier), el('span', TIERS.find((t) => t.key === tier).words.split(' ')[0]));
+  dd.append(el('span', c.toFixed(2)), swatch(tier), el('span', tier));
   dd.title = 'How sure the extractor is of this skeleton, 0 to 1; below 0.5 it is doubtful';
   return [el('dt', 'confidence'), dd];
 }
