@@ -270,15 +270,6 @@ pub fn fields_for(geodesic: &Geodesic, found: &Found, choice: &roles::Choice) ->
     }
 }
 
-/// The feature fields of the cheapest assignment of roles.
-pub fn find(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<FeatureFields, Error> {
-    let found = find_roles(geodesic, solver)?;
-    let cheapest = found.choices.first();
-    cheapest
-        .map(|choice| fields_for(geodesic, &found, choice))
-        .ok_or(Error::NotHuman(Refusal::MoreThanFive))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

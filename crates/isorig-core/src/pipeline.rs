@@ -19,7 +19,7 @@ use crate::input::LoadedMesh;
 use crate::limbs::cut_ends::end_cut_limbs;
 use crate::limbs::rules::Rules;
 use crate::limbs::{self, Limb};
-use crate::skeleton::confidence::{self, Evidence};
+use crate::skeleton::confidence::{self, Assessment, Evidence};
 use crate::skeleton::{self, Skeleton};
 use crate::surfaces::{self, Outcome, Search, SurfaceKind, WorkingSurface};
 use crate::{Input, TriMesh};
@@ -162,6 +162,7 @@ fn extract_loaded(
         },
         torso,
         mut assembled,
+        assessment,
         role_share,
         ..
     } = rigged;
@@ -174,7 +175,7 @@ fn extract_loaded(
     skeleton
         .warnings
         .extend(loaded.left_out.as_ref().map(|l| l.warning()));
-    let assessment = confidence::assess(&Evidence::of(&assembled, &limbs)).with_rivals(role_share);
+    let assessment = assessment.with_rivals(role_share);
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());
     stages.lap("joints");
@@ -201,6 +202,8 @@ struct SurfaceRig {
     traced: Traced,
     torso: Centreline,
     assembled: skeleton::Assembled,
+    /// The skeleton's own doubts (see [`confidence::assess`]).
+    assessment: Assessment,
     /// The chosen roles' share of the plausibility among their rivals (see
     /// [`Figure::share`]).
     role_share: f32,
@@ -303,6 +306,7 @@ fn rig_surface(
         traced: figure.traced,
         torso: figure.torso,
         assembled: figure.assembled,
+        assessment: figure.assessment,
         role_share: figure.share,
         cost: figure.cost,
     });
@@ -322,6 +326,7 @@ struct Figure {
     traced: Traced,
     torso: Centreline,
     assembled: skeleton::Assembled,
+    assessment: Assessment,
     /// The one score every assignment is compared by: the roles' charges
     /// (see [`crate::roles::score`]) plus the skeleton's own doubts (see
     /// [`confidence::Assessment::cost`]); 0 for a body that shows nothing a
@@ -393,24 +398,22 @@ fn rig_figure(
     let found = found?;
     let mut figures: Vec<Figure> = Vec::new();
     let mut first_refusal: Option<Error> = None;
-    // Progress is told once per surface, in stage order: the rival readings
-    // after the first run through the same two stages again, timed but not
-    // reported.
-    let mut progress = Some(progress);
-    for choice in &found.choices {
-        let mut tell = |stage: &str| {
-            if let Some(progress) = progress.as_mut() {
-                progress(stage);
-            }
-        };
-        tell("isolines");
+    for (i, choice) in found.choices.iter().enumerate() {
+        // Progress is told once per surface, in stage order: the rival
+        // readings after the first go through the same stages again, timed
+        // but not reported.
+        let first = i == 0;
+        if first {
+            progress("isolines");
+        }
         let fields = features::fields_for(shape.geodesic, &found, choice);
         let traced = trace(shape, fields, options, rules);
         lap("isolines");
-        tell("joints");
+        if first {
+            progress("joints");
+        }
         let figure = traced.and_then(|traced| assemble_figure(shape.mesh, traced, rules));
         lap("joints");
-        progress = None;
         match figure {
             Ok(figure) => figures.push(figure),
             Err(e) => {
@@ -426,12 +429,10 @@ fn rig_figure(
     // The rivals are the readings whose ends lie elsewhere; one that names
     // another tip of the same head (a second crown of hair) is the same.
     let plausibility = |f: &Figure| 2f32.powf(-f.cost);
+    let length = best.traced.fields.body_length;
     let rivals: f32 = figures
         .iter()
-        .filter(|f| {
-            let length = best.traced.fields.body_length;
-            !same_ends(&f.assembled.joints, &best.assembled.joints, length)
-        })
+        .filter(|f| !same_ends(&f.assembled.joints, &best.assembled.joints, length))
         .map(plausibility)
         .sum();
     let own = plausibility(&best);
@@ -467,12 +468,13 @@ fn assemble_figure(surface: &TriMesh, traced: Traced, rules: &Rules) -> Result<F
     if let Some(why) = skeleton::implausible(&assembled.joints) {
         return Err(Error::NotHuman(why));
     }
-    let doubts = confidence::assess(&Evidence::of(&assembled, &traced.limbs)).cost();
-    let cost = traced.fields.role_cost + doubts;
+    let assessment = confidence::assess(&Evidence::of(&assembled, &traced.limbs));
+    let cost = traced.fields.role_cost + assessment.cost();
     Ok(Figure {
         traced,
         torso,
         assembled,
+        assessment,
         cost,
         share: 1.0,
     })

@@ -291,18 +291,7 @@ fn describe(
     if candidates.len() < 5 {
         return out;
     }
-    let mut pair = [[0.0f32; 5]; 5];
-    for (i, row) in pair.iter_mut().enumerate() {
-        for (j, x) in row.iter_mut().enumerate() {
-            *x = candidates.pair[i][j];
-        }
-    }
-    let e = features::identify([0, 1, 2, 3, 4], &pair);
-    let rule = Roles {
-        head: e.head as usize,
-        hands: e.hands.map(|h| h as usize),
-        feet: e.feet.map(|f| f as usize),
-    };
+    let rule = super::paper_roles(&candidates);
     let joins = super::join_levels(&geodesic, &candidates);
     let view = |r: &Roles| candidates.view(&joins, r);
     out += &format!(

@@ -250,9 +250,9 @@ fn same_body(candidates: &Candidates, r: &Roles, o: &Roles) -> bool {
     near(r.head, o.head) && pair_near(r.hands, o.hands) && pair_near(r.feet, o.feet)
 }
 
-/// What the five most persistent candidates, named by the paper's rule
-/// ([`crate::features::identify`]), fail of the checks.
-fn paper_refusal(candidates: &Candidates, joins: &[Vec<Vec<f32>>]) -> Refusal {
+/// The five most persistent candidates named by the paper's rule
+/// ([`crate::features::identify`]). There must be five.
+pub fn paper_roles(candidates: &Candidates) -> Roles {
     let mut pair = [[0.0f32; 5]; 5];
     for (i, row) in pair.iter_mut().enumerate() {
         for (j, x) in row.iter_mut().enumerate() {
@@ -260,11 +260,17 @@ fn paper_refusal(candidates: &Candidates, joins: &[Vec<Vec<f32>>]) -> Refusal {
         }
     }
     let named = crate::features::identify([0, 1, 2, 3, 4], &pair);
-    let roles = Roles {
+    Roles {
         head: named.head as usize,
         hands: named.hands.map(|h| h as usize),
         feet: named.feet.map(|f| f as usize),
-    };
+    }
+}
+
+/// What the five most persistent candidates, named by the paper's rule,
+/// fail of the checks.
+fn paper_refusal(candidates: &Candidates, joins: &[Vec<Vec<f32>>]) -> Refusal {
+    let roles = paper_roles(candidates);
     let view = candidates.view(joins, &roles);
     score::check(&view, &roles)
         .err()

@@ -77,8 +77,15 @@ fn assert_roles(mesh: &TriMesh, f: &FeatureFields, tips: &Tips, what: &str) {
     }
 }
 
+/// The feature fields of the cheapest assignment of roles.
 fn find(mesh: &TriMesh) -> Result<FeatureFields, Error> {
-    features::find(&Geodesic::new(mesh), GeodesicSolver::Unfolding)
+    let geodesic = Geodesic::new(mesh);
+    let found = features::find_roles(&geodesic, GeodesicSolver::Unfolding)?;
+    let cheapest = found
+        .choices
+        .first()
+        .expect("a reading when none is refused");
+    Ok(features::fields_for(&geodesic, &found, cheapest))
 }
 
 #[test]
