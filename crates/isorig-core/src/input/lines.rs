@@ -22,6 +22,25 @@ impl<'a> Line<'a> {
             .split(|&b| is_blank(b))
             .filter(|word| !word.is_empty())
     }
+
+    /// The line after its first word, blanks trimmed at both ends: a name
+    /// that may hold spaces (`usemtl`, `newmtl`, `map_Kd`'s file).
+    pub fn rest(&self) -> &'a [u8] {
+        let text = trim_start(self.text);
+        let after = text
+            .iter()
+            .position(|&b| is_blank(b))
+            .map_or(&text[text.len()..], |i| &text[i..]);
+        trim_end(trim_start(after))
+    }
+}
+
+fn trim_start(text: &[u8]) -> &[u8] {
+    let skip = text
+        .iter()
+        .position(|&b| !is_blank(b))
+        .unwrap_or(text.len());
+    &text[skip..]
 }
 
 fn is_blank(b: u8) -> bool {

@@ -12,12 +12,16 @@ use glam::{DVec3, Vec3};
 
 mod frame;
 mod lines;
+pub mod mtl;
 mod obj;
 mod sheets;
 
 pub use frame::{in_input_frame, in_mesh_frame, MAX_SIZE, MIN_SIZE};
 
-pub use obj::{parse_obj, parse_obj_with_uvs, TexCoords};
+pub use mtl::{resolve_materials, Fetch, Material, Materials, Texture};
+pub use obj::{
+    parse_obj, parse_obj_with_uvs, MaterialGroups, TexCoords, MAX_MATERIALS, NO_MATERIAL,
+};
 pub use sheets::LeftOut;
 
 /// What to rig: the bytes of an OBJ file, or a mesh as a renderer holds it.
@@ -142,6 +146,12 @@ pub fn read_obj_with_uvs(bytes: &[u8], limits: LoadLimits) -> Result<ReadObj, Er
 }
 
 impl ReadObj {
+    /// The `mtllib` and `usemtl` statements (empty unless read with the
+    /// texture coordinates), taken out before the mesh is cleaned.
+    pub fn take_materials(&mut self) -> MaterialGroups {
+        std::mem::take(&mut self.0.materials)
+    }
+
     /// Weld and analyse the mesh, as [`load_obj`] does.
     pub fn clean(self) -> Result<LoadedMesh, Error> {
         clean_at(self.0.mesh, self.0.origin)

@@ -1,6 +1,7 @@
 //! OBJ parsing: vertices (read in double precision), texture coordinates and
-//! faces, polygons triangulated as fans; points, lines, normals, materials
-//! and the other statements are skipped. A pre-scan counts vertices and
+//! faces, polygons triangulated as fans; for a rigged file also `mtllib`
+//! and `usemtl` (which material each face uses, [`MaterialGroups`]); points,
+//! lines, normals and the other statements are skipped. A pre-scan counts vertices and
 //! triangles so the limits refuse a file before anything is allocated for it.
 //!
 //! The mesh comes out as the OBJ readers before it gave it (tobj, whose
@@ -26,6 +27,89 @@ pub struct TexCoords {
     pub triangles: Vec<[u32; 3]>,
 }
 
+/// The materials an OBJ names: the `mtllib` files and which faces use which
+/// `usemtl` material. Names are kept as written (any bytes, read as UTF-8
+/// with replacement characters); which file and material they mean is
+/// [`super::mtl`]'s to resolve.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MaterialGroups {
+    /// Each `mtllib` statement's text after the keyword, in file order.
+    pub libraries: Vec<String>,
+    /// The `usemtl` names, in the order first used.
+    pub names: Vec<String>,
+    /// Runs of triangles (of the parsed mesh, same order): the first
+    /// triangle of each run and its index in `names`, or [`NO_MATERIAL`]
+    /// for faces before any `usemtl`, after an empty one or past
+    /// [`MAX_MATERIALS`]. First triangles increase; empty when no `usemtl`
+    /// names a material.
+    pub runs: Vec<(u32, u32)>,
+    /// Distinct `usemtl` names past [`MAX_MATERIALS`], whose faces have none.
+    pub dropped: usize,
+}
+
+/// The run index of faces without a material.
+pub const NO_MATERIAL: u32 = u32::MAX;
+
+/// Distinct materials kept: each becomes a primitive of the rigged file. The
+/// characters of the bench use at most a few dozen; a file naming thousands
+/// is more likely one material per face, which a GLB should not mirror.
+pub const MAX_MATERIALS: usize = 256;
+
+impl MaterialGroups {
+    /// The material of each of `count` triangles, run by run.
+    pub fn per_triangle(&self, count: usize) -> impl Iterator<Item = u32> + '_ {
+        let mut run = 0;
+        (0..count).map(move |t| {
+            while self
+                .runs
+                .get(run + 1)
+                .is_some_and(|&(first, _)| first as usize <= t)
+            {
+                run += 1;
+            }
+            match self.runs.get(run) {
+                Some(&(first, m)) if first as usize <= t => m,
+                _ => NO_MATERIAL,
+            }
+        })
+    }
+
+    /// The material in use for triangles from `first` on.
+    fn set(&mut self, first: usize, material: u32) {
+        let current = self.runs.last().map_or(NO_MATERIAL, |r| r.1);
+        if current == material {
+            return;
+        }
+        if self.runs.last().is_some_and(|r| r.0 as usize == first) {
+            self.runs.pop();
+            if self.runs.last().map_or(NO_MATERIAL, |r| r.1) == material {
+                return;
+            }
+        }
+        self.runs.push((first as u32, material));
+    }
+
+    fn use_name(&mut self, first: usize, name: &[u8]) {
+        if name.is_empty() {
+            self.set(first, NO_MATERIAL);
+            return;
+        }
+        let name = String::from_utf8_lossy(name);
+        let index = match self.names.iter().position(|n| *n == name) {
+            Some(i) => i as u32,
+            None if self.names.len() < MAX_MATERIALS => {
+                self.names.push(name.into_owned());
+                (self.names.len() - 1) as u32
+            }
+            None => {
+                self.dropped += 1;
+                NO_MATERIAL
+            }
+        };
+        self.set(first, index);
+    }
+}
+
 /// Parse OBJ bytes. Polygons are triangulated; points and lines are ignored.
 /// The positions are in the file's frame, rounded to single precision.
 pub fn parse_obj(bytes: &[u8], limits: LoadLimits) -> Result<TriMesh, Error> {
@@ -49,6 +133,8 @@ pub fn parse_obj_with_uvs(
 pub(super) struct Obj {
     pub mesh: TriMesh,
     pub uvs: Option<TexCoords>,
+    /// Read with the texture coordinates only.
+    pub materials: MaterialGroups,
     pub origin: DVec3,
 }
 
@@ -156,6 +242,7 @@ struct Parsed {
     groups: Vec<Group>,
     /// The largest vertex number a face uses, and its line.
     max_vertex: Option<(u32, usize)>,
+    materials: MaterialGroups,
 }
 
 /// The triangles of one group end at `end`; `uv_lines` `vt` lines were read
@@ -176,6 +263,7 @@ impl Parsed {
             uv_triangles: Vec::new(),
             groups: Vec::new(),
             max_vertex: None,
+            materials: MaterialGroups::default(),
         }
     }
 
@@ -202,6 +290,22 @@ impl Parsed {
             Some(b"f") => self.face(line, words),
             Some(b"o" | b"g") => {
                 self.end_group();
+                Ok(())
+            }
+            Some(b"usemtl") if self.want_uvs => {
+                let first = self.triangles.len();
+                self.materials.use_name(first, line.rest());
+                Ok(())
+            }
+            Some(b"mtllib") if self.want_uvs => {
+                let rest = line.rest();
+                // A hostile file may repeat it endlessly; a few are plenty.
+                if !rest.is_empty() && self.materials.libraries.len() < 16 {
+                    let name = String::from_utf8_lossy(rest).into_owned();
+                    if !self.materials.libraries.contains(&name) {
+                        self.materials.libraries.push(name);
+                    }
+                }
                 Ok(())
             }
             _ => Ok(()),
@@ -357,6 +461,7 @@ impl Parsed {
                 triangles: self.triangles,
             },
             uvs,
+            materials: self.materials,
             origin,
         })
     }
