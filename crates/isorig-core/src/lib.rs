@@ -48,7 +48,7 @@ pub use input::Input;
 pub use mesh::TriMesh;
 pub use options::Options;
 pub use pipeline::{Clock, Extraction};
-pub use rig::{Bound, Rigged};
+pub use rig::{bind_obj, Bound, Rigged};
 
 use glam::DVec3;
 
@@ -101,18 +101,20 @@ pub fn rig_with(
 }
 
 /// [`rig_with`] on a mesh the caller has loaded
-/// ([`input::ReadObj::clean_with_uvs`]), with its texture coordinates: the
+/// ([`input::ReadObj::clean_with_uvs`]), with its texture coordinates and
+/// its materials ([`input::resolve_materials`], one primitive each): the
 /// caller can let the file's bytes go first. `start` is the clock's reading
 /// when loading began, for the timings.
 pub fn rig_loaded_with(
     loaded: &input::LoadedMesh,
     uvs: Option<&input::TexCoords>,
+    materials: Option<input::Materials>,
     options: &Options,
     clock: Clock,
     progress: &mut dyn FnMut(&str),
     start: f64,
 ) -> Result<Rigged, Error> {
-    rig::rig_loaded(loaded, uvs, options, clock, progress, start)
+    rig::rig_loaded(loaded, uvs, materials, options, clock, progress, start)
 }
 
 /// Skin weights and a rigged GLB for joints the caller gives (22 canonical

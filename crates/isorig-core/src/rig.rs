@@ -2,10 +2,11 @@
 //! rigged GLB ([`crate::gltf`]), or bind a mesh to joints given by the caller.
 
 use crate::gltf::{
-    export_mesh, rig_from_positions, vrm, write_glb, write_vrm, BoneNames, ExportMesh, VrmMeta,
+    export_mesh, group_by_material, rig_from_positions, vrm, write_glb, write_vrm, BoneNames,
+    ExportMesh, VrmMeta,
 };
 use crate::input::in_mesh_frame;
-use crate::input::{LoadedMesh, TexCoords};
+use crate::input::{resolve_materials, Fetch, LoadedMesh, Materials, TexCoords};
 use crate::options::Options;
 use crate::pipeline::{self, Clock};
 use crate::skeleton::{Skeleton, JOINT_NAMES};
@@ -43,7 +44,7 @@ pub fn rig(
     let start = clock();
     progress("load");
     let (loaded, uvs) = input.load_with_uvs(options.limits)?;
-    rig_loaded(&loaded, uvs.as_ref(), options, clock, progress, start)
+    rig_loaded(&loaded, uvs.as_ref(), None, options, clock, progress, start)
 }
 
 /// Bind a mesh to given canonical joint positions (no extraction): an edited
@@ -55,6 +56,31 @@ pub fn bind(input: Input, joints: &[DVec3; 22], options: &Options) -> Result<Bou
     bind_loaded(
         &loaded,
         uvs.as_ref(),
+        None,
+        &joints,
+        options.bones,
+        &options.skin,
+        &mut |_| {},
+    )
+}
+
+/// [`bind`] for OBJ bytes whose materials are kept: the MTL files and
+/// textures it names are asked of `fetch` by their path relative to the
+/// OBJ's folder ([`crate::input::mtl`]); what cannot be had is a warning.
+pub fn bind_obj(
+    bytes: &[u8],
+    joints: &[DVec3; 22],
+    options: &Options,
+    fetch: Fetch,
+) -> Result<Bound, Error> {
+    let mut read = crate::input::read_obj_with_uvs(bytes, options.limits)?;
+    let materials = resolve_materials(&read.take_materials(), fetch);
+    let (loaded, uvs) = read.clean_with_uvs()?;
+    let joints = joints.map(|p| in_mesh_frame(p, loaded.origin));
+    bind_loaded(
+        &loaded,
+        uvs.as_ref(),
+        Some(materials),
         &joints,
         options.bones,
         &options.skin,
@@ -67,6 +93,7 @@ pub fn bind(input: Input, joints: &[DVec3; 22], options: &Options) -> Result<Bou
 pub(crate) fn rig_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
+    materials: Option<Materials>,
     options: &Options,
     clock: Clock,
     progress: &mut dyn FnMut(&str),
@@ -80,6 +107,7 @@ pub(crate) fn rig_loaded(
     let bound = bind_loaded(
         loaded,
         uvs,
+        materials,
         &positions,
         options.bones,
         &options.skin,
@@ -163,6 +191,7 @@ pub struct Bound {
 pub(crate) fn bind_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
+    materials: Option<Materials>,
     joints: &[Vec3; 22],
     names: BoneNames,
     options: &SkinOptions,
@@ -181,6 +210,13 @@ pub(crate) fn bind_loaded(
     let clock = pipeline::native_clock();
     let export_start = clock();
     let mut warnings = Vec::new();
+    if let Some(mut materials) = materials {
+        if exported.uvs.is_none() {
+            materials.without_textures("the OBJ has no texture coordinates (vt)");
+        }
+        warnings.append(&mut materials.warnings);
+        group_by_material(&mut exported, loaded, materials);
+    }
     let glb = if names == BoneNames::Vrm {
         // VRM's rest rules: metres, +Y up, facing +Z, feet on y = 0. The
         // weights do not change under a similarity.
@@ -266,5 +302,159 @@ mod tests {
             },
         );
         assert!(bad.is_err());
+    }
+}
+
+#[cfg(test)]
+mod material_tests {
+    use super::*;
+    use crate::gltf::parse_glb;
+
+    const PNG: &[u8] = b"\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\0\x02\0\0\0\x02\x08\x06\0\0\0";
+
+    /// The mannequin as an OBJ with planar texture coordinates, the faces
+    /// above its waist in material `top`, the rest in `legs`, and the first
+    /// ten before any `usemtl`.
+    fn textured_obj() -> (String, usize, [DVec3; 22]) {
+        let m = crate::mannequin::build(&crate::mannequin::Pose::rest(), 0.05);
+        let mut obj = String::from("mtllib look.mtl\n");
+        for p in &m.mesh.positions {
+            obj += &format!(
+                "v {} {} {}\nvt {} {}\n",
+                p.x,
+                p.y,
+                p.z,
+                p.x + 0.5,
+                p.y / 2.0
+            );
+        }
+        let corner = |v: u32| format!("{0}/{0}", v + 1);
+        let waist = m.joints[0].y;
+        let mut current = "";
+        for (k, t) in m.mesh.triangles.iter().enumerate() {
+            let up = m.mesh.positions[t[0] as usize].y > waist;
+            let material = if up { "top" } else { "legs" };
+            if k >= 10 && material != current {
+                obj += &format!("usemtl {material}\n");
+                current = material;
+            }
+            obj += &format!("f {} {} {}\n", corner(t[0]), corner(t[1]), corner(t[2]));
+        }
+        (obj, m.mesh.triangles.len(), m.joints.map(|p| p.as_dvec3()))
+    }
+
+    #[test]
+    fn an_obj_with_materials_gets_a_primitive_each_and_its_texture() {
+        let (obj, triangles, joints) = textured_obj();
+        let mtl =
+            b"newmtl top\nKd 0.2 0.4 0.6\nmap_Kd skin.png\nnewmtl legs\nKd 0.1 0.2 0.3\nd 0.5\n";
+        let mut asked = Vec::new();
+        let options = Options {
+            skin: SkinOptions {
+                resolution: 48,
+                ..SkinOptions::default()
+            },
+            ..Options::default()
+        };
+        let bound = bind_obj(obj.as_bytes(), &joints, &options, &mut |path, _| {
+            asked.push(path.to_string());
+            match path {
+                "look.mtl" => Ok(mtl.to_vec()),
+                "skin.png" => Ok(PNG.to_vec()),
+                _ => Err("not found".into()),
+            }
+        })
+        .unwrap();
+        assert_eq!(asked, ["look.mtl", "skin.png"]);
+        assert!(bound.warnings.is_empty(), "{:?}", bound.warnings);
+        let (json, bin) = parse_glb(&bound.glb).unwrap();
+        let primitives = json["meshes"][0]["primitives"].as_array().unwrap();
+        assert_eq!(
+            primitives.len(),
+            3,
+            "top, legs, and the faces before usemtl"
+        );
+        let count = |p: &serde_json::Value| {
+            json["accessors"][p["indices"].as_u64().unwrap() as usize]["count"]
+                .as_u64()
+                .unwrap() as usize
+        };
+        assert_eq!(primitives.iter().map(count).sum::<usize>(), 3 * triangles);
+        assert_eq!(primitives[2].get("material"), None);
+        for p in primitives {
+            assert_eq!(
+                p["attributes"], primitives[0]["attributes"],
+                "one set of vertices"
+            );
+        }
+        let named = |name: &str| {
+            let p = primitives
+                .iter()
+                .find(|p| {
+                    p.get("material").is_some_and(|m| {
+                        json["materials"][m.as_u64().unwrap() as usize]["name"] == name
+                    })
+                })
+                .unwrap();
+            (
+                p,
+                &json["materials"][p["material"].as_u64().unwrap() as usize],
+            )
+        };
+        let (top_primitive, top) = named("top");
+        assert_eq!(
+            top["pbrMetallicRoughness"]["baseColorFactor"],
+            serde_json::json!([1.0, 1.0, 1.0, 1.0])
+        );
+        let (_, legs) = named("legs");
+        assert_eq!(legs["alphaMode"], "BLEND");
+        let texture = top["pbrMetallicRoughness"]["baseColorTexture"]["index"]
+            .as_u64()
+            .unwrap() as usize;
+        let image = &json["images"][json["textures"][texture]["source"].as_u64().unwrap() as usize];
+        assert_eq!(image["mimeType"], "image/png");
+        let view = &json["bufferViews"][image["bufferView"].as_u64().unwrap() as usize];
+        let at = view["byteOffset"].as_u64().unwrap() as usize;
+        assert_eq!(&bin[at..at + PNG.len()], PNG);
+        assert_eq!(view["byteLength"].as_u64().unwrap() as usize, PNG.len());
+        let uv = &json["accessors"]
+            [top_primitive["attributes"]["TEXCOORD_0"].as_u64().unwrap() as usize];
+        assert_eq!(
+            uv["count"].as_u64().unwrap() as usize,
+            bound.mesh.positions.len()
+        );
+    }
+
+    #[test]
+    fn without_the_files_the_rig_is_written_plain() {
+        let (obj, _, joints) = textured_obj();
+        let options = Options {
+            skin: SkinOptions {
+                resolution: 48,
+                ..SkinOptions::default()
+            },
+            ..Options::default()
+        };
+        let bound = bind_obj(obj.as_bytes(), &joints, &options, &mut |_, _| {
+            Err("not found".into())
+        })
+        .unwrap();
+        assert_eq!(bound.warnings.len(), 1, "{:?}", bound.warnings);
+        assert!(bound.warnings[0].contains("'look.mtl' not found"));
+        let (json, _) = parse_glb(&bound.glb).unwrap();
+        assert_eq!(json["meshes"][0]["primitives"].as_array().unwrap().len(), 3);
+        assert!(json.get("images").is_none());
+        // No usemtl at all: one primitive, no material, as before.
+        let plain = crate::mannequin::build(&crate::mannequin::Pose::rest(), 0.05);
+        let bound = bind_obj(
+            plain.mesh.to_obj().as_bytes(),
+            &joints,
+            &options,
+            &mut |_, _| panic!("nothing to fetch"),
+        )
+        .unwrap();
+        let (json, _) = parse_glb(&bound.glb).unwrap();
+        assert_eq!(json["meshes"][0]["primitives"].as_array().unwrap().len(), 1);
+        assert!(json.get("materials").is_none());
     }
 }

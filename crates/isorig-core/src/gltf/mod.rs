@@ -17,7 +17,9 @@
 //! - one primitive with `POSITION` (with min/max), `NORMAL` (area-weighted,
 //!   smooth across UV seams), `TEXCOORD_0` when the OBJ has `vt`, `JOINTS_0`
 //!   (unsigned byte, or short past 256 joints), `WEIGHTS_0` (float) and
-//!   indices (unsigned short below 65 535 vertices, else unsigned int);
+//!   indices (unsigned short below 65 535 vertices, else unsigned int); an
+//!   OBJ with materials has one primitive per material over the same
+//!   attributes, with its material, texture and image ([`materials`]);
 //! - every buffer view starts on a 4-byte boundary; one buffer, the BIN chunk.
 //!
 //! Vertices keep the input's order; a vertex that carries different texture
@@ -36,14 +38,16 @@
 
 mod bones;
 pub mod frames;
+pub mod materials;
 mod parse;
 pub mod vrm;
 
 pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};
+pub use materials::{group_by_material, Primitive};
 pub use parse::parse_glb;
 pub use vrm::VrmMeta;
 
-use crate::input::{LoadedMesh, TexCoords};
+use crate::input::{LoadedMesh, Materials, TexCoords};
 use crate::mesh::FastMap;
 use crate::skin::{Rig, SkinWeights};
 use crate::Error;
@@ -67,6 +71,11 @@ pub struct ExportMesh {
     /// ([`LoadedMesh::origin`]): a position `p` here is `origin + p` in the
     /// input.
     pub origin: DVec3,
+    /// Ranges of `triangles` by material ([`group_by_material`]); empty:
+    /// one primitive, no material.
+    pub primitives: Vec<Primitive>,
+    /// The materials `primitives` name.
+    pub materials: Materials,
 }
 
 /// Build the exported mesh from a loaded OBJ (and its texture coordinates, as
@@ -82,6 +91,8 @@ pub fn export_mesh(loaded: &LoadedMesh, uvs: Option<&TexCoords>) -> ExportMesh {
         triangles: Vec::with_capacity(loaded.input_triangles.len()),
         source: (0..n as u32).collect(),
         origin: loaded.origin,
+        primitives: Vec::new(),
+        materials: Materials::default(),
     };
     match uvs {
         None => {
@@ -266,7 +277,21 @@ fn write(
         accessors: Vec::new(),
     };
     let attributes = vertex_attributes(&mut bin, mesh, skin, rig.joints.len());
-    let indices = index_accessor(&mut bin, mesh);
+    let parts = materials::primitives(mesh);
+    let (material_json, material_of) = materials::material_json(&mut bin, mesh, &parts);
+    let primitives: Vec<Value> = parts
+        .iter()
+        .zip(material_of)
+        .map(|(part, material)| {
+            let triangles = &mesh.triangles[part.triangles.clone()];
+            let indices = index_accessor(&mut bin, mesh.positions.len(), triangles);
+            let mut p = json!({ "attributes": attributes, "indices": indices, "mode": 4 });
+            if let (Some(m), Value::Object(p)) = (material, &mut p) {
+                p.insert("material".into(), json!(m));
+            }
+            p
+        })
+        .collect();
     let frames = frames::bone_frames(rig);
     let inverse_bind = inverse_bind_accessor(&mut bin, rig, &frames);
     let nodes = nodes(rig, &frames, name, mesh.origin);
@@ -281,7 +306,7 @@ fn write(
         "nodes": nodes,
         "meshes": [{
             "name": name,
-            "primitives": [{ "attributes": attributes, "indices": indices, "mode": 4 }],
+            "primitives": primitives,
         }],
         "skins": [{
             "name": "skeleton",
@@ -293,6 +318,9 @@ fn write(
         "bufferViews": bin.views,
         "buffers": [{ "byteLength": bin.data.len() }],
     });
+    if let Value::Object(root) = &mut gltf {
+        root.extend(material_json);
+    }
     if let (Some(meta), Value::Object(root)) = (vrm_meta, &mut gltf) {
         root.insert("extensionsUsed".into(), json!(["VRMC_vrm"]));
         root.insert(
@@ -319,6 +347,15 @@ fn check_inputs(mesh: &ExportMesh, rig: &Rig, skin: &SkinWeights) -> Result<(), 
     {
         return Err(Error::BadOption(
             "the exported mesh, its normals, UVs and skin weights differ in length".into(),
+        ));
+    }
+    if mesh
+        .primitives
+        .iter()
+        .any(|p| p.triangles.start > p.triangles.end || p.triangles.end > mesh.triangles.len())
+    {
+        return Err(Error::BadOption(
+            "a primitive's triangles lie past the mesh's".into(),
         ));
     }
     if n > u32::MAX as usize - 1 {
@@ -423,13 +460,11 @@ fn vertex_attributes(
 
 /// The triangle indices' accessor: unsigned short below 65 535 vertices,
 /// else unsigned int.
-fn index_accessor(bin: &mut Bin, mesh: &ExportMesh) -> usize {
-    let n = mesh.positions.len();
-    let index_count = mesh.triangles.len() * 3;
+fn index_accessor(bin: &mut Bin, n: usize, triangles: &[[u32; 3]]) -> usize {
+    let index_count = triangles.len() * 3;
     // 65 535 is the primitive-restart value of unsigned short indices.
     if n <= 65_535 {
-        let bytes: Vec<u8> = mesh
-            .triangles
+        let bytes: Vec<u8> = triangles
             .iter()
             .flatten()
             .flat_map(|&v| (v as u16).to_le_bytes())
@@ -443,8 +478,7 @@ fn index_accessor(bin: &mut Bin, mesh: &ExportMesh) -> usize {
             None,
         )
     } else {
-        let bytes: Vec<u8> = mesh
-            .triangles
+        let bytes: Vec<u8> = triangles
             .iter()
             .flatten()
             .flat_map(|v| v.to_le_bytes())
