@@ -8,6 +8,7 @@ mod args;
 mod eval;
 mod extract;
 mod files;
+mod materials;
 mod rig;
 mod score;
 mod table;

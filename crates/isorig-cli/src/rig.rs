@@ -3,6 +3,7 @@
 use crate::args::{Output, RigArgs};
 use crate::extract::exit_code;
 use crate::files;
+use crate::materials::folder_fetch;
 use crate::Failure;
 use isorig_core::gltf::BoneNames;
 use isorig_core::{Error, Options, Rigged};
@@ -21,17 +22,28 @@ pub fn default_output(input: &Path, bones: BoneNames) -> PathBuf {
     )
 }
 
-/// Read the file, let its text go, then weld, extract and bind (see
+/// Read the file, let its text go, read the materials it names from
+/// `folder` (the OBJ's), then weld, extract and bind (see
 /// `extract::load_then_extract`; a 434 MB file of 4.8M vertices: 1.95 GB at
 /// the peak with the text kept through the run).
-fn load_then_rig(bytes: Vec<u8>, options: &Options) -> Result<Rigged, Error> {
+fn load_then_rig(bytes: Vec<u8>, folder: &Path, options: &Options) -> Result<Rigged, Error> {
     options.validate()?;
     let start = Instant::now();
     let ms = || start.elapsed().as_secs_f64() * 1000.0;
-    let read = isorig_core::input::read_obj_with_uvs(&bytes, options.limits)?;
+    let mut read = isorig_core::input::read_obj_with_uvs(&bytes, options.limits)?;
     drop(bytes);
+    let materials =
+        isorig_core::input::resolve_materials(&read.take_materials(), &mut folder_fetch(folder));
     let (loaded, uvs) = read.clean_with_uvs()?;
-    isorig_core::rig_loaded_with(&loaded, uvs.as_ref(), options, &ms, &mut |_| {}, 0.0)
+    isorig_core::rig_loaded_with(
+        &loaded,
+        uvs.as_ref(),
+        Some(materials),
+        options,
+        &ms,
+        &mut |_| {},
+        0.0,
+    )
 }
 
 pub fn run(a: &RigArgs) -> Result<(), Failure> {
@@ -54,7 +66,8 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
 
     let bytes = files::read_input(&a.input).map_err(|why| fail(1, why))?;
     let start = Instant::now();
-    let rigged = files::catch_panic(move || load_then_rig(bytes, &a.options))
+    let folder = a.input.parent().unwrap_or(Path::new("")).to_path_buf();
+    let rigged = files::catch_panic(move || load_then_rig(bytes, &folder, &a.options))
         .map_err(|why| fail(101, why))?
         .map_err(|e| fail(exit_code(&e), e.to_string()))?;
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
