@@ -76,3 +76,77 @@ function parseOrExplain(parse, what) {
     throw new Error(`not a readable ${what} file: ${e.message ?? e}`);
   }
 }
+
+// ---- files dropped together: an OBJ with its MTL and textures ------------------
+
+/** Files read beside an OBJ (its MTL, textures): each at most this, all together at most 4×. */
+const MAX_COMPANION_BYTES = 128 * 1024 * 1024;
+/** Files looked at in a dropped folder, so a drop of a whole disk stops. */
+const MAX_DROPPED_FILES = 2000;
+
+/**
+ * The files of a drop, folders walked, each as { file, path } (path with `/`,
+ * from the dropped folder's parent). Call it inside the drop event: the
+ * browser lets the entries be read only then (the files are read later).
+ */
+export function droppedEntries(dataTransfer) {
+  const items = [...(dataTransfer?.items ?? [])].filter((i) => i.kind === 'file');
+  const entries = items.map((i) => i.webkitGetAsEntry?.() ?? null);
+  const files = [...(dataTransfer?.files ?? [])];
+  return async () => {
+    if (entries.length === 0 || entries.some((e) => !e)) {
+      return files.map((file) => ({ file, path: file.webkitRelativePath || file.name }));
+    }
+    const out = [];
+    for (const entry of entries) await walk(entry, '', out);
+    return out;
+  };
+}
+
+async function walk(entry, prefix, out) {
+  if (out.length >= MAX_DROPPED_FILES) return;
+  const path = prefix + entry.name;
+  if (entry.isFile) {
+    const file = await new Promise((resolve, reject) => entry.file(resolve, reject));
+    out.push({ file, path });
+  } else if (entry.isDirectory) {
+    const reader = entry.createReader();
+    for (;;) {
+      const batch = await new Promise((resolve, reject) => reader.readEntries(resolve, reject));
+      if (batch.length === 0) break;
+      for (const child of batch) await walk(child, `${path}/`, out);
+    }
+  }
+}
+
+/**
+ * Among files dropped or picked together ([{ file, path }]), the mesh to rig
+ * (the first OBJ nearest the top, else the first other mesh) and the files
+ * in its folder or below it, keyed by their path from that folder, which is
+ * what the core asks for by the names in the OBJ and its MTL.
+ */
+export function meshAndCompanions(list) {
+  const depth = (p) => p.split('/').length;
+  const meshes = list
+    .filter(({ path }) => ACCEPTED.includes(extensionOf(path)))
+    .sort((a, b) => depth(a.path) - depth(b.path) || a.path.localeCompare(b.path));
+  const mesh = meshes.find(({ path }) => extensionOf(path) === '.obj') ?? meshes[0];
+  if (!mesh) return { mesh: null, companions: [] };
+  const folder = mesh.path.includes('/') ? mesh.path.slice(0, mesh.path.lastIndexOf('/') + 1) : '';
+  const companions = list
+    .filter((f) => f !== mesh && f.path.startsWith(folder) && !ACCEPTED.includes(extensionOf(f.path)))
+    .map(({ file, path }) => ({ file, path: path.slice(folder.length) }));
+  return { mesh, companions };
+}
+
+/** The companions' bytes, { path: Uint8Array }, within the size limits (larger ones are left out). */
+export async function readCompanions(companions) {
+  const files = {};
+  let total = 0;
+  for (const { file, path } of companions) {
+    if (file.size > MAX_COMPANION_BYTES || total + file.size > 4 * MAX_COMPANION_BYTES) continue;
+    total += file.size;
+    files[path] = new Uint8Array(await file.arrayBuffer());
+  }
+  return files;
+}

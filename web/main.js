@@ -7,7 +7,9 @@ import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { baseName, download } from './export.js';
 import { DOFS, MOTIONS, SLIDERS, bodyFrame, boneRotations } from './pose.js';
 import * as retarget from './retarget.js';
-import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
+import {
+  ACCEPTED, droppedEntries, extensionOf, meshAndCompanions, readCompanions, readMeshFile,
+} from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
 import { TIERS, countTiers, splitDoubt, tierOf } from './lib/confidence.js';
@@ -132,7 +134,7 @@ async function rig(source, { keepMesh = false } = {}) {
   // Bound too: the preview shows the skinned mesh (canonical bone names).
   const job = { type: source.type, options, bind: 'canonical' };
   if (source.type === 'mannequin') Object.assign(job, { pose: source.pose, cell: 0.02 });
-  if (source.type === 'obj') Object.assign(job, { bytes: source.bytes, haveMesh: keepMesh });
+  if (source.type === 'obj') Object.assign(job, { bytes: source.bytes, files: source.files, haveMesh: keepMesh });
   if (source.type === 'arrays') Object.assign(job, { positions: source.positions, indices: source.indices });
   // A re-run of the mannequin uses the mesh already shown.
   if (keepMesh && source.type === 'mannequin' && app.mesh) {
@@ -294,7 +296,22 @@ new ResizeObserver(redrawProfile).observe($('profile'));
 
 // ---- files ------------------------------------------------------------------
 
-async function openFile(file) {
+/** Open the mesh among files dropped or picked together ([{ file, path }]); an OBJ takes the others in its folder (MTL, textures). */
+async function openFiles(list) {
+  if (list.length === 1) {
+    await openFile(list[0].file);
+    return;
+  }
+  const { mesh, companions } = meshAndCompanions(list);
+  if (!mesh) {
+    const names = list.map(({ path }) => path).slice(0, 3).join(', ');
+    fail(names || 'the files', `no mesh among them (use ${ACCEPTED.join(', ')})`);
+    return;
+  }
+  await openFile(mesh.file, extensionOf(mesh.file.name) === '.obj' ? companions : []);
+}
+
+async function openFile(file, companions = []) {
   hideMessage();
   const ext = extensionOf(file.name);
   if (!ACCEPTED.includes(ext)) {
@@ -316,7 +333,9 @@ async function openFile(file) {
   try {
     const buffer = await file.arrayBuffer();
     if (ext === '.obj') {
-      source = { name: file.name, type: 'obj', bytes: buffer };
+      // The MTL and textures its names ask for (none given: each is a warning).
+      const files = await readCompanions(companions);
+      source = { name: file.name, type: 'obj', bytes: buffer, files };
     } else {
       const mesh = await readMeshFile(file.name, buffer);
       source = { name: file.name, type: 'arrays', ...mesh };
@@ -338,9 +357,9 @@ function fail(name, message) {
 }
 
 $('file').addEventListener('change', () => {
-  const file = $('file').files[0];
+  const list = [...$('file').files].map((file) => ({ file, path: file.webkitRelativePath || file.name }));
   $('file').value = '';
-  if (file) openFile(file);
+  if (list.length > 0) openFiles(list);
 });
 
 let dragDepth = 0;
@@ -358,8 +377,10 @@ window.addEventListener('drop', (e) => {
   e.preventDefault();
   dragDepth = 0;
   $('drop-hint').hidden = true;
-  const file = e.dataTransfer?.files?.[0];
-  if (file) openFile(file);
+  const entries = droppedEntries(e.dataTransfer);
+  entries().then((list) => {
+    if (list.length > 0) openFiles(list);
+  }, (error) => fail('the dropped files', `they cannot be read (${error?.message ?? error})`));
 });
 
 // ---- view toggles -------------------------------------------------------------
@@ -397,7 +418,7 @@ $('export-json').addEventListener('click', () => {
 
 /** The mesh of the current model as the worker binds it: OBJ bytes (UVs kept) or arrays. */
 function bindSource() {
-  if (app.source.type === 'obj') return { bytes: app.source.bytes };
+  if (app.source.type === 'obj') return { bytes: app.source.bytes, files: app.source.files };
   return { positions: app.mesh.positions, indices: app.mesh.indices };
 }
 

@@ -181,10 +181,12 @@ export class Viewer {
 
   setXray(on) {
     this.xray = on;
-    this.material.transparent = on;
-    this.material.opacity = on ? 0.28 : 1;
-    this.material.depthWrite = !on;
-    this.material.needsUpdate = true;
+    for (const m of [this.material, ...(this.lookMaterials ?? [])]) {
+      m.transparent = on || m.userData.opacity < 1;
+      m.opacity = (on ? 0.28 : 1) * (m.userData.opacity ?? 1);
+      m.depthWrite = !on;
+      m.needsUpdate = true;
+    }
     // In x-ray mode the skeleton shows through the surface.
     for (const m of this.boneMaterials ?? []) {
       m.depthTest = !on;
@@ -422,7 +424,7 @@ export class Viewer {
     const distance = this.distanceView && have && !weights && !this.posed;
     if (this.distanceGroup) this.distanceGroup.visible = distance;
     this.model.visible = !distance;
-    if (this.skinned) this.skinned.material = weights ? this.weightMaterial : this.material;
+    for (const part of this.skinnedParts ?? []) part.material = weights ? this.weightMaterial : part.userData.look;
     // Isolines over the ramp are drawn in one light colour, not in their own ramp.
     const iso = this.headIsolineMaterial;
     if (iso) {
@@ -460,15 +462,23 @@ export class Viewer {
    */
   setRig(scene) {
     this.clearRig();
-    let skinned = null;
+    // One skinned mesh per material (primitive), all on one skeleton.
+    const parts = [];
     scene.traverse((o) => {
-      if (o.isSkinnedMesh && !skinned) skinned = o;
+      if (o.isSkinnedMesh) parts.push(o);
     });
+    const skinned = parts[0];
     if (!skinned) throw new Error('the GLB has no skinned mesh');
-    skinned.material.dispose?.();
-    skinned.material = this.material;
-    // The posed mesh leaves its bind-pose bounds.
-    skinned.frustumCulled = false;
+    this.lookMaterials = [];
+    for (const part of parts) {
+      part.userData.look = this.lookOf(part.material);
+      if (part.material !== part.userData.look) part.material.dispose?.();
+      part.material = part.userData.look;
+      // The posed mesh leaves its bind-pose bounds.
+      part.frustumCulled = false;
+    }
+    this.setXray(this.xray);
+    this.skinnedParts = parts;
     skinned.name = 'rigged mesh';
     scene.name = 'rig';
     this.rig = scene;
@@ -485,12 +495,34 @@ export class Viewer {
     this.setWeightView(this.weightBone ?? null);
   }
 
+  /**
+   * What a part of the rig is drawn with: the file's own material when it has
+   * one (an OBJ's, with its texture and colour, in the viewer's shading), else
+   * the viewer's.
+   */
+  lookOf(material) {
+    if (!material?.name) return this.material;
+    const look = this.material.clone();
+    look.color.copy(material.color ?? new THREE.Color(1, 1, 1));
+    look.map = material.map ?? null;
+    look.userData.opacity = material.opacity ?? 1;
+    look.name = material.name;
+    this.lookMaterials.push(look);
+    return look;
+  }
+
   clearRig() {
     if (!this.rig) return;
     this.rig.traverse((o) => {
       o.geometry?.dispose();
       o.skeleton?.dispose();
     });
+    for (const m of this.lookMaterials ?? []) {
+      m.map?.dispose();
+      m.dispose();
+    }
+    this.lookMaterials = [];
+    this.skinnedParts = [];
     this.rig.removeFromParent();
     this.rig = null;
     this.skinned = null;
@@ -562,7 +594,9 @@ export class Viewer {
         viridis(w, c);
         colours.set([c.r, c.g, c.b], 3 * v);
       }
-      geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+      // The parts share their vertices: each gets the same colours.
+      const colour = new THREE.BufferAttribute(colours, 3);
+      for (const part of this.skinnedParts) part.geometry.setAttribute('color', colour);
     }
     this.updateView();
   }

@@ -1,20 +1,22 @@
 // The extraction worker: runs isorig-wasm off the main thread.
 //
 // In:  { id, type: 'mannequin', pose, cell, options }
-//      { id, type: 'obj', bytes: ArrayBuffer, options }
+//      { id, type: 'obj', bytes: ArrayBuffer, files?: { path: Uint8Array }, options }
 //      { id, type: 'arrays', positions: Float32Array, indices: Uint32Array, options }
 //      (obj: the mesh for display is the one the core read and welded, so a file
 //       three.js would misread shows as it was rigged; haveMesh true leaves it out;
 //       bind: 'canonical' | 'mixamo' | 'vrm' also binds the mesh to the extracted
 //       joints and adds `glb`, the rigged GLB as a Uint8Array)
-//      { id, type: 'bind', bytes: ArrayBuffer (OBJ) | positions + indices, joints: Float32Array(66), bones }
-//      (skin weights for the given joints, no extraction: an edited skeleton, or another naming)
+//      { id, type: 'bind', bytes: ArrayBuffer (OBJ) + files? | positions + indices, joints: Float32Array(66), bones }
+//      (skin weights for the given joints, no extraction: an edited skeleton, or another naming;
+//       `files`: the MTL and textures dropped with the OBJ, by path from its folder, kept in the GLB)
 // Out: { id, type: 'progress', stage }
 //      { id, type: 'result', result }   (lib/pack.js `pack`, plus `mesh` for display and `glb` when
-//                                        bound; bind: { glb }; typed arrays are transferred)
+//                                        bound, the binding's warnings added; bind: { glb, warnings };
+//                                        typed arrays are transferred)
 //      { id, type: 'error', message, fatal }  fatal: the module trapped; start a new worker.
 import init, {
-  extract_arrays, extract_obj, joint_names, mannequin, rig_arrays_with_joints, rig_with_joints,
+  bind_obj_files, extract_arrays, extract_obj, joint_names, mannequin, rig_arrays_with_joints, rig_with_joints,
 } from './pkg/isorig_wasm.js';
 import { pack, transferables } from './lib/pack.js';
 
@@ -27,8 +29,8 @@ self.onmessage = async (event) => {
     await ready;
     if (job.type === 'bind') {
       progress('weights');
-      const glb = bind(job, job.joints, job.bones);
-      self.postMessage({ id: job.id, type: 'result', result: { glb } }, [glb.buffer]);
+      const { glb, warnings } = bind(job, job.joints, job.bones);
+      self.postMessage({ id: job.id, type: 'result', result: { glb, warnings } }, [glb.buffer]);
       return;
     }
     let mesh;
@@ -59,7 +61,9 @@ self.onmessage = async (event) => {
     const transfer = transferables(result);
     if (job.bind) {
       progress('weights');
-      result.glb = bind(arrays ?? job, result.joints, job.bind);
+      const bound = bind(arrays ?? job, result.joints, job.bind);
+      result.glb = bound.glb;
+      result.warnings = [...(result.warnings ?? []), ...bound.warnings];
       transfer.push(result.glb.buffer);
     }
     self.postMessage({ id: job.id, type: 'result', result }, transfer);
@@ -75,10 +79,17 @@ self.onmessage = async (event) => {
 };
 
 /**
- * The rigged GLB (Uint8Array) of a mesh bound to `joints` (Float32Array(66)):
- * `source.bytes` (OBJ, read by the core, UVs kept) or `source.positions` + `source.indices`.
+ * { glb (Uint8Array), warnings } of a mesh bound to `joints` (Float32Array(66)):
+ * `source.bytes` (OBJ, read by the core, UVs kept; with `source.files` its materials
+ * and textures too) or `source.positions` + `source.indices`.
  */
 function bind(source, joints, bones) {
-  if (source.bytes) return rig_with_joints(new Uint8Array(source.bytes), joints, bones);
-  return rig_arrays_with_joints(source.positions, source.indices, joints, bones);
+  if (source.bytes && source.files) {
+    const bound = bind_obj_files(new Uint8Array(source.bytes), joints, bones, source.files);
+    const out = { glb: bound.glb, warnings: bound.warnings };
+    bound.free();
+    return out;
+  }
+  if (source.bytes) return { glb: rig_with_joints(new Uint8Array(source.bytes), joints, bones), warnings: [] };
+  return { glb: rig_arrays_with_joints(source.positions, source.indices, joints, bones), warnings: [] };
 }

@@ -1,0 +1,79 @@
+//! An OBJ bound with its materials: the MTL files and textures dropped with
+//! it, held by the page in memory and looked up here by the path the core
+//! asks for (relative to the OBJ's folder; the core never asks for one out of
+//! it, see `isorig_core::input::mtl`).
+
+use isorig_core::rig::joint_positions;
+use isorig_core::Options;
+use wasm_bindgen::prelude::*;
+
+/// A rigged GLB and what the binding had to say (materials that could not be
+/// had, and the like).
+#[wasm_bindgen]
+pub struct BoundObj {
+    glb: Vec<u8>,
+    warnings: Vec<String>,
+}
+
+#[wasm_bindgen]
+impl BoundObj {
+    /// The rigged GLB (Uint8Array).
+    #[wasm_bindgen(getter)]
+    pub fn glb(&self) -> Vec<u8> {
+        self.glb.clone()
+    }
+
+    /// Warnings, in words.
+    #[wasm_bindgen(getter)]
+    pub fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+}
+
+/// [`crate::rig_with_joints`] keeping the OBJ's materials: `files` is an
+/// object from each file's path relative to the OBJ's folder (`tex/skin.png`,
+/// `/` between folders) to its bytes (a Uint8Array or ArrayBuffer), or
+/// undefined. The GLB has one primitive per material, with its base colour
+/// and its PNG or JPEG texture; a missing MTL or texture is a warning.
+#[wasm_bindgen]
+pub fn bind_obj_files(
+    bytes: &[u8],
+    joints: &[f64],
+    bones: Option<String>,
+    files: JsValue,
+) -> Result<BoundObj, JsError> {
+    let options = Options {
+        bones: crate::bone_names(bones)?,
+        ..Options::default()
+    };
+    let joints = joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
+    let mut fetch = |path: &str, limit: usize| -> Result<Vec<u8>, String> {
+        let value = if files.is_object() {
+            js_sys::Reflect::get(&files, &JsValue::from_str(path)).unwrap_or(JsValue::UNDEFINED)
+        } else {
+            JsValue::UNDEFINED
+        };
+        if value.is_undefined() || value.is_null() {
+            return Err(
+                "was not given with the OBJ (drop or pick it together with the OBJ)".into(),
+            );
+        }
+        let array = if value.is_instance_of::<js_sys::ArrayBuffer>() {
+            js_sys::Uint8Array::new(&value)
+        } else if value.is_instance_of::<js_sys::Uint8Array>() {
+            value.unchecked_into::<js_sys::Uint8Array>()
+        } else {
+            return Err("was given as something other than bytes".into());
+        };
+        if array.length() as usize > limit {
+            return Err(format!("is over the {} MB read for one", limit >> 20));
+        }
+        Ok(array.to_vec())
+    };
+    isorig_core::bind_obj(bytes, &joints, &options, &mut fetch)
+        .map(|bound| BoundObj {
+            glb: bound.glb,
+            warnings: bound.warnings,
+        })
+        .map_err(|e| JsError::new(&e.to_string()))
+}
