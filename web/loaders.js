@@ -11,15 +11,24 @@ export function extensionOf(fileName) {
   return dot >= 0 ? fileName.slice(dot).toLowerCase() : '';
 }
 
+/** The meshes of a three.js object tree whose triangles are read, in order. */
+function meshesOf(object) {
+  const meshes = [];
+  object.traverse((o) => {
+    if (!o.isMesh || !o.geometry?.getAttribute('position')) return;
+    if (o.isPoints || o.isLine) return;
+    meshes.push(o);
+  });
+  return meshes;
+}
+
 /** Triangles of a three.js object tree as { positions, indices }. */
 export function trianglesOf(object) {
   object.updateMatrixWorld(true);
   const positions = [];
   const indices = [];
   const v = new THREE.Vector3();
-  object.traverse((o) => {
-    if (!o.isMesh || !o.geometry?.getAttribute('position')) return;
-    if (o.isPoints || o.isLine) return;
+  meshesOf(object).forEach((o) => {
     const attribute = o.geometry.getAttribute('position');
     const base = positions.length / 3;
     for (let i = 0; i < attribute.count; i++) {
@@ -39,10 +48,11 @@ export function trianglesOf(object) {
 export async function readMeshFile(fileName, buffer) {
   const ext = extensionOf(fileName);
   let object;
+  let gltf;
   if (ext === '.glb' || ext === '.gltf') {
     const { GLTFLoader } = await import('three/addons/loaders/GLTFLoader.js');
     try {
-      const gltf = await new GLTFLoader().parseAsync(buffer, '');
+      gltf = await new GLTFLoader().parseAsync(buffer, '');
       object = gltf.scene;
     } catch (e) {
       throw new Error(`not a readable glTF file: ${e.message ?? e}`);
@@ -58,7 +68,64 @@ export async function readMeshFile(fileName, buffer) {
   }
   const mesh = trianglesOf(object);
   if (mesh.indices.length === 0) throw new Error(`the ${ext.slice(1).toUpperCase()} file has no triangles`);
+  if (gltf) mesh.looks = await looksOf(gltf, object);
   return mesh;
+}
+
+/**
+ * A glTF file's looks over the triangles of `trianglesOf(object)`, for the core
+ * (isorig-wasm `bind_arrays_looks`): texture coordinates (v up, as OBJ has them),
+ * each triangle's material, and the materials (base colour; the base colour
+ * texture's bytes as stored in the file, not decoded). Undefined without materials.
+ */
+async function looksOf(gltf, object) {
+  const json = gltf.parser.json;
+  if (!json.materials?.length) return undefined;
+  const uvs = [];
+  const triangleMaterials = [];
+  const ours = new Map();
+  let anyUv = false;
+  for (const o of meshesOf(object)) {
+    const uv = o.geometry.getAttribute('uv');
+    const count = o.geometry.getAttribute('position').count;
+    anyUv ||= Boolean(uv);
+    for (let i = 0; i < count; i++) uvs.push(uv ? uv.getX(i) : 0, uv ? 1 - uv.getY(i) : 0);
+    const at = gltf.parser.associations.get(o);
+    const index = at ? json.meshes[at.meshes]?.primitives[at.primitives]?.material : undefined;
+    if (index !== undefined && !ours.has(index)) ours.set(index, ours.size);
+    const material = index === undefined ? 0xffffffff : ours.get(index);
+    const triangles = Math.floor((o.geometry.getIndex()?.count ?? count) / 3);
+    for (let t = 0; t < triangles; t++) triangleMaterials.push(material);
+  }
+  const materials = [];
+  for (const index of ours.keys()) materials.push(await givenMaterial(gltf.parser, index));
+  return {
+    uvs: anyUv ? new Float32Array(uvs) : undefined,
+    triangleMaterials: new Uint32Array(triangleMaterials),
+    materials,
+  };
+}
+
+async function givenMaterial(parser, index) {
+  const m = parser.json.materials[index] ?? {};
+  const pbr = m.pbrMetallicRoughness ?? {};
+  const colour = [...(pbr.baseColorFactor ?? [1, 1, 1, 1])];
+  // Cut-out (MASK) and opaque materials are written opaque.
+  if (m.alphaMode !== 'BLEND') colour[3] = 1;
+  const out = { name: m.name || `material ${index}`, colour };
+  const info = pbr.baseColorTexture;
+  if (!info) return out;
+  const image = parser.json.images?.[parser.json.textures?.[info.index]?.source];
+  try {
+    if ((info.texCoord ?? 0) !== 0) out.imageError = 'uses a second set of texture coordinates';
+    else if (!image) out.imageError = 'is in a format only an extension names (WebP, KTX2)';
+    else if (image.bufferView !== undefined) out.image = new Uint8Array(await parser.getDependency('bufferView', image.bufferView));
+    else if (image.uri?.startsWith('data:')) out.image = new Uint8Array(await (await fetch(image.uri)).arrayBuffer());
+    else out.imageError = `is a file of its own ('${image.uri}'), not given with the glTF`;
+  } catch (e) {
+    out.imageError = `cannot be read (${e.message ?? e})`;
+  }
+  return out;
 }
 
 /** STL (and some PLY) repeat each vertex per triangle: weld them for smooth shading. */

@@ -135,7 +135,7 @@ async function rig(source, { keepMesh = false } = {}) {
   const job = { type: source.type, options, bind: 'canonical' };
   if (source.type === 'mannequin') Object.assign(job, { pose: source.pose, cell: 0.02 });
   if (source.type === 'obj') Object.assign(job, { bytes: source.bytes, files: source.files, haveMesh: keepMesh });
-  if (source.type === 'arrays') Object.assign(job, { positions: source.positions, indices: source.indices });
+  if (source.type === 'arrays') Object.assign(job, { positions: source.positions, indices: source.indices, looks: source.looks });
   // A re-run of the mannequin uses the mesh already shown.
   if (keepMesh && source.type === 'mannequin' && app.mesh) {
     Object.assign(job, { type: 'arrays', positions: app.mesh.positions, indices: app.mesh.indices });
@@ -419,7 +419,7 @@ $('export-json').addEventListener('click', () => {
 /** The mesh of the current model as the worker binds it: OBJ bytes (UVs kept) or arrays. */
 function bindSource() {
   if (app.source.type === 'obj') return { bytes: app.source.bytes, files: app.source.files };
-  return { positions: app.mesh.positions, indices: app.mesh.indices };
+  return { positions: app.mesh.positions, indices: app.mesh.indices, looks: app.source.looks };
 }
 
 /** Bind the current mesh to `joints` in the worker: the rigged GLB (Uint8Array). */

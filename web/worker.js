@@ -2,7 +2,8 @@
 //
 // In:  { id, type: 'mannequin', pose, cell, options }
 //      { id, type: 'obj', bytes: ArrayBuffer, files?: { path: Uint8Array }, options }
-//      { id, type: 'arrays', positions: Float32Array, indices: Uint32Array, options }
+//      { id, type: 'arrays', positions: Float32Array, indices: Uint32Array, looks?, options }
+//      (looks: a glTF file's UVs and materials, loaders.js `looksOf`, kept in the GLB)
 //      (obj: the mesh for display is the one the core read and welded, so a file
 //       three.js would misread shows as it was rigged; haveMesh true leaves it out;
 //       bind: 'canonical' | 'mixamo' | 'vrm' also binds the mesh to the extracted
@@ -16,7 +17,7 @@
 //                                        typed arrays are transferred)
 //      { id, type: 'error', message, fatal }  fatal: the module trapped; start a new worker.
 import init, {
-  bind_obj_files, extract_arrays, extract_obj, joint_names, mannequin, rig_arrays_with_joints, rig_with_joints,
+  bind_arrays_looks, bind_obj_files, extract_arrays, extract_obj, joint_names, mannequin, rig_arrays_with_joints, rig_with_joints,
 } from './pkg/isorig_wasm.js';
 import { pack, transferables } from './lib/pack.js';
 
@@ -86,6 +87,12 @@ self.onmessage = async (event) => {
 function bind(source, joints, bones) {
   if (source.bytes && source.files) {
     const bound = bind_obj_files(new Uint8Array(source.bytes), joints, bones, source.files);
+    const out = { glb: bound.glb, warnings: bound.warnings };
+    bound.free();
+    return out;
+  }
+  if (source.looks) {
+    const bound = bind_arrays_looks(source.positions, source.indices, joints, bones, source.looks);
     const out = { glb: bound.glb, warnings: bound.warnings };
     bound.free();
     return out;

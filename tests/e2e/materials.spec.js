@@ -1,7 +1,7 @@
 // An OBJ dropped on the page with its MTL and a PNG: the view shows the
 // texture on the rigged mesh, and the exported GLB (canonical, and bound again
 // with Mixamo names) carries the material and the PNG's bytes as they are,
-// and passes the Khronos validator.
+// and passes the Khronos validator; that GLB opened again keeps them.
 import { readFileSync, mkdirSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { deflateSync } from 'node:zlib';
@@ -146,6 +146,24 @@ test('an OBJ dropped with its MTL and PNG shows and exports its texture', async 
     expect(report.errors, JSON.stringify(report.messages)).toBe(0);
     expect(report.warnings, JSON.stringify(report.messages)).toBe(0);
   }
+
+  // That GLB opened as the input keeps its materials and the PNG's bytes through a second rig.
+  const textured = readFileSync(shot('textured-canonical.glb'));
+  await page.locator('#file').setInputFiles({ name: 'textured.glb', mimeType: 'model/gltf-binary', buffer: textured });
+  await expect(page.locator('#model-name')).toHaveText('textured.glb');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  const again = await exportGlb(page, 'canonical');
+  const { json, bin } = glbParts(again);
+  const primitives = json.meshes[0].primitives;
+  expect(primitives.map((p) => json.materials[p.material].name)).toEqual(['skin', 'cloth']);
+  const skin = json.materials[primitives[0].material].pbrMetallicRoughness;
+  const view = json.bufferViews[json.images[json.textures[skin.baseColorTexture.index].source].bufferView];
+  expect(Buffer.compare(bin.subarray(view.byteOffset, view.byteOffset + view.byteLength), texture)).toBe(0);
+  const cloth = json.materials[primitives[1].material].pbrMetallicRoughness.baseColorFactor;
+  expect(cloth.map((c) => Math.round(c * 100) / 100)).toEqual([0.2, 0.6, 0.3, 1]);
+  const report = await validateInPage(page, again);
+  expect(report.errors, JSON.stringify(report.messages)).toBe(0);
+  expect(report.warnings, JSON.stringify(report.messages)).toBe(0);
   expect(errors).toEqual([]);
 });
 

@@ -48,7 +48,7 @@ pub use input::Input;
 pub use mesh::TriMesh;
 pub use options::Options;
 pub use pipeline::{Clock, Extraction};
-pub use rig::{bind_obj, Bound, Rigged};
+pub use rig::{bind_arrays, bind_obj, Bound, Rigged};
 
 use glam::DVec3;
 

@@ -88,6 +88,44 @@ pub fn bind_obj(
     )
 }
 
+/// [`bind`] for a mesh given as arrays with its looks, as a renderer holds a
+/// glTF file: `uvs` two per vertex (v growing upwards, as in OBJ) and the
+/// materials, one primitive each ([`crate::input::given_materials`]).
+pub fn bind_arrays(
+    positions: &[f32],
+    indices: &[u32],
+    uvs: Option<&[f32]>,
+    materials: Materials,
+    joints: &[DVec3; 22],
+    options: &Options,
+) -> Result<Bound, Error> {
+    let loaded = crate::input::load_arrays(positions, indices, options.limits)?;
+    let mut materials = materials;
+    let uvs = match uvs {
+        Some(uvs) if uvs.len() == positions.len() / 3 * 2 => Some(TexCoords {
+            uvs: uvs.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            triangles: loaded.input_triangles.clone(),
+        }),
+        Some(_) => {
+            materials
+                .warnings
+                .push("the texture coordinates do not match the vertices; left out".into());
+            None
+        }
+        None => None,
+    };
+    let joints = joints.map(|p| in_mesh_frame(p, loaded.origin));
+    bind_loaded(
+        &loaded,
+        uvs.as_ref(),
+        Some(materials),
+        &joints,
+        options.bones,
+        &options.skin,
+        &mut |_| {},
+    )
+}
+
 /// Extract the skeleton of a loaded mesh, bind it and write the GLB; `start`
 /// is when loading began, for the timings.
 pub(crate) fn rig_loaded(
@@ -456,5 +494,83 @@ mod material_tests {
         let (json, _) = parse_glb(&bound.glb).unwrap();
         assert_eq!(json["meshes"][0]["primitives"].as_array().unwrap().len(), 1);
         assert!(json.get("materials").is_none());
+    }
+
+    #[test]
+    fn arrays_keep_the_materials_given_with_them() {
+        use crate::input::{given_materials, GivenMaterial};
+        let m = crate::mannequin::build(&crate::mannequin::Pose::rest(), 0.05);
+        let positions: Vec<f32> = m.mesh.positions.iter().flat_map(|p| p.to_array()).collect();
+        let indices: Vec<u32> = m.mesh.triangles.iter().flatten().copied().collect();
+        let uvs: Vec<f32> = m
+            .mesh
+            .positions
+            .iter()
+            .flat_map(|p| [p.x + 0.5, p.y / 2.0])
+            .collect();
+        let waist = m.joints[0].y;
+        let per_triangle: Vec<u32> = m
+            .mesh
+            .triangles
+            .iter()
+            .map(|t| u32::from(m.mesh.positions[t[0] as usize].y <= waist))
+            .collect();
+        let given = vec![
+            GivenMaterial {
+                name: "shirt".into(),
+                base_colour: [0.5, 0.5, 0.5, 1.0],
+                image: Some(Ok(PNG.to_vec())),
+            },
+            GivenMaterial {
+                name: "trousers".into(),
+                base_colour: [0.1, 0.1, f32::NAN, 2.0],
+                image: Some(Ok(b"RIFF....WEBP".to_vec())),
+            },
+        ];
+        let options = Options {
+            skin: SkinOptions {
+                resolution: 48,
+                ..SkinOptions::default()
+            },
+            ..Options::default()
+        };
+        let joints = m.joints.map(|p| p.as_dvec3());
+        let materials = given_materials(given, &per_triangle);
+        let bound = bind_arrays(
+            &positions,
+            &indices,
+            Some(&uvs),
+            materials,
+            &joints,
+            &options,
+        )
+        .unwrap();
+        assert_eq!(bound.warnings.len(), 1, "{:?}", bound.warnings);
+        assert!(bound.warnings[0].contains("'trousers' is neither PNG nor JPEG"));
+        let (json, _) = parse_glb(&bound.glb).unwrap();
+        let primitives = json["meshes"][0]["primitives"].as_array().unwrap();
+        assert_eq!(primitives.len(), 2);
+        assert!(primitives[0]["attributes"]["TEXCOORD_0"].is_u64());
+        assert_eq!(json["images"].as_array().unwrap().len(), 1);
+        assert_eq!(
+            json["materials"][1]["pbrMetallicRoughness"]["baseColorFactor"],
+            serde_json::json!([0.1f32, 0.1f32, 1.0, 1.0])
+        );
+        // Coordinates that do not fit the vertices are left out, said so.
+        let materials = given_materials(Vec::new(), &[]);
+        let bound = bind_arrays(
+            &positions,
+            &indices,
+            Some(&uvs[2..]),
+            materials,
+            &joints,
+            &options,
+        )
+        .unwrap();
+        assert!(
+            bound.warnings[0].contains("do not match"),
+            "{:?}",
+            bound.warnings
+        );
     }
 }

@@ -19,7 +19,7 @@ pub mod convert;
 mod materials;
 mod surface;
 
-pub use materials::{bind_obj_files, BoundObj};
+pub use materials::{bind_arrays_looks, bind_obj_files, BoundObj};
 
 use convert::{Flat, Settings, SETTING_KEYS};
 use isorig_core::gltf::BoneNames;

@@ -77,3 +77,67 @@ pub fn bind_obj_files(
         })
         .map_err(|e| JsError::new(&e.to_string()))
 }
+
+/// [`crate::rig_arrays_with_joints`] keeping a glTF file's looks, as the page
+/// read them with three.js: `looks` is `{ uvs: Float32Array (two per vertex,
+/// v growing upwards), triangleMaterials: Uint32Array (an index into
+/// materials per triangle), materials: [{ name, colour: [r, g, b, a] (linear),
+/// image?: Uint8Array (PNG or JPEG as stored), imageError?: string }] }`.
+#[wasm_bindgen]
+pub fn bind_arrays_looks(
+    positions: &[f32],
+    indices: &[u32],
+    joints: &[f64],
+    bones: Option<String>,
+    looks: JsValue,
+) -> Result<BoundObj, JsError> {
+    let options = Options {
+        bones: crate::bone_names(bones)?,
+        ..Options::default()
+    };
+    let joints = joint_positions(joints).map_err(|e| JsError::new(&e.to_string()))?;
+    let get = |from: &JsValue, key: &str| {
+        js_sys::Reflect::get(from, &JsValue::from_str(key)).unwrap_or(JsValue::UNDEFINED)
+    };
+    let uvs = get(&looks, "uvs")
+        .dyn_into::<js_sys::Float32Array>()
+        .ok()
+        .map(|a| a.to_vec());
+    let per_triangle = get(&looks, "triangleMaterials")
+        .dyn_into::<js_sys::Uint32Array>()
+        .map(|a| a.to_vec())
+        .unwrap_or_default();
+    let mut given = Vec::new();
+    if let Ok(list) = get(&looks, "materials").dyn_into::<js_sys::Array>() {
+        for m in list.iter() {
+            let colour = get(&m, "colour")
+                .dyn_into::<js_sys::Array>()
+                .ok()
+                .map(|c| [0, 1, 2, 3].map(|k| c.get(k).as_f64().unwrap_or(1.0) as f32))
+                .unwrap_or([1.0; 4]);
+            let image = match get(&m, "image").dyn_into::<js_sys::Uint8Array>() {
+                Ok(bytes) => Some(Ok(bytes.to_vec())),
+                Err(_) => get(&m, "imageError").as_string().map(Err),
+            };
+            given.push(isorig_core::input::GivenMaterial {
+                name: get(&m, "name").as_string().unwrap_or_default(),
+                base_colour: colour,
+                image,
+            });
+        }
+    }
+    let materials = isorig_core::input::given_materials(given, &per_triangle);
+    isorig_core::bind_arrays(
+        positions,
+        indices,
+        uvs.as_deref(),
+        materials,
+        &joints,
+        &options,
+    )
+    .map(|bound| BoundObj {
+        glb: bound.glb,
+        warnings: bound.warnings,
+    })
+    .map_err(|e| JsError::new(&e.to_string()))
+}

@@ -18,7 +18,9 @@ mod sheets;
 
 pub use frame::{in_input_frame, in_mesh_frame, MAX_SIZE, MIN_SIZE};
 
-pub use mtl::{resolve_materials, Fetch, Material, Materials, Texture};
+pub use mtl::{
+    given_materials, resolve_materials, Fetch, GivenMaterial, Material, Materials, Texture,
+};
 pub use obj::{
     parse_obj, parse_obj_with_uvs, MaterialGroups, TexCoords, MAX_MATERIALS, NO_MATERIAL,
 };

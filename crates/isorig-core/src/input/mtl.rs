@@ -17,7 +17,7 @@
 //! (Blender), which would only darken it.
 
 use super::lines::{for_each_line, number, Line};
-use super::obj::MaterialGroups;
+use super::obj::{MaterialGroups, NO_MATERIAL};
 use std::collections::HashMap;
 
 /// Gives a file's bytes by its path relative to the OBJ's folder (`/`
@@ -86,6 +86,83 @@ impl Materials {
             m.texture = None;
         }
     }
+}
+
+/// A material given as it is, not from an MTL (a glTF file's, read by the
+/// page): its name, base colour and texture image, or why there is none.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GivenMaterial {
+    pub name: String,
+    pub base_colour: [f32; 4],
+    pub image: Option<Result<Vec<u8>, String>>,
+}
+
+/// [`Materials`] from materials given as they are, and the material of each
+/// triangle (an index into `given`; any other number is none).
+pub fn given_materials(given: Vec<GivenMaterial>, per_triangle: &[u32]) -> Materials {
+    let mut out = Materials::default();
+    if given.is_empty() || given.len() > super::obj::MAX_MATERIALS {
+        if !given.is_empty() {
+            out.warnings.push(format!(
+                "{} materials, more than the {} kept: written without them",
+                given.len(),
+                super::obj::MAX_MATERIALS
+            ));
+        }
+        return out;
+    }
+    for (t, &m) in per_triangle.iter().enumerate() {
+        let m = if (m as usize) < given.len() {
+            m
+        } else {
+            NO_MATERIAL
+        };
+        if out.runs.last().map(|r| r.1) != Some(m) {
+            out.runs.push((t as u32, m));
+        }
+    }
+    for g in given {
+        let colour = g.base_colour.map(|c| {
+            if c.is_finite() {
+                c.clamp(0.0, 1.0)
+            } else {
+                1.0
+            }
+        });
+        let texture = match g.image {
+            None => None,
+            Some(Ok(bytes)) => match image_type(&bytes) {
+                Some(mime) => {
+                    out.textures.push(Texture {
+                        path: g.name.clone(),
+                        bytes,
+                        mime,
+                    });
+                    Some(out.textures.len() - 1)
+                }
+                None => {
+                    out.warnings.push(format!(
+                        "the texture of material '{}' is neither PNG nor JPEG (the only images a GLB carries); left out",
+                        shown(&g.name)
+                    ));
+                    None
+                }
+            },
+            Some(Err(why)) => {
+                out.warnings.push(format!(
+                    "the texture of material '{}' {why}; left out",
+                    shown(&g.name)
+                ));
+                None
+            }
+        };
+        out.materials.push(Material {
+            name: g.name,
+            base_colour: colour,
+            texture,
+        });
+    }
+    out
 }
 
 /// A material as an MTL file defines it.
