@@ -211,3 +211,17 @@ fn a_library_name_with_spaces_or_several_names() {
         "the first definition of b wins"
     );
 }
+
+#[test]
+fn images_are_known_by_their_first_bytes() {
+    assert_eq!(image_type(PNG), Some("image/png"));
+    assert_eq!(
+        image_type(b"\xFF\xD8\xFF\xE0\0\x10JFIF"),
+        Some("image/jpeg")
+    );
+    // A PNG signature without its header chunk, a GIF, a WebP, nothing.
+    assert_eq!(image_type(&PNG[..12]), None);
+    assert_eq!(image_type(b"GIF89a"), None);
+    assert_eq!(image_type(b"RIFF\0\0\0\0WEBP"), None);
+    assert_eq!(image_type(b""), None);
+}
