@@ -7,6 +7,9 @@ import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { baseName, download } from './export.js';
 import { DOFS, MOTIONS, SLIDERS, bodyFrame, boneRotations } from './pose.js';
 import * as retarget from './retarget.js';
+import * as clipLib from './lib/clips.js';
+import * as bake from './lib/bake.js';
+import { ClipPanel } from './clips.js';
 import { ACCEPTED, extensionOf, readMeshFile } from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
@@ -29,8 +32,8 @@ const app = {
   /** The rigged GLB (canonical names) of the current joints, as shown; `joints` those joints (Float32Array(66)). */
   rigGlb: null,
   joints: null,
-  /** three.js, its glTF loader and the retargeting module, for tests that load a GLB in the page. */
-  lib: { THREE, GLTFLoader, retarget },
+  /** three.js, its glTF loader, retargeting, clip files and baking, for tests that load a GLB in the page. */
+  lib: { THREE, GLTFLoader, retarget, clips: clipLib, bake },
 };
 window.isorig = app;
 
@@ -71,6 +74,18 @@ function showMessage(text, kind = 'error') {
 function hideMessage() {
   $('message').hidden = true;
 }
+
+/** Clips on the rig (clips.js): the built-in wave and walk, and dropped or picked clip files. */
+const clips = new ClipPanel({
+  viewer,
+  rig: () => (app.rigGlb && app.frame ? { glb: app.rigGlb, frame: app.frame } : null),
+  showMessage,
+  onStart: () => {
+    for (const { input } of sliders.values()) input.value = 0;
+    sliderValues();
+  },
+});
+app.clips = clips;
 
 $('message-close').addEventListener('click', hideMessage);
 $('cancel').addEventListener('click', () => client.cancel());
@@ -190,6 +205,7 @@ async function rig(source, { keepMesh = false } = {}) {
 async function showRig(glb) {
   app.rigGlb = glb;
   const gltf = await new GLTFLoader().parseAsync(glb.slice().buffer, '');
+  clips.rigChanged();
   viewer.setRig(gltf.scene);
   app.frame = bodyFrame(app.joints, app.lastResult.names);
   fillWeightBones();
@@ -359,7 +375,8 @@ window.addEventListener('drop', (e) => {
   dragDepth = 0;
   $('drop-hint').hidden = true;
   const file = e.dataTransfer?.files?.[0];
-  if (file) openFile(file);
+  // A clip file (or a GLB holding animations) plays on the rig; anything else is rigged.
+  if (file) clips.takeDrop(file).then((taken) => taken || openFile(file));
 });
 
 // ---- view toggles -------------------------------------------------------------
@@ -415,7 +432,9 @@ $('export-glb').addEventListener('click', async () => {
   try {
     const name = baseName(app.source.name);
     // The preview's GLB is already bound with canonical names; others are bound again.
-    const glb = bones === 'canonical' ? app.rigGlb : await bindGlb(app.joints, bones);
+    const bound = bones === 'canonical' ? app.rigGlb : await bindGlb(app.joints, bones);
+    // The clip on the rig, if any, retargeted onto the file's joints and baked in.
+    const glb = await clips.bakeInto(bound, app.rigGlb);
     // VRM names write a VRM 1.0 file (the core adds VRMC_vrm and places it in metres, facing +Z).
     download(glb, `${name}.${bones === 'vrm' ? 'vrm' : 'glb'}`, 'model/gltf-binary');
   } catch (e) {
@@ -463,28 +482,13 @@ function applySliders() {
   poseFrom(sliderValues());
 }
 
-let motion = null;
+/** The built-in motions are clips (clips.js), with the timeline and export of any clip. */
 function playMotion(name) {
-  stopMotion();
-  for (const { input } of sliders.values()) input.value = 0;
-  sliderValues();
-  const start = performance.now();
-  const tick = () => {
-    poseFrom(MOTIONS[name]((performance.now() - start) / 1000));
-    motion.frame = requestAnimationFrame(tick);
-  };
-  motion = { name, frame: 0 };
-  tick();
-  for (const b of document.querySelectorAll('[data-motion]')) b.setAttribute('aria-pressed', String(b.dataset.motion === name));
-  document.body.dataset.motion = name;
+  clips.select(name, { play: true });
 }
 
 function stopMotion() {
-  if (!motion) return;
-  cancelAnimationFrame(motion.frame);
-  motion = null;
-  for (const b of document.querySelectorAll('[data-motion]')) b.setAttribute('aria-pressed', 'false');
-  delete document.body.dataset.motion;
+  clips.stop();
 }
 
 for (const button of document.querySelectorAll('[data-motion]')) {
@@ -580,7 +584,7 @@ viewer.container.addEventListener('pointerdown', (e) => {
   const start = new THREE.Vector3().fromArray(app.joints, 3 * j);
   const normal = viewer.camera.getWorldDirection(new THREE.Vector3());
   drag = { j, plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, start), pointer: e.pointerId };
-  if (viewer.posed || motion) $('pose-reset').click();
+  if (viewer.posed || clips.active) $('pose-reset').click();
 }, { capture: true });
 
 window.addEventListener('pointermove', (e) => {
