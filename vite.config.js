@@ -1,14 +1,15 @@
 // The app lives in web/; `vite build` writes a static folder to web/dist that
-// works offline (every asset, the wasm included, is local). One build, four
+// works offline (every asset, the wasm included, is local). One build, five
 // entries: the demo page (index.html), the embedding example (embed.html), and
-// the library modules `lib/isorig.js` (extractSkeleton) and
-// `lib/isorig-viewer.js` (the <isorig-viewer> element), with their exports kept.
+// the library modules `lib/isorig.js` (extractSkeleton), `lib/isorig-viewer.js`
+// (the <isorig-viewer> element) and `lib/isorig-clips.js` (clips retargeted
+// onto a rig, baked into its GLB), with their exports kept.
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { defineConfig } from 'vite';
 
 const web = (path) => fileURLToPath(new URL(`./web/${path}`, import.meta.url));
-const LIBRARY = { isorig: web('lib/index.js'), 'isorig-viewer': web('lib/element.js') };
+const LIBRARY = { isorig: web('lib/index.js'), 'isorig-viewer': web('lib/element.js'), 'isorig-clips': web('lib/animation.js') };
 const EXAMPLE_OBJ = 'examples/walker.obj';
 
 /** The example page's model, made from the wasm mannequin (a walking pose), never a bench file. */

@@ -8,10 +8,10 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import validator from 'gltf-validator';
 import { initSync, mannequin, rig_arrays_with_joints } from '../../web/pkg/isorig_wasm.js';
-import { namingOf, roleOf } from '../../web/lib/bone-names.js';
-import { matchBones, retargetClip } from '../../web/lib/retarget.js';
-import { readClipFile } from '../../web/lib/clips.js';
-import { bakeAnimation, nodeIndices, parseGlb } from '../../web/lib/bake.js';
+// The library's animation entry (`isorig/clips`), as a user imports it.
+import {
+  bakeAnimation, matchBones, namingOf, nodeIndices, parseGlb, readClipFile, retargetClip, roleOf,
+} from '../../web/lib/animation.js';
 import { bvhText } from '../e2e/clip-files.js';
 
 beforeAll(() => {

@@ -15,9 +15,9 @@
 import * as THREE from 'three';
 import { isKnownRole, namingOf, roleOf as nameRole } from './bone-names.js';
 
-/** The role key of a bone name (a bare Mixamo name; see bone-names.js). */
-export function roleOf(name) {
-  return nameRole(name);
+/** The role key of a bone name (a bare Mixamo name; `naming` from `namingOf`; see bone-names.js). */
+export function roleOf(name, naming) {
+  return nameRole(name, naming);
 }
 
 /**
