@@ -10,7 +10,8 @@ import validator from 'gltf-validator';
 import { initSync, mannequin, rig_arrays_with_joints } from '../../web/pkg/isorig_wasm.js';
 // The library's animation entry (`isorig/clips`), as a user imports it.
 import {
-  bakeAnimation, matchBones, namingOf, nodeIndices, parseGlb, readClipFile, retargetClip, roleOf,
+  bakeAnimation, bonesByRole, jointsUnder, mainChild, matchBones, namingOf, nodeIndices, onRest, parseGlb,
+  readClipFile, restRotations, retargetClip, roleOf, writeGlb,
 } from '../../web/lib/animation.js';
 import { bvhText } from '../e2e/clip-files.js';
 
@@ -91,6 +92,70 @@ describe('clips', () => {
       const read = got.tracks.find((k) => k.name === want.name);
       expect(Array.from(read.values).every((v, i) => Math.abs(v - want.values[i]) < 1e-5)).toBe(true);
     }
+  });
+
+  it("plays a skinned clip file from its bind pose, not from its nodes' own pose", async () => {
+    // A Mixamo-named T-pose rig with a clip, whose nodes are then left in another pose
+    // (the hips turned 45° about the vertical, the left arm lowered 50°), as files have them.
+    const t = mannequin('t', 0.04);
+    const glb = rig_arrays_with_joints(t.positions, t.indices, t.joints, 'mixamo');
+    const gltf = await load(glb);
+    const S = gltf.scene;
+    const rest = restRotations(S);
+    const times = Array.from({ length: 12 }, (_, i) => i / 10);
+    const axis = new THREE.Vector3(1, 0, 0);
+    const tracks = [['LeftUpLeg', -35], ['RightForeArm', 40], ['LeftLeg', 50]].map(([name, deg]) => {
+      const bone = S.getObjectByName(`mixamorig${name}`);
+      const values = times.flatMap((x) => {
+        const turn = new THREE.Quaternion().setFromAxisAngle(axis, THREE.MathUtils.degToRad(deg * Math.sin(3 * x)));
+        return onRest(turn, bone.quaternion, rest.get(bone.parent) ?? new THREE.Quaternion()).toArray();
+      });
+      return new THREE.QuaternionKeyframeTrack(`${bone.name}.quaternion`, times, values);
+    });
+    // Every other bone keyed at its bind pose, as exported clips do.
+    for (const bone of jointsUnder(S)) {
+      if (tracks.some((k) => k.name.startsWith(`${bone.name}.`))) continue;
+      tracks.push(new THREE.QuaternionKeyframeTrack(`${bone.name}.quaternion`, [0, 1.1], [...bone.quaternion.toArray(), ...bone.quaternion.toArray()]));
+    }
+    const baked = bakeAnimation(glb, new THREE.AnimationClip('swing', 1.1, tracks), nodeIndices(gltf));
+    const { json, bin } = parseGlb(baked);
+    const turn = (name, q) => {
+      const node = json.nodes.find((n) => n.name === name);
+      node.rotation = q.multiply(new THREE.Quaternion().fromArray(node.rotation ?? [0, 0, 0, 1])).toArray();
+    };
+    turn('mixamorig:Hips', new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), Math.PI / 4));
+    turn('mixamorig:LeftArm', new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 0, 1), -THREE.MathUtils.degToRad(50)));
+    const file = writeGlb(json, bin);
+    const read = await readClipFile('posed.glb', file);
+    const a = mannequin('a', 0.04);
+    const target = (await load(rig_arrays_with_joints(a.positions, a.indices, a.joints, 'canonical'))).scene;
+    const clip = retargetClip(read.clips[0], read.source, target);
+    // The file's own clip on the file's own skeleton is the reference.
+    const source = (await load(file)).scene;
+    const byRole = bonesByRole(source);
+    const pairs = jointsUnder(target).flatMap((bone) => {
+      const child = mainChild(bone);
+      const sb = byRole.get(roleOf(bone.name));
+      const sc = child && byRole.get(roleOf(child.name));
+      return sb && sc ? [[bone, child, sb, sc]] : [];
+    });
+    const mS = new THREE.AnimationMixer(source);
+    mS.clipAction(read.clips[0]).play();
+    const mT = new THREE.AnimationMixer(target);
+    mT.clipAction(clip).play();
+    const dir = (p, q) => q.getWorldPosition(new THREE.Vector3()).sub(p.getWorldPosition(new THREE.Vector3())).normalize();
+    const angles = [];
+    for (const x of [0.15, 0.45, 0.75, 1.05]) {
+      mS.setTime(x);
+      mT.setTime(x);
+      source.updateMatrixWorld(true);
+      target.updateMatrixWorld(true);
+      for (const [b, c, sb, sc] of pairs) angles.push(THREE.MathUtils.radToDeg(dir(b, c).angleTo(dir(sb, sc))));
+    }
+    const mean = angles.reduce((x, y) => x + y, 0) / angles.length;
+    expect(pairs.length).toBe(17);
+    expect(mean).toBeLessThan(5);
+    expect(Math.max(...angles)).toBeLessThan(15);
   });
 
   it('says in words what is wrong with a clip file', async () => {

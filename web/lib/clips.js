@@ -78,7 +78,39 @@ async function readGltf(data, ext) {
   }
   if (vrma) return fromVrma(gltf);
   if (ext === '.vrma') throw new Error('the file has no VRMC_vrm_animation extension (not a VRM Animation)');
+  toBindPose(gltf.scene);
   return { format: 'gltf', source: gltf.scene, clips: gltf.animations };
+}
+
+/**
+ * Put a file's skinned skeleton in its bind pose (from the skin's inverse
+ * bind matrices): the pose its clips are made relative to. The nodes' own
+ * transforms in a file can be any pose (the three.js soldier's stand turned
+ * 43° about the vertical from its clips' heading, its arms lowered).
+ * `root` is the file's scene, untransformed. Bones no skin names keep theirs.
+ */
+export function toBindPose(root) {
+  root.updateMatrixWorld(true);
+  const bind = new Map();
+  root.traverse((o) => {
+    if (!o.isSkinnedMesh) return;
+    o.skeleton.bones.forEach((bone, i) => {
+      if (!bind.has(bone)) bind.set(bone, o.skeleton.boneInverses[i].clone().invert());
+    });
+  });
+  if (!bind.size) return;
+  const order = [];
+  root.traverse((o) => { if (bind.has(o)) order.push(o); });
+  const world = new Map();
+  const local = new THREE.Matrix4();
+  for (const bone of order) {
+    const parentWorld = world.get(bone.parent) ?? bone.parent?.matrixWorld ?? new THREE.Matrix4();
+    local.copy(parentWorld).invert().multiply(bind.get(bone));
+    local.decompose(bone.position, bone.quaternion, bone.scale);
+    bone.updateMatrixWorld(true);
+    world.set(bone, bone.matrixWorld.clone());
+  }
+  root.updateMatrixWorld(true);
 }
 
 /** VRM 1.0 humanoid bones and their parents (VRMC_vrm's humanoid, fingers included). */
@@ -181,7 +213,7 @@ async function readFbx(data) {
   } catch (e) {
     throw new Error(`not a readable FBX file: ${e.message ?? e}`);
   }
-  group.updateMatrixWorld(true);
+  toBindPose(group);
   return { format: 'fbx', source: group, clips: group.animations ?? [] };
 }
 

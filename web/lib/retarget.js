@@ -173,11 +173,31 @@ function legLength(byRole, at) {
  */
 const HIPS_ELSEWHERE = 0.5;
 
+/** Keys closer than this (seconds) are one key. */
+const KEY_APART = 1e-4;
+
+/**
+ * When the retargeted clip is keyed: at `fps`, and at every key of the clip
+ * itself, so the source's own poses are met exactly (the three.js soldier is
+ * keyed at 24 a second: on the T-pose mannequin, sampled at 30 alone, its
+ * run's limbs came out up to 4.6° off between keys, 0.80° on average over
+ * the bones; with its keys 0.1° and 0.33°).
+ */
+function sampleTimes(clip, duration, fps) {
+  const count = Math.max(2, Math.round(duration * fps) + 1);
+  const all = Array.from({ length: count }, (_, i) => (duration * i) / (count - 1));
+  for (const track of clip.tracks) for (const t of track.times) if (t > 0 && t < duration) all.push(t);
+  all.sort((x, y) => x - y);
+  const out = [];
+  for (const t of all) if (!out.length || t - out[out.length - 1] > KEY_APART) out.push(t);
+  return out;
+}
+
 /**
  * A clip for `target` that moves it as `clip` moves `source`.
  * `source`, `target`: the roots holding each skeleton's bones (a glTF scene),
  * both in their rest (bind) pose. `fps`: samples per second (the clip is
- * resampled). Returns a THREE.AnimationClip on the target's bone names:
+ * resampled, at its own keys too). Returns a THREE.AnimationClip on the target's bone names:
  * a quaternion track per matched bone, a position track on the hips.
  */
 export function retargetClip(clip, source, target, { fps = 30 } = {}) {
@@ -233,8 +253,7 @@ export function retargetClip(clip, source, target, { fps = 30 } = {}) {
   mixer.clipAction(clip).play();
   // A clip of one pose (no duration) is held for one frame, so its keys still increase.
   const duration = clip.duration > 0 ? clip.duration : 1 / fps;
-  const count = Math.max(2, Math.round(duration * fps) + 1);
-  const times = Array.from({ length: count }, (_, i) => (duration * i) / (count - 1));
+  const times = sampleTimes(clip, duration, fps);
   const tracks = new Map(order.map((b) => [b, []]));
   const hips = targetBones.get('Hips');
   const hipsSource = sourceBones.get('Hips');
@@ -248,7 +267,8 @@ export function retargetClip(clip, source, target, { fps = 30 } = {}) {
   const world = new Map();
   const matched = new Map(pairs.map((p) => [p.bone, p.src]));
   for (const t of times) {
-    mixer.setTime(t);
+    // A looping action at its duration is back at its start: the last key is met just before.
+    mixer.setTime(Math.min(t, duration * (1 - 1e-6)));
     const now = snapshot(source, [...sourceBones.values()]);
     world.clear();
     for (const bone of order) {
