@@ -93,7 +93,8 @@ export function matchBones(source, target) {
     else unmatched.push(bone.name);
   }
   const used = new Set(matched.map((m) => m.source));
-  const unused = jointsUnder(source).map((o) => o.name).filter((n) => !used.has(n) && !/^ENDSITE$/.test(n));
+  // Names once each: a file with several skinned meshes may hold a copy of the skeleton per mesh.
+  const unused = [...new Set(jointsUnder(source).map((o) => o.name))].filter((n) => !used.has(n) && !/^ENDSITE$/.test(n));
   return { matched, unmatched, unused };
 }
 
