@@ -7,14 +7,18 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MOTIONS, boneRotations } from './pose.js';
 import { onRest } from './lib/retarget.js';
-import { isClipFile, readClipFile, retargetOnto } from './lib/clips.js';
+import { isClipBlob, readClipFile, retargetOnto } from './lib/clips.js';
 import { bakeAnimation, nodeIndices } from './lib/bake.js';
 
 /** The built-in motions' periods (seconds): one cycle each, sampled at FPS. */
 const BUILT_IN = { wave: 0.9, walk: 1.1 };
 const FPS = 30;
+/** Clip files over this are refused before reading, as meshes are (a wasm32 tab has 4 GB in all). */
+const MAX_CLIP_BYTES = 512 * 1024 * 1024;
 /** Longer lists of unmatched bones are cut in the panel (all are in `report`). */
 const LIST_AT_MOST = 8;
+
+const FORMAT_WORDS = { gltf: 'glTF', vrma: 'VRM Animation', bvh: 'BVH', fbx: 'FBX' };
 
 const $ = (id) => document.getElementById(id);
 
@@ -96,28 +100,28 @@ export class ClipPanel {
    * a glTF/GLB holding animations) and a rig is shown; else left to rig (false).
    */
   async takeDrop(file) {
-    const ext = file.name.slice(file.name.lastIndexOf('.')).toLowerCase();
-    const bytes = ext === '.glb' || ext === '.gltf' ? await file.arrayBuffer() : null;
-    if (!isClipFile(file.name, bytes)) return false;
+    if (!(await isClipBlob(file))) return false;
     if (!this.rig()) {
-      if (bytes) return false;
+      // A glTF with animations and no rig shown yet: a character to rig.
+      if (/\.(glb|gltf)$/i.test(file.name)) return false;
       this.showMessage(`Could not play ${file.name}: rig a character first.`);
       return true;
     }
-    await this.open(file, bytes);
+    await this.open(file);
     return true;
   }
 
   /** Read a clip file, add it to the menu and play it on the rig. */
-  async open(file, bytes = null) {
+  async open(file) {
     const fail = (why) => {
       this.showMessage(`Could not play ${file.name}: ${why}.`);
       document.body.dataset.clipError = why;
     };
     if (!this.rig()) return fail('rig a character first');
+    if (file.size > MAX_CLIP_BYTES) return fail(`the file is too large (${Math.round(file.size / 2 ** 20)} MB; the limit is ${MAX_CLIP_BYTES / 2 ** 20} MB)`);
     let read;
     try {
-      read = await readClipFile(file.name, bytes ?? (await file.arrayBuffer()));
+      read = await readClipFile(file.name, await file.arrayBuffer());
     } catch (e) {
       return fail(e.message);
     }
@@ -288,7 +292,7 @@ export class ClipPanel {
   describe({ entry, report }) {
     if (entry.builtIn) return 'Built-in motion, made for this rig.';
     const { matched, unmatched, unused } = report;
-    const parts = [`${entry.format.toUpperCase()} from ${entry.file}; drives ${matched.length} of ${matched.length + unmatched.length} bones of the rig.`];
+    const parts = [`${FORMAT_WORDS[entry.format] ?? entry.format} from ${entry.file}; drives ${matched.length} of ${matched.length + unmatched.length} bones of the rig.`];
     if (unmatched.length) parts.push(`Not driven (held in the bind pose relative to their parent): ${listed(unmatched)}.`);
     if (unused.length) parts.push(`Clip bones with no match on the rig: ${listed(unused)}.`);
     return parts.join(' ');

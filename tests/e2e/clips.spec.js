@@ -168,7 +168,7 @@ test('a Mixamo-named GLB clip dropped on the rig plays; play, pause and the time
   await expect(page.locator('body')).toHaveAttribute('data-clip', 'walk and wave');
   await expect(page.locator('body')).toHaveAttribute('data-clip-state', 'playing');
   await expect(page.locator('#clip-name')).toHaveText('walk and wave');
-  await expect(page.locator('#clip-info')).toContainText('drives');
+  await expect(page.locator('#clip-info')).toContainText('glTF from walk-and-wave.glb; drives 22 of 22 bones of the rig');
   // The mesh shown is still the A-pose mannequin: the GLB was taken as a clip, not rigged.
   await expect(page.locator('#model-name')).toHaveText('mannequin-a');
   await page.waitForTimeout(400);
@@ -284,7 +284,7 @@ test('a VRM Animation written by the test plays when picked', async ({ page }) =
   const errors = await openApp(page);
   await page.locator('#clip-file').setInputFiles({ name: 'reach.vrma', mimeType: 'application/octet-stream', buffer: vrma });
   await expect(page.locator('body')).toHaveAttribute('data-clip', 'reach and walk');
-  await expect(page.locator('#clip-info')).toContainText('VRMA from reach.vrma');
+  await expect(page.locator('#clip-info')).toContainText('VRM Animation from reach.vrma');
   const r = await compareInPage(page, 'reach.vrma', vrma, TIMES);
   console.log(`VRMA on the A-pose rig: mean ${r.mean.toFixed(2)}°, max ${r.max.toFixed(2)}° over ${r.n} (${r.pairs} bones)`);
   // The animation has no bones past the hands, feet and head: every other rig bone with a child.

@@ -8,7 +8,7 @@
 //   const { clip, report } = retargetOnto(clips[0], source, rig.scene);
 //   new THREE.AnimationMixer(rig.scene).clipAction(clip).play();
 //   const withClip = bakeAnimation(glb, clip, nodeIndices(rig));       // GLB bytes with the animation
-export { CLIP_EXTENSIONS, isClipFile, readClipFile, retargetOnto } from './clips.js';
+export { CLIP_EXTENSIONS, isClipBlob, isClipFile, readClipFile, retargetOnto } from './clips.js';
 export { bonesByRole, jointsUnder, mainChild, matchBones, onRest, restRotations, retargetClip, roleOf } from './retarget.js';
 export { namingOf } from './bone-names.js';
 export { bakeAnimation, nodeIndices, parseGlb, writeGlb } from './bake.js';

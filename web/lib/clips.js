@@ -44,6 +44,18 @@ export function isClipFile(name, data) {
 }
 
 /**
+ * `isClipFile` for a File or Blob, reading no more than it needs: a GLB's
+ * header and JSON chunk, not its binary one (a mesh to rig may be large).
+ */
+export async function isClipBlob(blob, name = blob.name ?? '') {
+  const ext = extensionOf(name);
+  if (ext !== '.glb') return isClipFile(name, ext === '.gltf' ? await blob.arrayBuffer() : null);
+  const head = new DataView(await blob.slice(0, 20).arrayBuffer());
+  if (head.byteLength < 20 || head.getUint32(0, true) !== 0x46546c67) return false;
+  return isClipFile(name, await blob.slice(0, 20 + head.getUint32(12, true)).arrayBuffer());
+}
+
+/**
  * Read a clip file. Resolves with `{ format: 'gltf' | 'vrma' | 'bvh' | 'fbx',
  * source: Object3D (the clip's skeleton, rest pose), clips: AnimationClip[] }`;
  * rejects with an Error in words.
