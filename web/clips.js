@@ -292,7 +292,9 @@ export class ClipPanel {
   describe({ entry, report }) {
     if (entry.builtIn) return 'Built-in motion, made for this rig.';
     const { matched, unmatched, unused } = report;
-    const parts = [`${FORMAT_WORDS[entry.format] ?? entry.format} from ${entry.file}; drives ${matched.length} of ${matched.length + unmatched.length} bones of the rig.`];
+    // End bones (head top, hand and toe tips) move no part of the mesh: not counted.
+    const moving = matched.filter((m) => this.viewer.bones.get(m.target)?.children.some((c) => c.isBone)).length;
+    const parts = [`${FORMAT_WORDS[entry.format] ?? entry.format} from ${entry.file}; drives ${moving} of ${moving + unmatched.length} bones of the rig.`];
     if (unmatched.length) parts.push(`Not driven (held in the bind pose relative to their parent): ${listed(unmatched)}.`);
     if (unused.length) parts.push(`Clip bones with no match on the rig: ${listed(unused)}.`);
     return parts.join(' ');

@@ -168,7 +168,7 @@ test('a Mixamo-named GLB clip dropped on the rig plays; play, pause and the time
   await expect(page.locator('body')).toHaveAttribute('data-clip', 'walk and wave');
   await expect(page.locator('body')).toHaveAttribute('data-clip-state', 'playing');
   await expect(page.locator('#clip-name')).toHaveText('walk and wave');
-  await expect(page.locator('#clip-info')).toContainText('glTF from walk-and-wave.glb; drives 22 of 22 bones of the rig');
+  await expect(page.locator('#clip-info')).toContainText('glTF from walk-and-wave.glb; drives 17 of 17 bones of the rig');
   // The mesh shown is still the A-pose mannequin: the GLB was taken as a clip, not rigged.
   await expect(page.locator('#model-name')).toHaveText('mannequin-a');
   await page.waitForTimeout(400);
@@ -216,7 +216,8 @@ test('a BVH with CMU-style names plays, says which bones found no match, and exp
   const errors = await openApp(page);
   await dropFile(page, 'cmu-walk.bvh', bvh);
   await expect(page.locator('body')).toHaveAttribute('data-clip-state', 'playing');
-  await expect(page.locator('#clip-info')).toContainText('BVH from cmu-walk.bvh');
+  await expect(page.locator('#clip-info')).toContainText('BVH from cmu-walk.bvh; drives 17 of 17 bones of the rig');
+  await expect(page.locator('#clip-info')).not.toContainText('Not driven');
   await expect(page.locator('#clip-info')).toContainText('LHipJoint');
   await expect(page.locator('#clip-info')).toContainText('Neck1');
   const r = await compareInPage(page, 'cmu-walk.bvh', bvh, TIMES);

@@ -64,7 +64,9 @@ describe('clips', () => {
     expect(driven.get('chest')).toBe('Spine1');
     expect(report.unused).toEqual(expect.arrayContaining(['LHipJoint', 'RHipJoint', 'LowerBack', 'Neck1']));
     // Our end joints have no bone in a BVH (its end sites have no names).
-    expect(report.unmatched).toEqual(expect.arrayContaining(['hand_tip_l', 'toe_tip_r', 'head_top']));
+    expect(report.ends).toEqual(expect.arrayContaining(['hand_tip_l', 'toe_tip_r', 'head_top']));
+    // Every bone that moves part of the mesh is driven.
+    expect(report.unmatched).toEqual([]);
   });
 
   it('bakes a retargeted clip into the core GLB: valid, and read back with its keys', async () => {

@@ -79,23 +79,25 @@ function trunkByPlace(byRole, joints) {
 
 /**
  * Which bones of `target` a clip on `source` drives: `matched` [{ target,
- * source }] (names), `unmatched` (target bones no source bone has the role
- * of), `unused` (source bones with no role on the target).
+ * source }] (names), `unmatched` (target bones with a child that no source
+ * bone has the role of), `ends` (unmatched end bones: they move nothing),
+ * `unused` (source bones with no role on the target).
  */
 export function matchBones(source, target) {
   const sourceBones = bonesByRole(source);
   const targetBones = bonesByRole(target);
   const matched = [];
   const unmatched = [];
+  const ends = [];
   for (const [role, bone] of targetBones) {
     const src = sourceBones.get(role);
     if (src) matched.push({ target: bone.name, source: src.name });
-    else unmatched.push(bone.name);
+    else (mainChild(bone) ? unmatched : ends).push(bone.name);
   }
   const used = new Set(matched.map((m) => m.source));
   // Names once each: a file with several skinned meshes may hold a copy of the skeleton per mesh.
   const unused = [...new Set(jointsUnder(source).map((o) => o.name))].filter((n) => !used.has(n) && !/^ENDSITE$/.test(n));
-  return { matched, unmatched, unused };
+  return { matched, unmatched, ends, unused };
 }
 
 const SIDED = /^(Left|Right)/;
