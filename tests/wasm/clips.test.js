@@ -81,6 +81,8 @@ describe('clips', () => {
       const report = await validator.validateBytes(baked);
       expect(report.issues.numErrors, `${bones}: ${JSON.stringify(report.issues.messages.slice(0, 3))}`).toBe(0);
       expect(report.issues.numWarnings, `${bones}: ${JSON.stringify(report.issues.messages.slice(0, 3))}`).toBe(0);
+      // Nor a note the file did not have already (VRM's: the validator does not know VRMC_vrm).
+      expect(report.issues.numInfos).toBe((await validator.validateBytes(glb)).issues.numInfos);
       // Everything the core wrote is still there (as JSON: a -0 reads back as 0).
       const before = parseGlb(glb).json;
       const after = parseGlb(baked).json;
