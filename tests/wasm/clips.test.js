@@ -51,6 +51,20 @@ describe('bone names', () => {
   });
 });
 
+describe('skeletons', () => {
+  it("aims a bone at a child off its head, not at one on it", () => {
+    const bone = (name, x, y, z) => Object.assign(new THREE.Bone(), { name }).translateX(x).translateY(y).translateZ(z);
+    const leg = bone('RightLeg', 0, 1, 0);
+    const foot = bone('RightFoot', 0, -0.45, 0);
+    const copy = bone('RightFoot', 0, 0, 0);
+    const toe = bone('RightToeBase', 0, -0.05, 0.12);
+    leg.add(foot);
+    foot.add(copy, toe);
+    leg.updateMatrixWorld(true);
+    expect(mainChild(foot)).toBe(toe);
+  });
+});
+
 describe('clips', () => {
   it('a BVH with CMU-style names matches every limb bone of our rig and names the rest', async () => {
     const t = mannequin('t', 0.04);

@@ -101,6 +101,8 @@ export function matchBones(source, target) {
 }
 
 const SIDED = /^(Left|Right)/;
+/** A child nearer its parent than this fraction of the parent's own length is on its head. */
+const COINCIDENT = 1e-4;
 const ROLE_WORDS = {
   Hips: 'the hips', LeftUpLeg: 'the left thigh', RightUpLeg: 'the right thigh',
   LeftArm: 'the left upper arm', RightArm: 'the right upper arm', Head: 'the head',
@@ -113,12 +115,16 @@ const ROLE_WORDS = {
  * the hand). Positions are taken as they are now: call it in the rest pose.
  */
 export function mainChild(bone, joints = null) {
-  const kids = bone.children.filter((c) => (joints ? joints.has(c) : c.isBone));
+  const at = (o) => o.getWorldPosition(new THREE.Vector3());
+  const here = at(bone);
+  // A child on the bone's own head gives it no direction (Blender's FBX export
+  // adds one named as its parent under each foot of the three.js soldier).
+  const reach = bone.parent ? here.distanceTo(at(bone.parent)) : 1;
+  const kids = bone.children.filter((c) => (joints ? joints.has(c) : c.isBone))
+    .filter((c) => at(c).distanceTo(here) > COINCIDENT * (reach || 1));
   if (kids.length <= 1) return kids[0] ?? null;
   const trunk = kids.filter((c) => !SIDED.test(roleOf(c.name)));
   if (trunk.length === 1) return trunk[0];
-  const at = (o) => o.getWorldPosition(new THREE.Vector3());
-  const here = at(bone);
   const incoming = bone.parent ? here.clone().sub(at(bone.parent)).normalize() : new THREE.Vector3();
   let best = kids[0];
   let bestCos = -Infinity;
