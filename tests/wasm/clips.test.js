@@ -57,7 +57,8 @@ describe('skeletons', () => {
     const leg = bone('RightLeg', 0, 1, 0);
     const foot = bone('RightFoot', 0, -0.45, 0);
     const copy = bone('RightFoot', 0, 0, 0);
-    const toe = bone('RightToeBase', 0, -0.05, 0.12);
+    // Forward and a little up from the ankle: less along the shin than the copy's no direction.
+    const toe = bone('RightToeBase', 0, 0.02, 0.12);
     leg.add(foot);
     foot.add(copy, toe);
     leg.updateMatrixWorld(true);
