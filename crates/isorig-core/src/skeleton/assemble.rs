@@ -15,15 +15,22 @@ use glam::Vec3;
 /// constants so they can be re-measured. Every trunk joint sits on the torso
 /// centreline at a level of the head's distance field, given relative to two
 /// levels the body itself marks: where the arms branch off (the armpits, A) and
-/// where the legs do (the crotch, C). Head and neck are fractions of C; the
-/// chest is at A on every rig measured; shoulders a fraction of A; spine and
+/// where the legs do (the crotch, C). Head, neck and shoulders are fractions
+/// of A; the chest is at A on every rig measured; spine and
 /// pelvis a fraction of the way from A to C. Hips are below the pelvis by a
 /// fraction of the pelvis-to-neck distance, and shoulders and hips lie out to
 /// the sides by fractions of that distance (straight-line, so they do not grow
 /// with the longer paths of a surface made of many pieces).
 mod proportion {
-    pub const HEAD: f32 = 0.26;
-    pub const NECK: f32 = 0.32;
+    /// The neck at 0.60-0.67 of the armpits' level on the adults of the
+    /// bench, 0.71 on the avatar, 0.79 on the cartoon boy and 0.86 on the
+    /// robot: a steadier share than of the crotch's (0.31-0.36 on the
+    /// adults, 0.56 and 0.70 on the big heads), since a big head lengthens
+    /// the way down to the armpits and to the crotch alike, but the legs do
+    /// not. The head's joint, where the rigs put it, at 0.35-0.56 of A on the
+    /// adults and 0.56-0.69 on the big heads.
+    pub const NECK_OF_ARMPIT: f32 = 0.66;
+    pub const HEAD_OF_ARMPIT: f32 = 0.5;
     pub const SHOULDER_OF_ARMPIT: f32 = 0.80;
     pub const CHEST_OF_ARMPIT: f32 = 1.0;
     pub const SPINE_ARMPIT_TO_CROTCH: f32 = 0.25;
@@ -227,7 +234,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     };
     let shoulders = shoulders(parts, &line, &trunk, left, &sides);
     let hips = hips(limbs, &trunk, left, &sides);
-    let head_top = head_top(parts, &trunk, line.crotch);
+    let head_top = head_top(parts, &trunk, line.armpit);
     let joints = named_joints(parts, &trunk, head_top, &shoulders, &hips, &sides);
     let tip = |i: usize| limbs[i].tip_point;
     let features = Features {
@@ -300,11 +307,6 @@ impl<'a> TrunkLine<'a> {
         }
     }
 
-    /// The point at a fraction of the crotch's level.
-    fn of_crotch(&self, fraction: f32) -> Option<Vec3> {
-        self.at(fraction * self.crotch)
-    }
-
     /// The point a fraction of the way from the armpits to the crotch.
     fn below_armpit(&self, fraction: f32) -> Option<Vec3> {
         self.at(self.armpit + fraction * (self.crotch - self.armpit))
@@ -327,7 +329,7 @@ struct Trunk {
 fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
     use proportion::*;
     let (Some(neck), Some(pelvis)) = (
-        line.of_crotch(NECK),
+        line.at(NECK_OF_ARMPIT * line.armpit),
         line.below_armpit(PELVIS_ARMPIT_TO_CROTCH),
     ) else {
         return Err(Error::NotHuman(Refusal::NoTorso));
@@ -336,7 +338,7 @@ fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
     let up = (neck - pelvis)
         .try_normalize()
         .ok_or(Error::NotHuman(Refusal::TorsoWithoutLength))?;
-    let head = line.of_crotch(HEAD).unwrap_or(neck);
+    let head = line.at(HEAD_OF_ARMPIT * line.armpit).unwrap_or(neck);
     let chest = line
         .at(CHEST_OF_ARMPIT * line.armpit)
         .unwrap_or(neck.lerp(pelvis, 0.4));
@@ -477,11 +479,11 @@ fn hips(limbs: &[Limb], trunk: &Trunk, left: Vec3, sides: &Sides) -> [Vec3; 2] {
 /// farthest along the line from the chest to the head. The extremity the
 /// geodesics found is the head's farthest point from the body's middle,
 /// which on a helmet with a visor, or a face with a long chin, can be the chin.
-fn head_top(parts: &BodyParts, trunk: &Trunk, crotch: f32) -> Vec3 {
+fn head_top(parts: &BodyParts, trunk: &Trunk, armpit: f32) -> Vec3 {
     let dir = (trunk.head - trunk.chest)
         .try_normalize()
         .unwrap_or(trunk.up);
-    let neck_level = proportion::NECK * crotch;
+    let neck_level = proportion::NECK_OF_ARMPIT * armpit;
     parts
         .positions
         .iter()
