@@ -216,7 +216,12 @@ pub struct Found {
 }
 
 /// The candidate extremities and the assignments of roles worth assembling.
-pub fn find_roles(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<Found, Error> {
+/// `search` off names them by the paper's rule alone ([`roles::paper_choice`]).
+pub fn find_roles(
+    geodesic: &Geodesic,
+    solver: GeodesicSolver,
+    search: bool,
+) -> Result<Found, Error> {
     let n = geodesic.vertex_count();
     if n < 20 {
         return Err(Error::NotHuman(Refusal::TooFewVertices(n)));
@@ -226,7 +231,11 @@ pub fn find_roles(geodesic: &Geodesic, solver: GeodesicSolver) -> Result<Found, 
         return Err(Error::NotHuman(Refusal::ExtremityCount(peaks.len())));
     }
     let candidates = roles::Candidates::new(geodesic, solver, &peaks);
-    let choices = roles::ranked(geodesic, &candidates)?;
+    let choices = if search {
+        roles::ranked(geodesic, &candidates)?
+    } else {
+        roles::paper_choice(geodesic, &candidates)?
+    };
     Ok(Found {
         candidates,
         choices,

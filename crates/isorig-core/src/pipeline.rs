@@ -393,7 +393,7 @@ fn rig_figure(
     lap: &mut dyn FnMut(&str),
     progress: &mut dyn FnMut(&str),
 ) -> Result<Figure, Error> {
-    let found = features::find_roles(shape.geodesic, options.solver);
+    let found = features::find_roles(shape.geodesic, options.solver, rules.roles_by_search);
     lap("geodesic");
     let found = found?;
     let mut figures: Vec<Figure> = Vec::new();

@@ -10,6 +10,9 @@ pub type JointRule = ((f32, f32), Criterion);
 /// The method's rules for limbs and joints.
 #[derive(Debug, Clone, Copy)]
 pub struct Rules {
+    /// The head, hands and feet by the scored search over readings
+    /// ([`crate::roles::ranked`]); off, by the paper's rule.
+    pub roles_by_search: bool,
     /// A limb's centreline may follow it past its region, up towards the
     /// armpit or the crotch (see [`super::limb_reach`]).
     pub reach_past_region: bool,
@@ -29,6 +32,7 @@ impl Rules {
     pub fn of(options: &Options) -> Rules {
         let isorig = options.method == Method::Isorig;
         Rules {
+            roles_by_search: isorig,
             reach_past_region: isorig,
             head_isolines: options.method == Method::Circularity,
             elbows_by_proportion: isorig,

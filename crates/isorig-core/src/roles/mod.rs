@@ -237,6 +237,28 @@ pub fn ranked(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice
     Ok(out)
 }
 
+/// The paper's reading alone: the five most persistent candidates named by
+/// its rule ([`paper_roles`]), refused as [`ranked`] refuses a reading (the
+/// checks, and a left-out end as large as a limb's). For the paper's method
+/// and its baselines, which do not search.
+pub fn paper_choice(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice>, Error> {
+    if candidates.len() < 5 {
+        return Err(Error::NotHuman(Refusal::ExtremityCount(candidates.len())));
+    }
+    if reached_share(geodesic, &candidates.fields[0]) < REACHED {
+        return Err(Error::NotHuman(Refusal::ExtremitiesApart));
+    }
+    let joins = join_levels(geodesic, candidates);
+    let roles = paper_roles(candidates);
+    let view = candidates.view(&joins, &roles);
+    let measures = score::check(&view, &roles).map_err(Error::NotHuman)?;
+    let charges = score::charges(&view, &roles, &measures);
+    if charges.unexplained >= 1.0 {
+        return Err(Error::NotHuman(Refusal::MoreThanFive));
+    }
+    Ok(vec![Choice { roles, charges }])
+}
+
 /// Two assignments name the same body when each role falls on the same part
 /// in both: candidates within [`NEAR`] of the body's length of each other (a
 /// head's two tips, a heel and a toe).
