@@ -29,7 +29,10 @@
 //! extremities, which the surface marks, [`TRUNK_PROPORTION`] for the trunk's
 //! joints, shoulders and hips, placed by the trunk's proportions; and half
 //! that (as likely wrong as right) for a limb joint placed by proportion
-//! alone, its limb's centreline stopping short of it.
+//! alone, its limb's centreline stopping short of it. The trunk's joints
+//! are sure only as far as the figure has the proportions they were
+//! measured on: its head's share of its length past [`HEAD_SHARE`] (a
+//! chibi's, a cartoon's) lowers them as a cue past its range would.
 //!
 //! Not counted, measured: the working surface (on the mannequin benches 16
 //! of 16 skeletons found on a proxy and 10 of 10 on a cut surface are right;
@@ -65,6 +68,40 @@ pub const SURFACE_MARKED: f32 = 0.98;
 /// The same for the trunk's joints, shoulders and hips, placed by the
 /// trunk's proportions (the riggers' spines differ most: 0.71 of them).
 pub const TRUNK_PROPORTION: f32 = 0.91;
+
+/// The share of the head (head top to neck) in the figure's head, trunk
+/// and leg lengths, over which the trunk's proportions were measured: the
+/// adults and scans of the bench come out at 0.11-0.21, every skeleton. The
+/// big-headed characters, at 0.16-0.53 (most over 0.25), place their trunk
+/// joints 5-13 % of the height off with proportions taken from adults, while
+/// their limbs' joints, placed along each limb's own chain, stay near.
+const HEAD_SHARE: (f32, f32) = (0.10, 0.22);
+
+/// How far past [`HEAD_SHARE`] halves the trunk joints' confidence.
+const HEAD_SHARE_TOLERANCE: f32 = 0.05;
+
+/// How far the figure's proportions lie from those the trunk's joints are
+/// placed by: 1 within [`HEAD_SHARE`], halved at each
+/// [`HEAD_SHARE_TOLERANCE`] past it, squared as a cue's (see [`assess`]).
+fn trunk_prior_fits(joints: &[Vec3; 22]) -> f32 {
+    let at = |name: &str| joint_index(name).map_or(Vec3::NAN, |i| joints[i]);
+    let path = |names: &[&str]| {
+        names
+            .windows(2)
+            .map(|w| at(w[0]).distance(at(w[1])))
+            .sum::<f32>()
+    };
+    let head = path(&["head_top", "neck"]);
+    let trunk = path(&["neck", "chest", "spine", "pelvis"]);
+    let leg = 0.5 * (path(&["hip_l", "knee_l", "ankle_l"]) + path(&["hip_r", "knee_r", "ankle_r"]));
+    let share = head / (head + trunk + leg);
+    if !share.is_finite() {
+        return 0.0;
+    }
+    let (low, high) = HEAD_SHARE;
+    let z = (low - share).max(share - high).max(0.0) / HEAD_SHARE_TOLERANCE;
+    2f32.powf(-z * z)
+}
 
 /// What the pipeline knows of a skeleton.
 #[derive(Debug, Clone)]
@@ -334,9 +371,10 @@ pub fn assess(evidence: &Evidence) -> Assessment {
     doubts.sort_by(|a, b| b.z.total_cmp(&a.z));
     let skeleton = 2f32.powf(-doubts.iter().map(|d| d.z * d.z).sum::<f32>());
     let mut joints = [0.0; 22];
+    let trunk_fits = trunk_prior_fits(&evidence.joints);
     for (i, name) in JOINT_NAMES.iter().enumerate() {
         let placed = if TRUNK_JOINTS.contains(name) {
-            TRUNK_PROPORTION
+            TRUNK_PROPORTION * trunk_fits
         } else {
             SURFACE_MARKED
         };

@@ -243,3 +243,36 @@ fn a_clean_mannequin_is_trusted_and_its_file_says_so() {
         assert!((0.0..=1.0).contains(&c), "{name}: {c}");
     }
 }
+
+#[test]
+fn a_chibis_trunk_joints_are_doubted_and_its_limbs_are_not() {
+    use crate::mannequin::{Figure, Proportions};
+    let chibi = Figure::new(
+        Proportions {
+            head: 0.4,
+            legs: 0.3,
+            arms: 0.3,
+            ..Proportions::ADULT
+        },
+        None,
+        None,
+        None,
+        false,
+    );
+    let joints = chibi.rest_joints();
+    let a = assess_joints(joints);
+    let of = |name: &str| a.confidence.joints[joint_index(name).unwrap()];
+    for name in TRUNK_JOINTS {
+        assert!(of(name) < DOUBTFUL, "{name}: {}", of(name));
+    }
+    for name in ["elbow_l", "wrist_r", "knee_l", "ankle_r", "hand_tip_l"] {
+        assert_eq!(of(name), a.confidence.skeleton * SURFACE_MARKED, "{name}");
+    }
+    // An adult's trunk keeps its confidence.
+    let adult = assess_joints(Figure::adult().rest_joints());
+    let pelvis = joint_index("pelvis").unwrap();
+    assert_eq!(
+        adult.confidence.joints[pelvis],
+        adult.confidence.skeleton * TRUNK_PROPORTION
+    );
+}
