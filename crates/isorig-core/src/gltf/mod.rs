@@ -18,7 +18,9 @@
 //!   smooth across UV seams), `TEXCOORD_0` when the OBJ has `vt`, `JOINTS_0`
 //!   (unsigned byte, or short past 256 joints), `WEIGHTS_0` (float) and
 //!   indices (unsigned short below 65 535 vertices, else unsigned int);
-//! - every buffer view starts on a 4-byte boundary; one buffer, the BIN chunk.
+//! - every buffer view starts on a 4-byte boundary; one buffer, the BIN chunk,
+//!   laid out first and written from the mesh's arrays ([`Glb`]), so a large
+//!   mesh streams to its file rather than being held a second time in memory.
 //!
 //! Vertices keep the input's order; a vertex that carries different texture
 //! coordinates on different faces is split, its copies appended at the end.
@@ -36,10 +38,12 @@
 
 mod bones;
 pub mod frames;
+mod glb;
 mod parse;
 pub mod vrm;
 
 pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};
+pub use glb::Glb;
 pub use parse::parse_glb;
 pub use vrm::VrmMeta;
 
@@ -48,6 +52,7 @@ use crate::mesh::FastMap;
 use crate::skin::{Rig, SkinWeights};
 use crate::Error;
 use glam::{DVec3, Mat4, Quat, Vec3};
+use glb::{le, Bin, Data};
 use serde_json::{json, Map, Value};
 
 /// The mesh as exported: the input's vertices in the input's order, plus the
@@ -166,67 +171,12 @@ pub fn export_mesh(loaded: &LoadedMesh, uvs: Option<&TexCoords>) -> ExportMesh {
     out
 }
 
-/// Binary buffer under construction, with its views and accessors.
-struct Bin {
-    data: Vec<u8>,
-    views: Vec<Value>,
-    accessors: Vec<Value>,
-}
-
 const FLOAT: u32 = 5126;
 const UNSIGNED_BYTE: u32 = 5121;
 const UNSIGNED_SHORT: u32 = 5123;
 const UNSIGNED_INT: u32 = 5125;
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
-
-impl Bin {
-    /// Append `bytes` as a new buffer view starting on a 4-byte boundary.
-    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while self.data.len() % 4 != 0 {
-            self.data.push(0);
-        }
-        let mut v = json!({
-            "buffer": 0,
-            "byteOffset": self.data.len(),
-            "byteLength": bytes.len(),
-        });
-        if let (Some(t), Value::Object(m)) = (target, &mut v) {
-            m.insert("target".into(), json!(t));
-        }
-        self.data.extend_from_slice(bytes);
-        self.views.push(v);
-        self.views.len() - 1
-    }
-
-    /// A buffer view and an accessor over it.
-    fn accessor(
-        &mut self,
-        bytes: &[u8],
-        target: Option<u32>,
-        component: u32,
-        count: usize,
-        kind: &str,
-        bounds: Option<(Vec<f32>, Vec<f32>)>,
-    ) -> usize {
-        let view = self.view(bytes, target);
-        let mut a = Map::new();
-        a.insert("bufferView".into(), json!(view));
-        a.insert("componentType".into(), json!(component));
-        a.insert("count".into(), json!(count));
-        a.insert("type".into(), json!(kind));
-        if let Some((lo, hi)) = bounds {
-            a.insert("min".into(), json!(lo));
-            a.insert("max".into(), json!(hi));
-        }
-        self.accessors.push(Value::Object(a));
-        self.accessors.len() - 1
-    }
-}
-
-fn f32_bytes(values: impl Iterator<Item = f32>) -> Vec<u8> {
-    values.flat_map(f32::to_le_bytes).collect()
-}
 
 /// Write the GLB: `mesh` bound to `rig` with `skin` (one entry per exported
 /// vertex, joint indices into `rig.joints`). `name` names the mesh node.
@@ -236,7 +186,17 @@ pub fn write_glb(
     skin: &SkinWeights,
     name: &str,
 ) -> Result<Vec<u8>, Error> {
-    write(mesh, rig, skin, name, None)
+    lay_out(mesh, rig, skin, name, None)?.to_vec()
+}
+
+/// [`write_glb`] laid out but not written: [`Glb::write_to`] streams it.
+pub fn lay_out_glb<'a>(
+    mesh: &'a ExportMesh,
+    rig: &Rig,
+    skin: &'a SkinWeights,
+    name: &str,
+) -> Result<Glb<'a>, Error> {
+    lay_out(mesh, rig, skin, name, None)
 }
 
 /// Write a VRM 1.0 file: the GLB of [`write_glb`] with the `VRMC_vrm`
@@ -249,22 +209,29 @@ pub fn write_vrm(
     name: &str,
     meta: &VrmMeta,
 ) -> Result<Vec<u8>, Error> {
-    write(mesh, rig, skin, name, Some(meta))
+    lay_out(mesh, rig, skin, name, Some(meta))?.to_vec()
 }
 
-fn write(
-    mesh: &ExportMesh,
+/// [`write_vrm`] laid out but not written: [`Glb::write_to`] streams it.
+pub fn lay_out_vrm<'a>(
+    mesh: &'a ExportMesh,
     rig: &Rig,
-    skin: &SkinWeights,
+    skin: &'a SkinWeights,
+    name: &str,
+    meta: &VrmMeta,
+) -> Result<Glb<'a>, Error> {
+    lay_out(mesh, rig, skin, name, Some(meta))
+}
+
+fn lay_out<'a>(
+    mesh: &'a ExportMesh,
+    rig: &Rig,
+    skin: &'a SkinWeights,
     name: &str,
     vrm_meta: Option<&VrmMeta>,
-) -> Result<Vec<u8>, Error> {
+) -> Result<Glb<'a>, Error> {
     check_inputs(mesh, rig, skin)?;
-    let mut bin = Bin {
-        data: Vec::new(),
-        views: Vec::new(),
-        accessors: Vec::new(),
-    };
+    let mut bin = Bin::new();
     let attributes = vertex_attributes(&mut bin, mesh, skin, rig.joints.len());
     let indices = index_accessor(&mut bin, mesh);
     let frames = frames::bone_frames(rig);
@@ -291,7 +258,7 @@ fn write(
         }],
         "accessors": bin.accessors,
         "bufferViews": bin.views,
-        "buffers": [{ "byteLength": bin.data.len() }],
+        "buffers": [{ "byteLength": bin.len() }],
     });
     if let (Some(meta), Value::Object(root)) = (vrm_meta, &mut gltf) {
         root.insert("extensionsUsed".into(), json!(["VRMC_vrm"]));
@@ -302,7 +269,7 @@ fn write(
     }
     let json_text = serde_json::to_string(&gltf)
         .map_err(|e| Error::BadOption(format!("cannot encode the glTF JSON: {e}")))?;
-    Ok(assemble_glb(json_text.into_bytes(), bin.data))
+    Ok(Glb::new(json_text, bin))
 }
 
 /// Refuse a rig, mesh and skin that do not fit together or do not fit a GLB.
@@ -353,10 +320,10 @@ fn check_inputs(mesh: &ExportMesh, rig: &Rig, skin: &SkinWeights) -> Result<(), 
 /// The primitive's attributes, each an accessor appended to `bin`:
 /// `POSITION`, `NORMAL`, `TEXCOORD_0` when there are UVs, `JOINTS_0`,
 /// `WEIGHTS_0`, in that order.
-fn vertex_attributes(
-    bin: &mut Bin,
-    mesh: &ExportMesh,
-    skin: &SkinWeights,
+fn vertex_attributes<'a>(
+    bin: &mut Bin<'a>,
+    mesh: &'a ExportMesh,
+    skin: &'a SkinWeights,
     joint_count: usize,
 ) -> Map<String, Value> {
     let n = mesh.positions.len();
@@ -368,7 +335,9 @@ fn vertex_attributes(
     }
     let mut attributes = Map::new();
     let position = bin.accessor(
-        &f32_bytes(mesh.positions.iter().flat_map(|p| p.to_array())),
+        Data::each(&mesh.positions, |p| {
+            le::<12, 4>(p.to_array().map(f32::to_le_bytes))
+        }),
         Some(ARRAY_BUFFER),
         FLOAT,
         n,
@@ -377,7 +346,9 @@ fn vertex_attributes(
     );
     attributes.insert("POSITION".into(), json!(position));
     let normal = bin.accessor(
-        &f32_bytes(mesh.normals.iter().flat_map(|p| p.to_array())),
+        Data::each(&mesh.normals, |n| {
+            le::<12, 4>(n.to_array().map(f32::to_le_bytes))
+        }),
         Some(ARRAY_BUFFER),
         FLOAT,
         n,
@@ -387,7 +358,7 @@ fn vertex_attributes(
     attributes.insert("NORMAL".into(), json!(normal));
     if let Some(uvs) = &mesh.uvs {
         let uv = bin.accessor(
-            &f32_bytes(uvs.iter().flatten().copied()),
+            Data::each(uvs, |uv| le::<8, 4>(uv.map(f32::to_le_bytes))),
             Some(ARRAY_BUFFER),
             FLOAT,
             n,
@@ -397,20 +368,15 @@ fn vertex_attributes(
         attributes.insert("TEXCOORD_0".into(), json!(uv));
     }
     let joints = if joint_count <= 256 {
-        let bytes: Vec<u8> = skin.joints.iter().flatten().map(|&j| j as u8).collect();
-        bin.accessor(&bytes, Some(ARRAY_BUFFER), UNSIGNED_BYTE, n, "VEC4", None)
+        let bytes = Data::each(&skin.joints, |j| j.map(|k| k as u8));
+        bin.accessor(bytes, Some(ARRAY_BUFFER), UNSIGNED_BYTE, n, "VEC4", None)
     } else {
-        let bytes: Vec<u8> = skin
-            .joints
-            .iter()
-            .flatten()
-            .flat_map(|j| j.to_le_bytes())
-            .collect();
-        bin.accessor(&bytes, Some(ARRAY_BUFFER), UNSIGNED_SHORT, n, "VEC4", None)
+        let bytes = Data::each(&skin.joints, |j| le::<8, 2>(j.map(u16::to_le_bytes)));
+        bin.accessor(bytes, Some(ARRAY_BUFFER), UNSIGNED_SHORT, n, "VEC4", None)
     };
     attributes.insert("JOINTS_0".into(), json!(joints));
     let weights = bin.accessor(
-        &f32_bytes(skin.weights.iter().flatten().copied()),
+        Data::each(&skin.weights, |w| le::<16, 4>(w.map(f32::to_le_bytes))),
         Some(ARRAY_BUFFER),
         FLOAT,
         n,
@@ -423,19 +389,16 @@ fn vertex_attributes(
 
 /// The triangle indices' accessor: unsigned short below 65 535 vertices,
 /// else unsigned int.
-fn index_accessor(bin: &mut Bin, mesh: &ExportMesh) -> usize {
+fn index_accessor<'a>(bin: &mut Bin<'a>, mesh: &'a ExportMesh) -> usize {
     let n = mesh.positions.len();
     let index_count = mesh.triangles.len() * 3;
     // 65 535 is the primitive-restart value of unsigned short indices.
     if n <= 65_535 {
-        let bytes: Vec<u8> = mesh
-            .triangles
-            .iter()
-            .flatten()
-            .flat_map(|&v| (v as u16).to_le_bytes())
-            .collect();
+        let bytes = Data::each(&mesh.triangles, |t| {
+            le::<6, 2>(t.map(|v| (v as u16).to_le_bytes()))
+        });
         bin.accessor(
-            &bytes,
+            bytes,
             Some(ELEMENT_ARRAY_BUFFER),
             UNSIGNED_SHORT,
             index_count,
@@ -443,14 +406,9 @@ fn index_accessor(bin: &mut Bin, mesh: &ExportMesh) -> usize {
             None,
         )
     } else {
-        let bytes: Vec<u8> = mesh
-            .triangles
-            .iter()
-            .flatten()
-            .flat_map(|v| v.to_le_bytes())
-            .collect();
+        let bytes = Data::each(&mesh.triangles, |t| le::<12, 4>(t.map(u32::to_le_bytes)));
         bin.accessor(
-            &bytes,
+            bytes,
             Some(ELEMENT_ARRAY_BUFFER),
             UNSIGNED_INT,
             index_count,
@@ -463,11 +421,12 @@ fn index_accessor(bin: &mut Bin, mesh: &ExportMesh) -> usize {
 /// The skin's inverse bind matrices: the inverse of each joint's world
 /// transform (its position, its frame), written with an exact last row.
 fn inverse_bind_accessor(bin: &mut Bin, rig: &Rig, frames: &[Quat]) -> usize {
+    let matrices = rig.joints.iter().zip(frames).flat_map(|(j, q)| {
+        let inverse = q.conjugate();
+        Mat4::from_rotation_translation(inverse, -(inverse * j.position)).to_cols_array()
+    });
     bin.accessor(
-        &f32_bytes(rig.joints.iter().zip(frames).flat_map(|(j, q)| {
-            let inverse = q.conjugate();
-            Mat4::from_rotation_translation(inverse, -(inverse * j.position)).to_cols_array()
-        })),
+        Data::Held(matrices.flat_map(f32::to_le_bytes).collect()),
         None,
         FLOAT,
         rig.joints.len(),
@@ -520,26 +479,6 @@ fn nodes(rig: &Rig, frames: &[Quat], name: &str, origin: DVec3) -> Vec<Value> {
 const GLB_MAGIC: u32 = 0x4654_6C67; // "glTF"
 const CHUNK_JSON: u32 = 0x4E4F_534A; // "JSON"
 const CHUNK_BIN: u32 = 0x004E_4942; // "BIN\0"
-
-fn assemble_glb(mut json: Vec<u8>, mut bin: Vec<u8>) -> Vec<u8> {
-    while json.len() % 4 != 0 {
-        json.push(b' ');
-    }
-    while bin.len() % 4 != 0 {
-        bin.push(0);
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    for word in [GLB_MAGIC, 2, total as u32, json.len() as u32, CHUNK_JSON] {
-        out.extend_from_slice(&word.to_le_bytes());
-    }
-    out.extend_from_slice(&json);
-    for word in [bin.len() as u32, CHUNK_BIN] {
-        out.extend_from_slice(&word.to_le_bytes());
-    }
-    out.extend_from_slice(&bin);
-    out
-}
 
 #[cfg(test)]
 mod tests {
