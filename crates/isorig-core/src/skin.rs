@@ -168,10 +168,24 @@ impl SkinWeights {
 
     /// The same weights for a new vertex list whose vertex `i` is old vertex `source[i]`.
     pub fn remap(&self, source: &[u32]) -> SkinWeights {
+        self.remap_each(source.iter().copied())
+    }
+
+    /// [`SkinWeights::remap`], the old vertices given one by one (no list
+    /// of them is made: on a large mesh it is a fifth of the weights' size).
+    pub fn remap_each(&self, source: impl ExactSizeIterator<Item = u32>) -> SkinWeights {
+        let mut joints = Vec::with_capacity(source.len());
+        let mut weights = Vec::with_capacity(source.len());
+        for s in source {
+            joints.push(self.joints[s as usize]);
+            weights.push(self.weights[s as usize]);
+        }
         SkinWeights {
-            joints: source.iter().map(|&s| self.joints[s as usize]).collect(),
-            weights: source.iter().map(|&s| self.weights[s as usize]).collect(),
-            ..self.clone()
+            joints,
+            weights,
+            grid: self.grid,
+            solid_voxels: self.solid_voxels,
+            unreached: self.unreached,
         }
     }
 }
