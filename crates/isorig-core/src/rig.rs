@@ -2,7 +2,8 @@
 //! rigged GLB ([`crate::gltf`]), or bind a mesh to joints given by the caller.
 
 use crate::gltf::{
-    export_mesh, rig_from_positions, vrm, write_glb, write_vrm, BoneNames, ExportMesh, VrmMeta,
+    export_mesh, lay_out_glb, lay_out_vrm, rig_from_positions, vrm, BoneNames, ExportMesh, Glb,
+    VrmMeta,
 };
 use crate::input::in_mesh_frame;
 use crate::input::{LoadedMesh, TexCoords};
@@ -72,36 +73,71 @@ pub(crate) fn rig_loaded(
     progress: &mut dyn FnMut(&str),
     start: f64,
 ) -> Result<Rigged, Error> {
+    let unwritten = rig_loaded_unwritten(loaded, uvs, options, clock, progress, start)?;
+    progress("export");
+    let export_start = clock();
+    let glb = unwritten.binding.glb()?.to_vec()?;
+    let end = clock();
+    let mut timings_ms = unwritten.timings_ms;
+    timings_ms.insert("export".to_string(), end - export_start);
+    timings_ms.insert("total".to_string(), end - start);
+    let Binding {
+        rig, mesh, skin, ..
+    } = unwritten.binding;
+    Ok(Rigged {
+        glb,
+        skeleton: unwritten.skeleton,
+        rig,
+        mesh,
+        skin,
+        timings_ms,
+        warnings: unwritten.warnings,
+    })
+}
+
+/// A rigged mesh whose file is not written yet: [`Rigged`] but the bytes, so
+/// a caller can stream the file ([`Binding::glb`], [`Glb::write_to`]) instead
+/// of holding it in memory beside the mesh.
+#[derive(Debug, Clone)]
+pub struct Unwritten {
+    /// The extracted skeleton (canonical joints, input frame).
+    pub skeleton: Skeleton,
+    pub binding: Binding,
+    /// `load`, `extract` (the whole skeleton pipeline), `weights`, and
+    /// `total` so far; writing is the caller's to time.
+    pub timings_ms: BTreeMap<String, f64>,
+    /// The skeleton's warnings, then the binding's.
+    pub warnings: Vec<String>,
+}
+
+/// [`rig_loaded`] up to the file: extract the skeleton of a loaded mesh and
+/// bind the mesh to it.
+pub(crate) fn rig_loaded_unwritten(
+    loaded: &LoadedMesh,
+    uvs: Option<&TexCoords>,
+    options: &Options,
+    clock: Clock,
+    progress: &mut dyn FnMut(&str),
+    start: f64,
+) -> Result<Unwritten, Error> {
     let loaded_at = clock();
     let extraction = pipeline::extract_from_loaded(loaded, options, clock, progress)?;
     let extracted_at = clock();
     progress("weights");
     let positions = skeleton_positions(&extraction.skeleton, loaded.origin)?;
-    let bound = bind_loaded(
-        loaded,
-        uvs,
-        &positions,
-        options.bones,
-        &options.skin,
-        &mut |stage| progress(stage),
-    )?;
+    let binding = bind_unwritten(loaded, uvs, &positions, options.bones, &options.skin)?;
     let end = clock();
     let mut warnings = extraction.skeleton.warnings.clone();
-    warnings.extend(bound.warnings);
-    let weighted_at = end - bound.export_ms;
+    warnings.extend(binding.warnings.iter().cloned());
     let timings_ms = BTreeMap::from([
         ("load".to_string(), loaded_at - start),
         ("extract".to_string(), extracted_at - loaded_at),
-        ("weights".to_string(), weighted_at - extracted_at),
-        ("export".to_string(), end - weighted_at),
+        ("weights".to_string(), end - extracted_at),
         ("total".to_string(), end - start),
     ]);
-    Ok(Rigged {
-        glb: bound.glb,
+    Ok(Unwritten {
         skeleton: extraction.skeleton,
-        rig: bound.rig,
-        mesh: bound.mesh,
-        skin: bound.skin,
+        binding,
         timings_ms,
         warnings,
     })
@@ -155,11 +191,8 @@ pub struct Bound {
     pub export_ms: f64,
 }
 
-/// Bind a loaded mesh to canonical joint positions (`joints`, [`JOINT_NAMES`]
-/// order, the mesh's frame and units) under a naming convention and write
-/// the GLB. `progress` hears `export` before the file is written. VRM names
-/// write a VRM 1.0 file, its mesh and rig (also in the returned [`Bound`])
-/// placed as VRM asks ([`vrm::placement`]).
+/// Bind a loaded mesh to canonical joint positions and write the GLB (see
+/// [`bind_unwritten`]). `progress` hears `export` before the file is written.
 pub(crate) fn bind_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
@@ -168,20 +201,78 @@ pub(crate) fn bind_loaded(
     options: &SkinOptions,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Bound, Error> {
-    let mut rig = rig_from_positions(joints, names);
-    let welded_skin = skin::skin_weights(&loaded.mesh, &rig, options)?;
-    let mut exported = export_mesh(loaded, uvs);
-    let welded_source: Vec<u32> = exported
-        .source
-        .iter()
-        .map(|&s| loaded.welded_from_input[s as usize])
-        .collect();
-    let skin = welded_skin.remap(&welded_source);
+    let binding = bind_unwritten(loaded, uvs, joints, names, options)?;
     progress("export");
     let clock = pipeline::native_clock();
     let export_start = clock();
+    let glb = binding.glb()?.to_vec()?;
+    let export_ms = clock() - export_start;
+    Ok(Bound {
+        glb,
+        rig: binding.rig,
+        mesh: binding.mesh,
+        skin: binding.skin,
+        warnings: binding.warnings,
+        export_ms,
+    })
+}
+
+/// A mesh bound to a rig, its file not written yet.
+#[derive(Debug, Clone)]
+pub struct Binding {
+    /// The exported joints.
+    pub rig: Rig,
+    pub mesh: ExportMesh,
+    /// One entry per vertex of `mesh`.
+    pub skin: SkinWeights,
+    pub warnings: Vec<String>,
+    /// Written as a VRM 1.0 file.
+    vrm: bool,
+}
+
+impl Binding {
+    /// The file laid out: [`Glb::write_to`] streams it, [`Glb::to_vec`]
+    /// gives its bytes.
+    pub fn glb(&self) -> Result<Glb<'_>, Error> {
+        if self.vrm {
+            lay_out_vrm(
+                &self.mesh,
+                &self.rig,
+                &self.skin,
+                "body",
+                &VrmMeta::default(),
+            )
+        } else {
+            lay_out_glb(&self.mesh, &self.rig, &self.skin, "body")
+        }
+    }
+}
+
+/// Bind a loaded mesh to canonical joint positions (`joints`, [`JOINT_NAMES`]
+/// order, the mesh's frame and units) under a naming convention. VRM names
+/// make a VRM 1.0 file, its mesh and rig placed as VRM asks
+/// ([`vrm::placement`]).
+pub(crate) fn bind_unwritten(
+    loaded: &LoadedMesh,
+    uvs: Option<&TexCoords>,
+    joints: &[Vec3; 22],
+    names: BoneNames,
+    options: &SkinOptions,
+) -> Result<Binding, Error> {
+    let mut rig = rig_from_positions(joints, names);
+    let welded_skin = skin::skin_weights(&loaded.mesh, &rig, options)?;
+    let mut exported = export_mesh(loaded, uvs);
+    let skin = welded_skin.remap_each(
+        exported
+            .source
+            .iter()
+            .map(|&s| loaded.welded_from_input[s as usize]),
+    );
+    let unreached = welded_skin.unreached;
+    // As large as the skin on a large mesh.
+    drop(welded_skin);
     let mut warnings = Vec::new();
-    let glb = if names == BoneNames::Vrm {
+    if names == BoneNames::Vrm {
         // VRM's rest rules: metres, +Y up, facing +Z, feet on y = 0. The
         // weights do not change under a similarity.
         let place = vrm::placement(joints, &exported.positions);
@@ -197,24 +288,18 @@ pub(crate) fn bind_loaded(
             warnings.push(format!("VRM export: the mesh was {}", place.note));
         }
         warnings.extend(vrm::rest_pose_note(&placed));
-        write_vrm(&exported, &rig, &skin, "body", &VrmMeta::default())?
-    } else {
-        write_glb(&exported, &rig, &skin, "body")?
-    };
-    let export_ms = clock() - export_start;
-    if skin.unreached > 0 {
+    }
+    if unreached > 0 {
         warnings.push(format!(
-            "{} vertices lie on pieces apart from the body and are bound by straight-line distance",
-            welded_skin.unreached
+            "{unreached} vertices lie on pieces apart from the body and are bound by straight-line distance"
         ));
     }
-    Ok(Bound {
-        glb,
+    Ok(Binding {
         rig,
         mesh: exported,
         skin,
         warnings,
-        export_ms,
+        vrm: names == BoneNames::Vrm,
     })
 }
 
