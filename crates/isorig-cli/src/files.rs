@@ -16,10 +16,13 @@ use crate::Failure;
 /// mesh is welded, and the cap bounds its share. Measured peaks (release
 /// build): a 512 MB file of comments around a 52k-vertex human, 0.55 GB; a
 /// 512 MB file of one face of 10M corners, 0.64 GB; 434 MB of text for 4.8M
-/// vertices and 9.6M triangles, 0.95 GB extracting and 1.52 GB rigging, most
-/// of it the core's. Normals and texture coordinates can take a
-/// mesh near the vertex limit past the cap; such a mesh is far finer than a
-/// skeleton needs.
+/// vertices and 9.6M triangles, 0.95 GB extracting and rigging alike (the
+/// welding's peak; the rigged file is streamed to disk, not held), and
+/// 0.96 GB at the limits (5.0M vertices, 10M triangles, 433 MB). A 459 MB
+/// file whose every triangle corner has its own texture coordinates (10M,
+/// the limit, so 9.9M vertices exported) rigs in 0.94 GB. Normals and
+/// texture coordinates can take a mesh near the vertex limit past the cap;
+/// such a mesh is far finer than a skeleton needs.
 pub const MAX_INPUT_BYTES: u64 = 512 * 1024 * 1024;
 
 fn io_reason(e: &io::Error) -> String {
@@ -401,15 +404,26 @@ fn create_temp_beside(dest: &Path) -> io::Result<(File, PathBuf)> {
     Err(io::ErrorKind::AlreadyExists.into())
 }
 
+/// Writes an output's contents: its bytes, or a large file streamed from
+/// the data it is made of rather than held whole in memory.
+pub type Contents<'a> = &'a dyn Fn(&mut dyn Write) -> io::Result<()>;
+
+/// `contents` to `out` through a buffer, flushed (a failed flush is an error).
+fn buffered(out: impl Write, contents: Contents) -> io::Result<()> {
+    let mut out = io::BufWriter::with_capacity(1 << 16, out);
+    contents(&mut out)?;
+    out.flush()
+}
+
 /// `contents` in a new temporary beside `dest`, synced; removed on failure.
 fn write_temp(
     dest: &Path,
-    contents: &[u8],
+    contents: Contents,
     permissions: Option<&fs::Permissions>,
 ) -> io::Result<PathBuf> {
     let (mut f, tmp) = create_temp_beside(dest)?;
     let written = (|| {
-        f.write_all(contents)?;
+        buffered(&mut f, contents)?;
         if let Some(p) = permissions {
             f.set_permissions(p.clone())?;
         }
@@ -425,16 +439,12 @@ fn write_temp(
     }
 }
 
-fn write_in_place(path: &Path, contents: &[u8]) -> io::Result<()> {
-    let mut f = fs::OpenOptions::new().write(true).open(path)?;
-    f.write_all(contents)?;
-    f.flush()
+fn write_in_place(path: &Path, contents: Contents) -> io::Result<()> {
+    buffered(fs::OpenOptions::new().write(true).open(path)?, contents)
 }
 
-fn write_stdout(contents: &[u8]) -> io::Result<()> {
-    let mut out = io::stdout().lock();
-    out.write_all(contents)?;
-    out.flush()
+fn write_stdout(contents: Contents) -> io::Result<()> {
+    buffered(io::stdout().lock(), contents)
 }
 
 /// Write each output whole, or leave every regular file as it was: the regular
@@ -443,6 +453,20 @@ fn write_stdout(contents: &[u8]) -> io::Result<()> {
 /// temporary is renamed over its file. On any failure the temporaries are
 /// removed. A failed or short write is an error, stdout's included.
 pub fn write_outputs(outputs: &[(&Target, &[u8])]) -> Result<(), String> {
+    let writes: Vec<_> = outputs
+        .iter()
+        .map(|&(_, bytes)| move |out: &mut dyn Write| out.write_all(bytes))
+        .collect();
+    let streamed: Vec<(&Target, Contents)> = outputs
+        .iter()
+        .zip(&writes)
+        .map(|(&(target, _), write)| (target, write as Contents))
+        .collect();
+    stream_outputs(&streamed)
+}
+
+/// [`write_outputs`], each output's contents written by a function.
+pub fn stream_outputs(outputs: &[(&Target, Contents)]) -> Result<(), String> {
     let mut temps: Vec<(PathBuf, &Path, &Target)> = Vec::new();
     let remove = |temps: &[(PathBuf, &Path, &Target)]| {
         for (tmp, _, _) in temps {
@@ -581,6 +605,31 @@ mod tests {
         assert_eq!(names.len(), 1);
         // A folder that does not exist: error, nothing created.
         assert!(write_file(&dir.join("no/such/b.json"), b"{}").is_err());
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_stream_that_fails_halfway_leaves_the_old_file() {
+        let dir = scratch("stream");
+        let out = dir.join("a.glb");
+        fs::write(&out, b"old").unwrap();
+        let target = file_target("GLB", &out).unwrap();
+        let half = |w: &mut dyn Write| {
+            w.write_all(&[7; 100_000])?;
+            Err(io::Error::other("the mesh ran out"))
+        };
+        let why = stream_outputs(&[(&target, &half)]).unwrap_err();
+        assert!(why.contains("the mesh ran out"), "{why}");
+        assert_eq!(fs::read(&out).unwrap(), b"old");
+        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1, "no temporary left");
+        let whole = |w: &mut dyn Write| {
+            for _ in 0..3 {
+                w.write_all(&[7; 100_000])?;
+            }
+            Ok(())
+        };
+        stream_outputs(&[(&target, &whole)]).unwrap();
+        assert_eq!(fs::read(&out).unwrap(), vec![7; 300_000]);
         let _ = fs::remove_dir_all(&dir);
     }
 }

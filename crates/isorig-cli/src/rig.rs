@@ -5,7 +5,8 @@ use crate::extract::exit_code;
 use crate::files;
 use crate::Failure;
 use isorig_core::gltf::BoneNames;
-use isorig_core::{Error, Options, Rigged};
+use isorig_core::rig::Unwritten;
+use isorig_core::{Error, Options};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -23,8 +24,10 @@ pub fn default_output(input: &Path, bones: BoneNames) -> PathBuf {
 
 /// Read the file, let its text go, then weld, extract and bind (see
 /// `extract::load_then_extract`; a 434 MB file of 4.8M vertices: 1.95 GB at
-/// the peak with the text kept through the run).
-fn load_then_rig(bytes: Vec<u8>, options: &Options) -> Result<Rigged, Error> {
+/// the peak with the text kept through the run). The GLB is left for `run`
+/// to stream to its destination once the loaded mesh is let go: held whole,
+/// it took the same file's peak from 0.95 to 1.52 GB.
+fn load_then_rig(bytes: Vec<u8>, options: &Options) -> Result<Unwritten, Error> {
     options.validate()?;
     let start = Instant::now();
     let ms = || start.elapsed().as_secs_f64() * 1000.0;
@@ -57,9 +60,17 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
     let rigged = files::catch_panic(move || load_then_rig(bytes, &a.options))
         .map_err(|why| fail(101, why))?
         .map_err(|e| fail(exit_code(&e), e.to_string()))?;
+    // Streamed from the mesh: a GLB of millions of vertices is as large as
+    // the mesh, and is never held whole in memory.
+    let export_start = Instant::now();
+    let glb = rigged
+        .binding
+        .glb()
+        .map_err(|e| fail(exit_code(&e), e.to_string()))?;
+    files::stream_outputs(&[(&targets[0], &|out| glb.write_to(out))])
+        .map_err(|why| fail(1, why))?;
+    let export_ms = export_start.elapsed().as_secs_f64() * 1000.0;
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
-
-    files::write_outputs(&[(&targets[0], &rigged.glb)]).map_err(|why| fail(1, why))?;
     let out_label = &targets[0].shown;
 
     if !a.quiet {
@@ -69,14 +80,13 @@ pub fn run(a: &RigArgs) -> Result<(), Failure> {
         let ms = |k: &str| rigged.timings_ms.get(k).copied().unwrap_or(0.0);
         eprintln!(
             "isorig: {name}: {} vertices, {} joints ({} names) in {wall_ms:.0} ms \
-             (skeleton {:.0} ms, weights {:.0} ms, export {:.0} ms) -> {out_label} ({:.0} KB)",
-            rigged.mesh.positions.len(),
-            rigged.rig.joints.len(),
+             (skeleton {:.0} ms, weights {:.0} ms, export {export_ms:.0} ms) -> {out_label} ({:.0} KB)",
+            rigged.binding.mesh.positions.len(),
+            rigged.binding.rig.joints.len(),
             a.options.bones.name(),
             ms("load") + ms("extract"),
             ms("weights"),
-            ms("export"),
-            rigged.glb.len() as f64 / 1024.0
+            glb.len() as f64 / 1024.0
         );
     }
     Ok(())

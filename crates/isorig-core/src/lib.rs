@@ -101,9 +101,10 @@ pub fn rig_with(
 }
 
 /// [`rig_with`] on a mesh the caller has loaded
-/// ([`input::ReadObj::clean_with_uvs`]), with its texture coordinates: the
-/// caller can let the file's bytes go first. `start` is the clock's reading
-/// when loading began, for the timings.
+/// ([`input::ReadObj::clean_with_uvs`]), with its texture coordinates, up to
+/// the file: the caller can let the file's bytes go first, and stream the
+/// GLB to its destination ([`rig::Binding::glb`]). `start` is the clock's
+/// reading when loading began, for the timings.
 pub fn rig_loaded_with(
     loaded: &input::LoadedMesh,
     uvs: Option<&input::TexCoords>,
@@ -111,8 +112,8 @@ pub fn rig_loaded_with(
     clock: Clock,
     progress: &mut dyn FnMut(&str),
     start: f64,
-) -> Result<Rigged, Error> {
-    rig::rig_loaded(loaded, uvs, options, clock, progress, start)
+) -> Result<rig::Unwritten, Error> {
+    rig::rig_loaded_unwritten(loaded, uvs, options, clock, progress, start)
 }
 
 /// Skin weights and a rigged GLB for joints the caller gives (22 canonical
