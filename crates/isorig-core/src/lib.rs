@@ -102,9 +102,10 @@ pub fn rig_with(
 
 /// [`rig_with`] on a mesh the caller has loaded
 /// ([`input::ReadObj::clean_with_uvs`]), with its texture coordinates and
-/// its materials ([`input::resolve_materials`], one primitive each): the
-/// caller can let the file's bytes go first. `start` is the clock's reading
-/// when loading began, for the timings.
+/// its materials ([`input::resolve_materials`], one primitive each), up to
+/// the file: the caller can let the file's bytes go first, and stream the
+/// GLB to its destination ([`rig::Binding::glb`]). `start` is the clock's
+/// reading when loading began, for the timings.
 pub fn rig_loaded_with(
     loaded: &input::LoadedMesh,
     uvs: Option<&input::TexCoords>,
@@ -113,8 +114,8 @@ pub fn rig_loaded_with(
     clock: Clock,
     progress: &mut dyn FnMut(&str),
     start: f64,
-) -> Result<Rigged, Error> {
-    rig::rig_loaded(loaded, uvs, materials, options, clock, progress, start)
+) -> Result<rig::Unwritten, Error> {
+    rig::rig_loaded_unwritten(loaded, uvs, materials, options, clock, progress, start)
 }
 
 /// Skin weights and a rigged GLB for joints the caller gives (22 canonical

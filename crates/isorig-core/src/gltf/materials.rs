@@ -8,7 +8,7 @@
 //! `roughnessFactor` 1, a matte surface, since MTL's specular terms have no
 //! faithful glTF counterpart.
 
-use super::{Bin, ExportMesh};
+use super::{Bin, Data, ExportMesh};
 use crate::input::{LoadedMesh, Materials, NO_MATERIAL};
 use serde_json::{json, Map, Value};
 use std::ops::Range;
@@ -98,9 +98,9 @@ pub(super) fn primitives(mesh: &ExportMesh) -> Vec<Primitive> {
 /// materials `primitives` use (the images appended to `bin`), and each
 /// primitive's material index among them. Textures are left out of a mesh
 /// without texture coordinates.
-pub(super) fn material_json(
-    bin: &mut Bin,
-    mesh: &ExportMesh,
+pub(super) fn material_json<'a>(
+    bin: &mut Bin<'a>,
+    mesh: &'a ExportMesh,
     primitives: &[Primitive],
 ) -> (Map<String, Value>, Vec<Option<usize>>) {
     let source = &mesh.materials;
@@ -125,7 +125,7 @@ pub(super) fn material_json(
             {
                 let index = *texture_index[t].get_or_insert_with(|| {
                     let image = &source.textures[t];
-                    let view = bin.view(&image.bytes, None);
+                    let view = bin.view(Data::each(&image.bytes, |&b| [b]), None);
                     images.push(json!({ "bufferView": view, "mimeType": image.mime }));
                     textures.push(json!({ "sampler": 0, "source": images.len() - 1 }));
                     textures.len() - 1
