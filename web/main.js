@@ -9,6 +9,7 @@ import { DOFS, MOTIONS, SLIDERS, bodyFrame, boneRotations } from './pose.js';
 import * as retarget from './retarget.js';
 import * as clipLib from './lib/clips.js';
 import * as bake from './lib/bake.js';
+import { withVrmMeta } from './lib/vrm-meta.js';
 import { ClipPanel } from './clips.js';
 import {
   ACCEPTED, droppedEntries, extensionOf, meshAndCompanions, readCompanions, readMeshFile,
@@ -449,6 +450,31 @@ async function bindGlb(joints, bones) {
   return glb;
 }
 
+/** The VRM meta form's values; the avatar's name defaults to the file's. */
+function vrmMetaOfForm(fileName) {
+  const text = (id) => $(id).value.trim();
+  return {
+    name: text('vrm-name') || fileName,
+    authors: text('vrm-authors') || 'unknown (rigged by isorig)',
+    version: text('vrm-version'),
+    copyrightInformation: text('vrm-copyright'),
+    contactInformation: text('vrm-contact'),
+    otherLicenseUrl: text('vrm-license'),
+    avatarPermission: $('vrm-avatar').value,
+    commercialUsage: $('vrm-commercial').value,
+    creditNotation: $('vrm-credit').value,
+    modification: $('vrm-modification').value,
+    allowRedistribution: $('vrm-redistribution').checked,
+  };
+}
+
+// The form shows only when a VRM is to be written.
+const showVrmMeta = () => {
+  $('vrm-meta').hidden = $('bones').value !== 'vrm';
+};
+$('bones').addEventListener('change', showVrmMeta);
+showVrmMeta();
+
 $('export-glb').addEventListener('click', async () => {
   if (!app.lastResult || !app.rigGlb) return;
   const bones = $('bones').value;
@@ -458,8 +484,13 @@ $('export-glb').addEventListener('click', async () => {
     const bound = bones === 'canonical' ? app.rigGlb : await bindGlb(app.joints, bones);
     // The clip on the rig, if any, retargeted onto the file's joints and baked in.
     const glb = await clips.bakeInto(bound, app.rigGlb);
-    // VRM names write a VRM 1.0 file (the core adds VRMC_vrm and places it in metres, facing +Z).
-    download(glb, `${name}.${bones === 'vrm' ? 'vrm' : 'glb'}`, 'model/gltf-binary');
+    // VRM names write a VRM 1.0 file (the core adds VRMC_vrm and places it in
+    // metres, facing +Z); its meta is the user's, from the form.
+    if (bones === 'vrm') {
+      download(withVrmMeta(glb, vrmMetaOfForm(name)), `${name}.vrm`, 'model/gltf-binary');
+    } else {
+      download(glb, `${name}.glb`, 'model/gltf-binary');
+    }
   } catch (e) {
     hideBusy();
     if (e.name !== 'AbortError') showMessage(`Could not export the GLB: ${e.message}`);

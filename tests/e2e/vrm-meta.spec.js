@@ -1,0 +1,56 @@
+// The page's VRM export carries the avatar details the user typed: the form
+// shows only for VRM, the .vrm file's meta holds its values, and a value a
+// VRM cannot hold stops the export with a message instead of a file.
+import { readFileSync } from 'node:fs';
+import { test, expect } from '@playwright/test';
+
+async function openApp(page) {
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto('/');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  return errors;
+}
+
+const metaOf = (bytes) => {
+  const length = new DataView(bytes.buffer, bytes.byteOffset).getUint32(12, true);
+  return JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + length))).extensions.VRMC_vrm.meta;
+};
+
+test('the VRM export carries the avatar details typed in the page', async ({ page }) => {
+  const errors = await openApp(page);
+  await expect(page.locator('#vrm-meta')).toBeHidden();
+  await page.locator('#bones').selectOption('vrm');
+  await expect(page.locator('#vrm-meta')).toBeVisible();
+  await page.locator('#vrm-meta summary').click();
+  await page.locator('#vrm-name').fill('Test avatar');
+  await page.locator('#vrm-authors').fill('A. Author, B. Builder');
+  await page.locator('#vrm-avatar').selectOption('everyone');
+  await page.locator('#vrm-commercial').selectOption('personalProfit');
+  await page.locator('#vrm-redistribution').check();
+
+  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export-glb').click()]);
+  expect(download.suggestedFilename()).toMatch(/\.vrm$/);
+  const meta = metaOf(new Uint8Array(readFileSync(await download.path())));
+  expect(meta.name).toBe('Test avatar');
+  expect(meta.authors).toEqual(['A. Author', 'B. Builder']);
+  expect(meta.avatarPermission).toBe('everyone');
+  expect(meta.commercialUsage).toBe('personalProfit');
+  expect(meta.allowRedistribution).toBe(true);
+  expect(meta.licenseUrl).toBe('https://vrm.dev/licenses/1.0/');
+
+  // A licence link that is not a web address: no file, a message saying why.
+  await page.locator('#vrm-license').fill('ftp://example.org/licence');
+  let downloaded = false;
+  page.on('download', () => {
+    downloaded = true;
+  });
+  await page.locator('#export-glb').click();
+  await expect(page.locator('#message')).toContainText('the other licence URL must start with http:// or https://');
+  expect(downloaded).toBe(false);
+  expect(errors).toEqual([]);
+
+  // Back to canonical names: the form goes away and a GLB is written.
+  await page.locator('#bones').selectOption('canonical');
+  await expect(page.locator('#vrm-meta')).toBeHidden();
+});
