@@ -179,15 +179,16 @@ describe('VRM Animation on the exported VRM', () => {
       hip_r: axis(1, 0, 0, -30),
       knee_r: axis(1, 0, 0, 50),
     };
-    // The bones' directions in the animation's own T-pose skeleton, turned.
-    const t = mannequin('t', 0.05);
-    const rest = (a, b) => new THREE.Vector3().fromArray(t.joints, 3 * JOINTS.indexOf(b))
-      .sub(new THREE.Vector3().fromArray(t.joints, 3 * JOINTS.indexOf(a))).normalize();
+    // The bones' directions in VRM's T-pose, turned: a VRMA's rotations are
+    // relative to it, and every VRM the tool writes is bound in it (arms
+    // along +X on the left, legs straight down), whatever pose it was rigged in.
+    const out = new THREE.Vector3(1, 0, 0);
+    const down = new THREE.Vector3(0, -1, 0);
     const expected = {
-      leftUpperArm: rest('shoulder_l', 'elbow_l').applyQuaternion(pose.shoulder_l),
-      leftLowerArm: rest('elbow_l', 'wrist_l').applyQuaternion(pose.elbow_l).applyQuaternion(pose.shoulder_l),
-      rightUpperLeg: rest('hip_r', 'knee_r').applyQuaternion(pose.hip_r),
-      rightLowerLeg: rest('knee_r', 'ankle_r').applyQuaternion(pose.knee_r).applyQuaternion(pose.hip_r),
+      leftUpperArm: out.clone().applyQuaternion(pose.shoulder_l),
+      leftLowerArm: out.clone().applyQuaternion(pose.elbow_l).applyQuaternion(pose.shoulder_l),
+      rightUpperLeg: down.clone().applyQuaternion(pose.hip_r),
+      rightLowerLeg: down.clone().applyQuaternion(pose.knee_r).applyQuaternion(pose.hip_r),
     };
     const child = { leftUpperArm: 'leftLowerArm', leftLowerArm: 'leftHand', rightUpperLeg: 'rightLowerLeg', rightLowerLeg: 'rightFoot' };
     const vrma = await loadVrm(vrmaBytes(pose));
@@ -212,7 +213,9 @@ describe('VRM Animation on the exported VRM', () => {
         return [bone, THREE.MathUtils.radToDeg(got.angleTo(dir))];
       }));
     }
-    console.log('VRMA bone-direction error (degrees), T-pose VRM:', JSON.stringify(errors.t), 'A-pose VRM (no T-pose conversion):', JSON.stringify(errors.a));
+    console.log('VRMA bone-direction error (degrees), T-pose VRM:', JSON.stringify(errors.t), 'A-pose VRM (brought to the T-pose):', JSON.stringify(errors.a));
     for (const [bone, e] of Object.entries(errors.t)) expect(e, bone).toBeLessThan(1);
+    // Rigged in an A-pose, the VRM is bound in the T-pose too.
+    for (const [bone, e] of Object.entries(errors.a)) expect(e, bone).toBeLessThan(1);
   });
 });

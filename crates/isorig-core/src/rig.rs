@@ -2,8 +2,8 @@
 //! rigged GLB ([`crate::gltf`]), or bind a mesh to joints given by the caller.
 
 use crate::gltf::{
-    export_mesh, group_by_material, lay_out_glb, lay_out_vrm, rig_from_positions, vrm, BoneNames,
-    ExportMesh, Glb, VrmMeta,
+    export_mesh, group_by_material, lay_out_glb, lay_out_vrm, rig_from_positions, tpose, vrm,
+    BoneNames, ExportMesh, Glb, VrmMeta,
 };
 use crate::input::in_mesh_frame;
 use crate::input::{resolve_materials, Fetch, LoadedMesh, Materials, TexCoords};
@@ -368,7 +368,15 @@ pub(crate) fn bind_unwritten(
         if place.scale != 1.0 {
             warnings.push(format!("VRM export: the mesh was {}", place.note));
         }
-        warnings.extend(vrm::rest_pose_note(&placed));
+        // VRM's rest pose is a T-pose: the arms and legs are turned to it
+        // through the skin, and the file is bound in it.
+        let posed = tpose::to_t_pose(
+            &mut rig,
+            &mut exported.positions,
+            &mut exported.normals,
+            &skin,
+        );
+        warnings.extend(posed.warnings);
     }
     if unreached > 0 {
         warnings.push(format!(

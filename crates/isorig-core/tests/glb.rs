@@ -399,22 +399,16 @@ fn vrm_export_is_vrm_1_0_in_metres_facing_z_on_the_ground() {
     let lo = p.iter().fold(Vec3::splat(f32::MAX), |a, b| a.min(*b));
     let hi = p.iter().fold(Vec3::splat(f32::MIN), |a, b| a.max(*b));
     assert!(lo.y.abs() < 1e-4, "{lo}");
-    assert!(
-        (hi.y
-            - lo.y
-            - (m.mesh
-                .positions
-                .iter()
-                .map(|q| q.y)
-                .fold(f32::MIN, f32::max)
-                - m.mesh
-                    .positions
-                    .iter()
-                    .map(|q| q.y)
-                    .fold(f32::MAX, f32::min)))
-        .abs()
-            < 1e-3
-    );
+    // In metres: the figure's own height (1.75 m), to within what
+    // straightening its legs to VRM's T-pose adds (a few millimetres here;
+    // a unit off would be a factor of 100).
+    let height = |ys: &mut dyn Iterator<Item = f32>| {
+        let (lo, hi) = ys.fold((f32::MAX, f32::MIN), |(lo, hi), y| (lo.min(y), hi.max(y)));
+        hi - lo
+    };
+    let own = height(&mut m.mesh.positions.iter().map(|q| q.y));
+    let exported = height(&mut p.iter().map(|q| q.y));
+    assert!((exported - own).abs() < 0.01 * own, "{exported} m, {own} m");
     let hand = bound.rig.joints[bound.rig.index("leftHand").unwrap()].position;
     assert!(hand.x > 0.3, "{hand}");
     let toe = bound.rig.joints[bound.rig.index("leftFootEnd").unwrap()].position;
@@ -422,9 +416,21 @@ fn vrm_export_is_vrm_1_0_in_metres_facing_z_on_the_ground() {
     assert!(toe.z > ankle.z + 0.05, "the feet point to +Z");
     let hips = bound.rig.joints[0].position;
     assert!(hips.x.abs() < 1e-4 && hips.z.abs() < 1e-4);
-    // Not a T-pose: said so.
+    // Rigged in an A-pose, bound in VRM's T-pose: arms out along the X
+    // axis, legs straight down; turned little enough to say nothing.
+    let at = |name: &str| bound.rig.joints[bound.rig.index(name).unwrap()].position;
+    for (a, b, towards) in [
+        ("leftUpperArm", "leftLowerArm", Vec3::X),
+        ("leftLowerArm", "leftHand", Vec3::X),
+        ("rightUpperArm", "rightLowerArm", -Vec3::X),
+        ("leftUpperLeg", "leftLowerLeg", -Vec3::Y),
+        ("rightLowerLeg", "rightFoot", -Vec3::Y),
+    ] {
+        let off = (at(b) - at(a)).angle_between(towards).to_degrees();
+        assert!(off < 1.0, "{a}: {off:.1}°");
+    }
     assert!(
-        bound.warnings.iter().any(|w| w.contains("not a T-pose")),
+        !bound.warnings.iter().any(|w| w.contains("T-pose")),
         "{:?}",
         bound.warnings
     );

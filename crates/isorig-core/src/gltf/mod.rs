@@ -43,6 +43,7 @@ pub mod frames;
 mod glb;
 pub mod materials;
 mod parse;
+pub mod tpose;
 pub mod vrm;
 
 pub use bones::{named_rig, rig_from_positions, BoneNames, CLAVICLE_TOWARDS_NECK, MIXAMO_SPINE};

@@ -3,9 +3,8 @@
 //! facing +Z with the character's left on +X, feet on y = 0, the hips above
 //! the origin.
 //!
-//! The rest pose stays the pose the character was rigged in: bringing an
-//! A-pose or any other pose to VRM's T-pose through the skin is not done
-//! here, and [`rest_pose_note`] says when the arms or legs are far from it.
+//! The rest pose is brought to VRM's T-pose through the skin after the
+//! placement ([`super::tpose`]).
 
 use crate::skeleton::joint_index;
 use crate::skin::Rig;
@@ -204,40 +203,6 @@ fn snap(left: Vec3, up: Vec3) -> (Vec3, Vec3) {
     }
 }
 
-/// Arms this far (degrees) from horizontal, or legs this far from vertical,
-/// are not VRM's T-pose.
-const T_POSE_WITHIN_DEG: f32 = 15.0;
-
-/// A note when the rest pose is far from VRM's T-pose (arms out level, legs
-/// straight down), for canonical joints already placed (+Y up).
-pub fn rest_pose_note(joints: &[Vec3; 22]) -> Option<String> {
-    let at = |n: &str| joint_index(n).map_or(Vec3::ZERO, |k| joints[k]);
-    let mut off = Vec::new();
-    for s in ["l", "r"] {
-        for (a, b, horizontal) in [("shoulder", "wrist", true), ("hip", "ankle", false)] {
-            let d = (at(&format!("{b}_{s}")) - at(&format!("{a}_{s}"))).normalize_or_zero();
-            let from_level = d.y.abs().clamp(0.0, 1.0).asin().to_degrees();
-            let angle = if horizontal {
-                from_level
-            } else {
-                90.0 - from_level
-            };
-            if angle > T_POSE_WITHIN_DEG {
-                off.push(format!(
-                    "{}_{s} {angle:.0}°",
-                    if horizontal { "arm" } else { "leg" }
-                ));
-            }
-        }
-    }
-    (!off.is_empty()).then(|| {
-        format!(
-            "the VRM's rest pose is the input's pose, not a T-pose ({}); bringing it to a T-pose is not done yet",
-            off.join(", ")
-        )
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -262,10 +227,6 @@ mod tests {
             let expected = *p - Vec3::new(pelvis.x, lowest(&m.mesh.positions), pelvis.z);
             assert!(back.distance(expected) < 1e-4, "{back} vs {expected}");
         }
-        let placed = joints.map(|p| place.transform.transform_point3(p));
-        assert!(rest_pose_note(&placed).unwrap().contains("arm_l"));
-        let t = mannequin::build(&Pose::named(PoseName::T), 0.05);
-        assert_eq!(rest_pose_note(&t.joints), None);
     }
 
     #[test]
