@@ -397,7 +397,6 @@ fn vrm_export_is_vrm_1_0_in_metres_facing_z_on_the_ground() {
     // Metres, +Y up, facing +Z (the left hand on +X), feet on y = 0.
     let p = &bound.mesh.positions;
     let lo = p.iter().fold(Vec3::splat(f32::MAX), |a, b| a.min(*b));
-    let hi = p.iter().fold(Vec3::splat(f32::MIN), |a, b| a.max(*b));
     assert!(lo.y.abs() < 1e-4, "{lo}");
     // In metres: the figure's own height (1.75 m), to within what
     // straightening its legs to VRM's T-pose adds (a few millimetres here;
