@@ -261,19 +261,35 @@ fn glb_round_trip() {
             &bin,
             prim["attributes"]["POSITION"].as_u64().unwrap() as usize,
         );
-        // (A VRM is moved rigidly to VRM's placement: this one is in metres.)
+        // A VRM is moved rigidly to VRM's placement (this one is in metres),
+        // then its arms and legs are turned the few degrees from this T-pose
+        // to VRM's: the vertices bound to the trunk alone stay rigid.
         let moved = names == BoneNames::Vrm;
+        let on_trunk = |k: usize| {
+            let (js, ws) = (rigged.skin.joints[k], rigged.skin.weights[k]);
+            js.iter().zip(ws).all(|(&j, w)| {
+                let name = &rigged.rig.joints[j as usize].name;
+                w == 0.0
+                    || !["Arm", "Hand", "Leg", "Foot"]
+                        .iter()
+                        .any(|l| name.contains(l))
+            })
+        };
+        let reference = (0..n).find(|&k| on_trunk(k)).unwrap();
+        let mut rigid = 0;
         for (k, p) in m.mesh.positions.iter().enumerate().step_by(97) {
             let written = Vec3::new(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]);
             assert!(written.distance(rigged.mesh.positions[k]) < 1e-6);
-            if moved {
-                let d = (written - rigged.mesh.positions[0]).length()
-                    - (*p - m.mesh.positions[0]).length();
-                assert!(d.abs() < 1e-5, "{d}");
-            } else {
+            if !moved {
                 assert!(written.distance(*p) < 1e-6);
+            } else if on_trunk(k) {
+                let d = (written - rigged.mesh.positions[reference]).length()
+                    - (*p - m.mesh.positions[reference]).length();
+                assert!(d.abs() < 1e-5, "{d}");
+                rigid += 1;
             }
         }
+        assert!(!moved || rigid > 10, "{rigid} trunk vertices checked");
         // Inverse bind × world bind = identity for every joint.
         let skin = &json["skins"][0];
         let joints: Vec<usize> = skin["joints"]
