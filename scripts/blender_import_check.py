@@ -5,10 +5,15 @@
 Prints the armature's bone names (parents first), the mesh's vertex count,
 whether the mesh has an Armature modifier bound to that armature, how many
 vertex groups it has and whether each bone that should move vertices has a
-group, then `blender import: ok` or `blender import: FAILED: ...`. Exit code
-1 on failure. A manual check: CI does not depend on Blender.
+group; then, with the importer's default bone heuristic, how far each bone
+with children points off the nearest of them (the angle between the bone's
+Y axis and the line from its head to that child's head: the median, the
+largest, and every bone past 10 degrees); then `blender import: ok` or
+`blender import: FAILED: ...`. Exit code 1 on failure (a bone 45 degrees or
+more off its children is one). A manual check: CI does not depend on Blender.
 """
 
+import math
 import sys
 
 import numpy
@@ -60,6 +65,28 @@ def main():
         missing = [b.name for b in bones if b.children and b.name not in groups]
         if missing:
             print(f"  bones with children but no vertex group: {', '.join(missing)}")
+    offs = []
+    for b in bones:
+        if not b.children:
+            continue
+        axis = b.matrix_local.to_3x3().col[1].normalized()
+        angles = []
+        for c in b.children:
+            d = c.head_local - b.head_local
+            if d.length > 1e-9:
+                angles.append(math.degrees(axis.angle(d.normalized())))
+        if angles:
+            offs.append((min(angles), b.name))
+    if offs:
+        ordered = sorted(a for a, _ in offs)
+        median = ordered[len(ordered) // 2]
+        worst = max(offs)
+        print(f"bone axes off their children: median {median:.1f} deg, largest {worst[0]:.1f} deg ({worst[1]})")
+        for angle, name in sorted(offs, reverse=True):
+            if angle > 10.0:
+                print(f"  {name}: {angle:.1f} deg")
+        if worst[0] >= 45.0:
+            problems.append(f"bone {worst[1]} points {worst[0]:.0f} degrees off its children")
     if problems:
         print("blender import: FAILED: " + "; ".join(problems))
         return 1
