@@ -10,6 +10,7 @@ import * as retarget from './retarget.js';
 import * as clipLib from './lib/clips.js';
 import * as bake from './lib/bake.js';
 import { withVrmMeta } from './lib/vrm-meta.js';
+import { drawVrmPreview } from './vrm-preview.js';
 import { ClipPanel } from './clips.js';
 import {
   ACCEPTED, droppedEntries, extensionOf, meshAndCompanions, readCompanions, readMeshFile,
@@ -239,6 +240,10 @@ function showResult(result, source) {
   showDoubt(result);
   $('export-json').disabled = false;
   $('export-glb').disabled = false;
+  // A preview of the previous rig's VRM is stale now.
+  $('vrm-preview-button').disabled = false;
+  $('vrm-preview').hidden = true;
+  $('vrm-preview-notes').replaceChildren();
   redrawProfile();
 }
 
@@ -472,6 +477,38 @@ function vrmMetaOfForm(fileName) {
 const showVrmMeta = () => {
   $('vrm-meta').hidden = $('bones').value !== 'vrm';
 };
+
+// The VRM as the export would write it, in VRM's T-pose, with what the core
+// said of bringing it there.
+$('vrm-preview-button').addEventListener('click', async () => {
+  if (!app.lastResult || !app.rigGlb) return;
+  const notes = $('vrm-preview-notes');
+  notes.replaceChildren();
+  const canvas = $('vrm-preview');
+  canvas.dataset.drawn = 'false';
+  try {
+    // Bound through the calls that return the core's warnings (with no
+    // looks or files: none to keep, the same file).
+    const source = bindSource();
+    if (source.positions && !source.looks) source.looks = {};
+    if (source.bytes && !source.files) source.files = {};
+    const job = { type: 'bind', ...source, joints: Float32Array.from(app.joints), bones: 'vrm' };
+    const { glb, warnings } = await client.run(job, { onProgress: showStage });
+    hideBusy();
+    canvas.hidden = false;
+    await drawVrmPreview(canvas, glb);
+    canvas.dataset.drawn = 'true';
+    const said = (warnings ?? []).filter((w) => w.startsWith('VRM export'));
+    for (const text of said.length ? said : ['VRM export: the arms and legs were brought to the T-pose; no limb turned far enough to fold its skin']) {
+      const li = document.createElement('li');
+      li.textContent = text;
+      notes.append(li);
+    }
+  } catch (e) {
+    hideBusy();
+    if (e.name !== 'AbortError') showMessage(`Could not preview the VRM: ${e.message}`);
+  }
+});
 $('bones').addEventListener('change', showVrmMeta);
 showVrmMeta();
 

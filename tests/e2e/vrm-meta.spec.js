@@ -54,3 +54,43 @@ test('the VRM export carries the avatar details typed in the page', async ({ pag
   await page.locator('#bones').selectOption('canonical');
   await expect(page.locator('#vrm-meta')).toBeHidden();
 });
+
+/** Pixels of `selector`'s canvas unlike its top-left corner (the background). */
+const inked = (page, selector) => page.evaluate((selector) => {
+  const source = document.querySelector(selector);
+  const c = document.createElement('canvas');
+  c.width = source.width;
+  c.height = source.height;
+  const g = c.getContext('2d');
+  g.drawImage(source, 0, 0);
+  const { data } = g.getImageData(0, 0, c.width, c.height);
+  let n = 0;
+  for (let i = 0; i < data.length; i += 4) {
+    if (Math.abs(data[i] - data[0]) + Math.abs(data[i + 1] - data[1]) + Math.abs(data[i + 2] - data[2]) > 30) n++;
+  }
+  return n;
+}, selector);
+
+test('the VRM is previewed in its T-pose before export, with what the core said of it', async ({ page }) => {
+  const errors = await openApp(page);
+  await page.locator('#bones').selectOption('vrm');
+  await page.locator('#vrm-meta summary').click();
+  // The A-posed mannequin: arms turned about 45°, nothing to warn of.
+  await page.locator('#vrm-preview-button').click();
+  await expect(page.locator('#vrm-preview')).toHaveAttribute('data-drawn', 'true');
+  expect(await inked(page, '#vrm-preview')).toBeGreaterThan(2000);
+  await expect(page.locator('#vrm-preview-notes li')).toHaveCount(1);
+  await expect(page.locator('#vrm-preview-notes')).toContainText('no limb turned far enough');
+  await page.locator('#vrm-preview').screenshot({ path: new URL('./results/vrm-preview-a.png', import.meta.url).pathname });
+
+  // Seated: the thighs turn about 90° to the T-pose, and it says so.
+  await page.locator('#pose').selectOption('sitting');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  await expect(page.locator('#vrm-preview')).toBeHidden();
+  await page.locator('#vrm-preview-button').click();
+  await expect(page.locator('#vrm-preview')).toHaveAttribute('data-drawn', 'true');
+  await expect(page.locator('#vrm-preview-notes')).toContainText('left leg');
+  await expect(page.locator('#vrm-preview-notes')).toContainText('may fold');
+  await page.locator('#vrm-preview').screenshot({ path: new URL('./results/vrm-preview-sitting.png', import.meta.url).pathname });
+  expect(errors).toEqual([]);
+});
