@@ -52,16 +52,7 @@ pub fn rig(
 /// are kept.
 pub fn bind(input: Input, joints: &[DVec3; 22], options: &Options) -> Result<Bound, Error> {
     let (loaded, uvs) = input.load_with_uvs(options.limits)?;
-    let joints = joints.map(|p| in_mesh_frame(p, loaded.origin));
-    bind_loaded(
-        &loaded,
-        uvs.as_ref(),
-        None,
-        &joints,
-        options.bones,
-        &options.skin,
-        &mut |_| {},
-    )
+    bind_loaded(&loaded, uvs.as_ref(), None, joints, options)
 }
 
 /// [`bind`] for OBJ bytes whose materials are kept: the MTL files and
@@ -76,16 +67,7 @@ pub fn bind_obj(
     let mut read = crate::input::read_obj_with_uvs(bytes, options.limits)?;
     let materials = resolve_materials(&read.take_materials(), fetch);
     let (loaded, uvs) = read.clean_with_uvs()?;
-    let joints = joints.map(|p| in_mesh_frame(p, loaded.origin));
-    bind_loaded(
-        &loaded,
-        uvs.as_ref(),
-        Some(materials),
-        &joints,
-        options.bones,
-        &options.skin,
-        &mut |_| {},
-    )
+    bind_loaded(&loaded, uvs.as_ref(), Some(materials), joints, options)
 }
 
 /// [`bind`] for a mesh given as arrays with its looks, as a renderer holds a
@@ -114,16 +96,7 @@ pub fn bind_arrays(
         }
         None => None,
     };
-    let joints = joints.map(|p| in_mesh_frame(p, loaded.origin));
-    bind_loaded(
-        &loaded,
-        uvs.as_ref(),
-        Some(materials),
-        &joints,
-        options.bones,
-        &options.skin,
-        &mut |_| {},
-    )
+    bind_loaded(&loaded, uvs.as_ref(), Some(materials), joints, options)
 }
 
 /// Extract the skeleton of a loaded mesh, bind it and write the GLB; `start`
@@ -263,19 +236,24 @@ pub struct Bound {
     pub export_ms: f64,
 }
 
-/// Bind a loaded mesh to canonical joint positions and write the GLB (see
-/// [`bind_unwritten`]). `progress` hears `export` before the file is written.
-pub(crate) fn bind_loaded(
+/// Bind a loaded mesh to canonical joint positions given in the input's
+/// frame and write the GLB (see [`bind_unwritten`]).
+fn bind_loaded(
     loaded: &LoadedMesh,
     uvs: Option<&TexCoords>,
     materials: Option<Materials>,
-    joints: &[Vec3; 22],
-    names: BoneNames,
-    options: &SkinOptions,
-    progress: &mut dyn FnMut(&str),
+    joints: &[DVec3; 22],
+    options: &Options,
 ) -> Result<Bound, Error> {
-    let binding = bind_unwritten(loaded, uvs, materials, joints, names, options)?;
-    progress("export");
+    let joints = joints.map(|p| in_mesh_frame(p, loaded.origin));
+    let binding = bind_unwritten(
+        loaded,
+        uvs,
+        materials,
+        &joints,
+        options.bones,
+        &options.skin,
+    )?;
     let clock = pipeline::native_clock();
     let export_start = clock();
     let glb = binding.glb()?.to_vec()?;
