@@ -123,11 +123,13 @@ const VRMA_PARENT = {
 };
 
 /**
- * A VRM Animation (VRMC_vrm_animation 1.0): the T-pose skeleton in metres
- * facing +Z, rest rotations the identity, the cycle keyed at 30 frames a
- * second, and the hips' path.
+ * A VRM Animation (VRMC_vrm_animation 1.0) on the T-pose skeleton `joints`
+ * (canonical order, metres, facing +Z, rest rotations the identity), keyed
+ * at `times`: `rotations` holds, by canonical joint, its local rotation at
+ * every key (xyzw, one after another); `hips`, if given, the hips' position
+ * at every key (xyz).
  */
-export function vrmaBytes(joints) {
+export function vrmaFile(joints, { name, times, rotations, hips }) {
   const at = (n) => new THREE.Vector3().fromArray(joints, 3 * JOINTS.indexOf(n));
   const names = Object.keys(VRMA_BONES);
   const nodes = names.map((n) => {
@@ -144,25 +146,17 @@ export function vrmaBytes(joints) {
     accessors.push({ bufferView: views.length - 1, componentType: 5126, count, type });
     return accessors.length - 1;
   };
-  const frames = Math.round(PERIOD * 30) + 1;
-  const times = Array.from({ length: frames }, (_, i) => (i * PERIOD) / (frames - 1));
-  const input = add(times, 'SCALAR', frames);
-  Object.assign(accessors[input], { min: [0], max: [PERIOD] });
+  const keys = times.length;
+  const input = add(times, 'SCALAR', keys);
+  Object.assign(accessors[input], { min: [times[0]], max: [times[keys - 1]] });
   const samplers = [];
   const channels = [];
-  const moved = [...new Set(MOVES.map(([j]) => j))];
-  const d = THREE.MathUtils.degToRad;
-  for (const joint of moved) {
-    const values = times.flatMap((t) => {
-      const { x, y, z } = turnsAt(t)[joint];
-      return new THREE.Quaternion().setFromEuler(new THREE.Euler(d(x), d(y), d(z), 'ZXY')).toArray();
-    });
-    samplers.push({ input, output: add(values, 'VEC4', frames), interpolation: 'LINEAR' });
-    channels.push({ sampler: samplers.length - 1, target: { node: names.indexOf(joint), path: 'rotation' } });
-  }
-  const hips = times.flatMap((t) => at('pelvis').add(new THREE.Vector3(0, -0.03 * Math.abs(phase(t)), 0.25 * t)).toArray());
-  samplers.push({ input, output: add(hips, 'VEC3', frames), interpolation: 'LINEAR' });
-  channels.push({ sampler: samplers.length - 1, target: { node: 0, path: 'translation' } });
+  const key = (values, type, node, path) => {
+    samplers.push({ input, output: add(values, type, keys), interpolation: 'LINEAR' });
+    channels.push({ sampler: samplers.length - 1, target: { node, path } });
+  };
+  for (const [joint, values] of Object.entries(rotations)) key(values, 'VEC4', names.indexOf(joint), 'rotation');
+  if (hips) key(hips, 'VEC3', 0, 'translation');
   const humanBones = Object.fromEntries(names.map((n, i) => [VRMA_BONES[n], { node: i }]));
   const bin = new Uint8Array(new Float32Array(floats).buffer);
   const json = {
@@ -172,10 +166,25 @@ export function vrmaBytes(joints) {
     scene: 0,
     scenes: [{ nodes: [0] }],
     nodes,
-    animations: [{ name: 'reach and walk', channels, samplers }],
+    animations: [{ name, channels, samplers }],
     accessors,
     bufferViews: views,
     buffers: [{ byteLength: bin.length }],
   };
   return writeGlb(json, bin);
+}
+
+/** The walk-and-reach cycle as a VRM Animation, keyed at 30 frames a second, with the hips' path. */
+export function vrmaBytes(joints) {
+  const at = (n) => new THREE.Vector3().fromArray(joints, 3 * JOINTS.indexOf(n));
+  const frames = Math.round(PERIOD * 30) + 1;
+  const times = Array.from({ length: frames }, (_, i) => (i * PERIOD) / (frames - 1));
+  const d = THREE.MathUtils.degToRad;
+  const moved = [...new Set(MOVES.map(([j]) => j))];
+  const rotations = Object.fromEntries(moved.map((joint) => [joint, times.flatMap((t) => {
+    const { x, y, z } = turnsAt(t)[joint];
+    return new THREE.Quaternion().setFromEuler(new THREE.Euler(d(x), d(y), d(z), 'ZXY')).toArray();
+  })]));
+  const hips = times.flatMap((t) => at('pelvis').add(new THREE.Vector3(0, -0.03 * Math.abs(phase(t)), 0.25 * t)).toArray());
+  return vrmaFile(joints, { name: 'reach and walk', times, rotations, hips });
 }

@@ -8,6 +8,7 @@ import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { VRMLoaderPlugin } from '@pixiv/three-vrm';
 import { VRMAnimationLoaderPlugin, createVRMAnimationClip } from '@pixiv/three-vrm-animation';
 import { initSync, mannequin, rig_arrays_with_joints } from '../../web/pkg/isorig_wasm.js';
+import { vrmaFile } from '../e2e/clip-files.js';
 
 const HUMAN_BONES = [
   'hips', 'spine', 'chest', 'neck', 'head',
@@ -82,91 +83,13 @@ describe('VRM 1.0 export', () => {
   });
 });
 
-// Canonical joint → VRM bone, for the animation's own skeleton.
-const VRMA_BONES = {
-  pelvis: 'hips', spine: 'spine', chest: 'chest', neck: 'neck', head: 'head',
-  shoulder_l: 'leftUpperArm', elbow_l: 'leftLowerArm', wrist_l: 'leftHand',
-  shoulder_r: 'rightUpperArm', elbow_r: 'rightLowerArm', wrist_r: 'rightHand',
-  hip_l: 'leftUpperLeg', knee_l: 'leftLowerLeg', ankle_l: 'leftFoot',
-  hip_r: 'rightUpperLeg', knee_r: 'rightLowerLeg', ankle_r: 'rightFoot',
-};
-const PARENT = {
-  spine: 'pelvis', chest: 'spine', neck: 'chest', head: 'neck',
-  shoulder_l: 'chest', elbow_l: 'shoulder_l', wrist_l: 'elbow_l',
-  shoulder_r: 'chest', elbow_r: 'shoulder_r', wrist_r: 'elbow_r',
-  hip_l: 'pelvis', knee_l: 'hip_l', ankle_l: 'knee_l',
-  hip_r: 'pelvis', knee_r: 'hip_r', ankle_r: 'knee_r',
-};
-const JOINTS = ['pelvis', 'spine', 'chest', 'neck', 'head', 'head_top',
-  'shoulder_l', 'elbow_l', 'wrist_l', 'hand_tip_l', 'shoulder_r', 'elbow_r', 'wrist_r', 'hand_tip_r',
-  'hip_l', 'knee_l', 'ankle_l', 'toe_tip_l', 'hip_r', 'knee_r', 'ankle_r', 'toe_tip_r'];
-
 /**
- * A VRM Animation (VRMC_vrm_animation 1.0) made here: the mannequin's T-pose
- * skeleton (metres, facing +Z, rest rotations the identity) and one second
+ * A VRM Animation made here: the mannequin's T-pose skeleton and one second
  * from the rest to a pose given as local rotations by canonical joint.
  */
 function vrmaBytes(pose) {
-  const m = mannequin('t', 0.05);
-  const at = (n) => new THREE.Vector3().fromArray(m.joints, 3 * JOINTS.indexOf(n));
-  const names = Object.keys(VRMA_BONES);
-  const nodes = names.map((n) => {
-    const t = PARENT[n] ? at(n).sub(at(PARENT[n])) : at(n);
-    const children = names.filter((c) => PARENT[c] === n).map((c) => names.indexOf(c));
-    return { name: VRMA_BONES[n], translation: t.toArray(), ...(children.length ? { children } : {}) };
-  });
-  const floats = [];
-  const accessors = [];
-  const views = [];
-  const add = (values, type, count) => {
-    views.push({ buffer: 0, byteOffset: 4 * floats.length, byteLength: 4 * values.length });
-    floats.push(...values);
-    accessors.push({ bufferView: views.length - 1, componentType: 5126, count, type });
-    return accessors.length - 1;
-  };
-  const times = add([0, 1], 'SCALAR', 2);
-  accessors[times].min = [0];
-  accessors[times].max = [1];
-  const samplers = [];
-  const channels = [];
-  for (const [joint, q] of Object.entries(pose)) {
-    samplers.push({ input: times, output: add([0, 0, 0, 1, ...q.toArray()], 'VEC4', 2), interpolation: 'LINEAR' });
-    channels.push({ sampler: samplers.length - 1, target: { node: names.indexOf(joint), path: 'rotation' } });
-  }
-  const humanBones = Object.fromEntries(names.map((n, i) => [VRMA_BONES[n], { node: i }]));
-  const bin = new Uint8Array(new Float32Array(floats).buffer);
-  const json = {
-    asset: { version: '2.0', generator: 'isorig tests' },
-    extensionsUsed: ['VRMC_vrm_animation'],
-    extensions: { VRMC_vrm_animation: { specVersion: '1.0', humanoid: { humanBones } } },
-    scene: 0,
-    scenes: [{ nodes: [0] }],
-    nodes,
-    animations: [{ name: 'pose', channels, samplers }],
-    accessors,
-    bufferViews: views,
-    buffers: [{ byteLength: bin.length }],
-  };
-  let text = new TextEncoder().encode(JSON.stringify(json));
-  const pad = (a, fill) => {
-    const out = new Uint8Array(Math.ceil(a.length / 4) * 4).fill(fill);
-    out.set(a);
-    return out;
-  };
-  text = pad(text, 0x20);
-  const body = pad(bin, 0);
-  const out = new Uint8Array(12 + 8 + text.length + 8 + body.length);
-  const dv = new DataView(out.buffer);
-  dv.setUint32(0, 0x46546c67, true);
-  dv.setUint32(4, 2, true);
-  dv.setUint32(8, out.length, true);
-  dv.setUint32(12, text.length, true);
-  dv.setUint32(16, 0x4e4f534a, true);
-  out.set(text, 20);
-  dv.setUint32(20 + text.length, body.length, true);
-  dv.setUint32(24 + text.length, 0x004e4942, true);
-  out.set(body, 28 + text.length);
-  return out;
+  const rotations = Object.fromEntries(Object.entries(pose).map(([joint, q]) => [joint, [0, 0, 0, 1, ...q.toArray()]]));
+  return vrmaFile(mannequin('t', 0.05).joints, { name: 'pose', times: [0, 1], rotations });
 }
 
 describe('VRM Animation on the exported VRM', () => {
