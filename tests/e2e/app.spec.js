@@ -2,6 +2,7 @@
 // parameters, export, and no request leaving the origin.
 import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
+import { openApp } from './page.js';
 import { initSync, mannequin } from '../../web/pkg/isorig_wasm.js';
 import { meshToObj } from '../../web/obj.js';
 import validator from 'gltf-validator';
@@ -55,14 +56,6 @@ function watchRequests(page, baseURL) {
     if (new URL(url).origin !== origin) foreign.push(url);
   });
   return foreign;
-}
-
-async function openApp(page) {
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  await page.goto('/');
-  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
-  return errors;
 }
 
 const joints = (page) => page.evaluate(() => Array.from(window.isorig.lastResult.joints));

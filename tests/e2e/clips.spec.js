@@ -7,6 +7,7 @@
 // animation channels that GLTFLoader reads back; bad clips say why in words.
 import { readFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
+import { openApp, exportGlb } from './page.js';
 import validator from 'gltf-validator';
 import { initSync, mannequin, rig_arrays_with_joints } from '../../web/pkg/isorig_wasm.js';
 import { PERIOD, bvhText, vrmaBytes } from './clip-files.js';
@@ -19,15 +20,6 @@ function tPose() {
   return mannequin('t', 0.025);
 }
 
-async function openApp(page) {
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto('/');
-  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
-  return errors;
-}
-
 /** Drop a file on the view, as a user dragging it from the desktop. */
 async function dropFile(page, name, bytes) {
   const dataTransfer = await page.evaluateHandle(({ b64, name }) => {
@@ -37,12 +29,6 @@ async function dropFile(page, name, bytes) {
     return dt;
   }, { b64: Buffer.from(bytes).toString('base64'), name });
   await page.dispatchEvent('#viewport', 'drop', { dataTransfer });
-}
-
-async function exportGlb(page, bones) {
-  await page.locator('#bones').selectOption(bones);
-  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export-glb').click()]);
-  return { name: download.suggestedFilename(), bytes: readFileSync(await download.path()) };
 }
 
 /**
@@ -110,7 +96,7 @@ test('a Mixamo-named GLB clip dropped on the rig plays; play, pause and the time
   test.setTimeout(180_000);
   const t = tPose();
   const source = rig_arrays_with_joints(t.positions, t.indices, t.joints, 'mixamo');
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   // Authored in the page on the T-pose rig (body-frame turns put on its rest frames), baked into its GLB.
   const files = await page.evaluate(async (b64) => {
     const { THREE, GLTFLoader, retarget, bake } = window.isorig.lib;
@@ -213,7 +199,7 @@ test('a Mixamo-named GLB clip dropped on the rig plays; play, pause and the time
 test('a BVH with CMU-style names plays, says which bones found no match, and exports baked in', async ({ page }) => {
   test.setTimeout(180_000);
   const bvh = Buffer.from(bvhText(tPose().joints));
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   await dropFile(page, 'cmu-walk.bvh', bvh);
   await expect(page.locator('body')).toHaveAttribute('data-clip-state', 'playing');
   await expect(page.locator('#clip-info')).toContainText('BVH from cmu-walk.bvh; drives 17 of 17 bones of the rig');
@@ -282,7 +268,7 @@ test('a BVH with CMU-style names plays, says which bones found no match, and exp
 test('a VRM Animation written by the test plays when picked', async ({ page }) => {
   test.setTimeout(120_000);
   const vrma = Buffer.from(vrmaBytes(tPose().joints));
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   await page.locator('#clip-file').setInputFiles({ name: 'reach.vrma', mimeType: 'application/octet-stream', buffer: vrma });
   await expect(page.locator('body')).toHaveAttribute('data-clip', 'reach and walk');
   await expect(page.locator('#clip-info')).toContainText('VRM Animation from reach.vrma');
@@ -300,7 +286,7 @@ test('a VRM Animation written by the test plays when picked', async ({ page }) =
 test('the built-in walk is a clip: timeline, export; bad clip files say why', async ({ page }) => {
   test.setTimeout(120_000);
   const t = tPose();
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   await page.locator('#motion-walk').click();
   await expect(page.locator('body')).toHaveAttribute('data-motion', 'walk');
   await expect(page.locator('#clip-select')).toHaveValue('walk');

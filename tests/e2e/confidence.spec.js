@@ -3,6 +3,7 @@
 // confident one shows no banner and its joints are coloured as sure.
 import { readFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
+import { openApp } from './page.js';
 import { initSync, extract_obj, mannequin } from '../../web/pkg/isorig_wasm.js';
 import { meshToObj } from '../../web/obj.js';
 
@@ -51,14 +52,6 @@ test.beforeAll(() => {
   core = JSON.parse(extraction.skeleton_json);
   extraction.free();
 });
-
-async function openApp(page) {
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  await page.goto('/');
-  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
-  return errors;
-}
 
 const jointTiers = (page) => page.evaluate(() => window.isorig.viewer.jointMarkers.map((m) => m.userData.tier));
 

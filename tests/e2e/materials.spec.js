@@ -3,14 +3,13 @@
 // with Mixamo names) carries the material and the PNG's bytes as they are,
 // and passes the Khronos validator; that GLB opened again keeps them.
 import { readFileSync, mkdirSync, writeFileSync } from 'node:fs';
-import { fileURLToPath } from 'node:url';
 import { deflateSync } from 'node:zlib';
 import { test, expect } from '@playwright/test';
+import { exportGlb, validateInPage } from './page.js';
 import { initSync, mannequin } from '../../web/pkg/isorig_wasm.js';
 
 const RESULTS = new URL('./results/', import.meta.url);
 const shot = (name) => new URL(name, RESULTS).pathname;
-const VALIDATOR = fileURLToPath(new URL('../../node_modules/gltf-validator/gltf_validator.dart.js', import.meta.url));
 
 test.beforeAll(() => mkdirSync(RESULTS, { recursive: true }));
 
@@ -78,26 +77,6 @@ function glbParts(bytes) {
   return { json, bin };
 }
 
-async function validateInPage(page, bytes) {
-  const loaded = await page.evaluate(() => Boolean(window.gltfValidator));
-  if (!loaded) {
-    await page.addScriptTag({ content: 'window.exports = {};' });
-    await page.addScriptTag({ path: VALIDATOR });
-    await page.evaluate(() => { window.gltfValidator = window.exports; });
-  }
-  return page.evaluate(async (b64) => {
-    const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-    const report = await window.gltfValidator.validateBytes(data, { maxIssues: 100 });
-    return { errors: report.issues.numErrors, warnings: report.issues.numWarnings, messages: report.issues.messages.slice(0, 5) };
-  }, bytes.toString('base64'));
-}
-
-async function exportGlb(page, bones) {
-  await page.locator('#bones').selectOption(bones);
-  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export-glb').click()]);
-  return readFileSync(await download.path());
-}
-
 test('an OBJ dropped with its MTL and PNG shows and exports its texture', async ({ page }) => {
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
@@ -130,7 +109,7 @@ test('an OBJ dropped with its MTL and PNG shows and exports its texture', async 
   await page.screenshot({ path: shot('textured-obj.png') });
 
   for (const bones of ['canonical', 'mixamo']) {
-    const bytes = await exportGlb(page, bones);
+    const bytes = (await exportGlb(page, bones)).bytes;
     writeFileSync(shot(`textured-${bones}.glb`), bytes);
     const { json, bin } = glbParts(bytes);
     const primitives = json.meshes[0].primitives;
@@ -152,7 +131,7 @@ test('an OBJ dropped with its MTL and PNG shows and exports its texture', async 
   await page.locator('#file').setInputFiles({ name: 'textured.glb', mimeType: 'model/gltf-binary', buffer: textured });
   await expect(page.locator('#model-name')).toHaveText('textured.glb');
   await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
-  const again = await exportGlb(page, 'canonical');
+  const again = (await exportGlb(page, 'canonical')).bytes;
   const { json, bin } = glbParts(again);
   const primitives = json.meshes[0].primitives;
   expect(primitives.map((p) => json.materials[p.material].name)).toEqual(['skin', 'cloth']);

@@ -5,6 +5,7 @@
 // skeletons drawn.
 import { readFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
+import { openApp } from './page.js';
 import validator from 'gltf-validator';
 import { initSync, mannequin, rig_arrays, rig_arrays_with_joints } from '../../web/pkg/isorig_wasm.js';
 
@@ -21,15 +22,6 @@ function rigs(poses) {
     return { pose, glb: rig_arrays(m.positions, m.indices, 'mixamo', {}, null) };
   });
   return { source, targets };
-}
-
-async function openApp(page) {
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto('/');
-  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
-  return errors;
 }
 
 /**
@@ -170,7 +162,7 @@ test('a clip made on the T-pose mannequin plays on the same mannequin rigged in 
     expect(report.issues.numErrors, JSON.stringify(report.issues.messages.slice(0, 5))).toBe(0);
     expect(report.issues.numWarnings, JSON.stringify(report.issues.messages.slice(0, 5))).toBe(0);
   }
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   for (const [k, { pose, glb }] of targets.entries()) {
     const r = await retargetInPage(page, source, glb, k === 0);
     const { picturePng, ...figures } = r;

@@ -2,13 +2,12 @@
 // as a SkinnedMesh, bends at the left elbow as a left arm should, and passes the
 // Khronos validator in the page; the pose preview and the weight view draw.
 import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
-import { fileURLToPath } from 'node:url';
 import { test, expect } from '@playwright/test';
+import { openApp, exportGlb, validateInPage } from './page.js';
 import { initSync, mannequin } from '../../web/pkg/isorig_wasm.js';
 
 const RESULTS = new URL('./results/', import.meta.url);
 const shot = (name) => new URL(name, RESULTS).pathname;
-const VALIDATOR = fileURLToPath(new URL('../../node_modules/gltf-validator/gltf_validator.dart.js', import.meta.url));
 
 const CANONICAL = [
   'pelvis', 'spine', 'chest', 'neck', 'head', 'head_top',
@@ -40,36 +39,6 @@ function humanStl() {
 }
 
 test.beforeAll(() => mkdirSync(RESULTS, { recursive: true }));
-
-async function openApp(page) {
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto('/');
-  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
-  return errors;
-}
-
-async function exportGlb(page, bones) {
-  await page.locator('#bones').selectOption(bones);
-  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export-glb').click()]);
-  return { name: download.suggestedFilename(), bytes: readFileSync(await download.path()) };
-}
-
-/** Khronos glTF-Validator, loaded into the page as a classic script (it exports to `self.exports`). */
-async function validateInPage(page, bytes) {
-  const loaded = await page.evaluate(() => Boolean(window.gltfValidator));
-  if (!loaded) {
-    await page.addScriptTag({ content: 'window.exports = {};' });
-    await page.addScriptTag({ path: VALIDATOR });
-    await page.evaluate(() => { window.gltfValidator = window.exports; });
-  }
-  return page.evaluate(async (b64) => {
-    const data = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-    const report = await window.gltfValidator.validateBytes(data, { maxIssues: 100 });
-    return { errors: report.issues.numErrors, warnings: report.issues.numWarnings, messages: report.issues.messages.slice(0, 5) };
-  }, bytes.toString('base64'));
-}
 
 /**
  * In the page: load the GLB with three.js's GLTFLoader, turn `elbowName` by 90°
@@ -143,7 +112,7 @@ function nodeNames(bytes) {
 }
 
 test('the exported GLB is a working rig: skinned, named, bends at the left elbow, valid', async ({ page }) => {
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   for (const bones of ['canonical', 'mixamo']) {
     const { name, bytes } = await exportGlb(page, bones);
     expect(name).toBe('mannequin-a.glb');
@@ -178,7 +147,7 @@ test('the exported GLB is a working rig: skinned, named, bends at the left elbow
 });
 
 test('an STL (not OBJ) exports a skinned VRM too', async ({ page }) => {
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   await page.locator('#file').setInputFiles({ name: 'tee.stl', mimeType: 'model/stl', buffer: humanStl() });
   await expect(page.locator('#model-name')).toHaveText('tee.stl');
   await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
@@ -200,7 +169,7 @@ test('an STL (not OBJ) exports a skinned VRM too', async ({ page }) => {
 });
 
 test('pose preview: sliders, wave and walk, reset; overlays follow the skeleton', async ({ page }) => {
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   expect(await page.evaluate(() => Boolean(window.isorig.viewer.skinned))).toBe(true);
   await page.locator('#xray').uncheck();
   // A slider bends the left knee; the knee marker stays on its bone, the ankle marker moves.
@@ -256,7 +225,7 @@ test('pose preview: sliders, wave and walk, reset; overlays follow the skeleton'
 });
 
 test('weight view: the left forearm from 0 to 1; a click on a joint chooses it', async ({ page }) => {
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   await page.locator('#weight-bone').selectOption('elbow_l');
   await page.locator('#weights').check();
   await expect(page.locator('.distance-legend')).toContainText('influence of elbow_l');
@@ -304,7 +273,7 @@ test('weight view: the left forearm from 0 to 1; a click on a joint chooses it',
 });
 
 test('edit joints: drag the left elbow, re-bind; preview and export use the edited rig', async ({ page }) => {
-  const errors = await openApp(page);
+  const errors = await openApp(page, { consoleErrors: true });
   const screen = (name) => page.evaluate((n) => {
     const { viewer } = window.isorig;
     const joint = viewer.layers.skeleton.getObjectByName(n);

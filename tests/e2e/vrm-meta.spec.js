@@ -3,14 +3,7 @@
 // VRM cannot hold stops the export with a message instead of a file.
 import { readFileSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
-
-async function openApp(page) {
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  await page.goto('/');
-  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
-  return errors;
-}
+import { openApp } from './page.js';
 
 const metaOf = (bytes) => {
   const length = new DataView(bytes.buffer, bytes.byteOffset).getUint32(12, true);
