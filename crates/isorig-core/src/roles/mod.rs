@@ -191,28 +191,10 @@ pub const RIVAL_WINDOW: f32 = 4.0;
 /// ends lacks. When the cheapest leaves out an end it cannot explain as
 /// large as a limb, the figure has more than five.
 pub fn ranked(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice>, Error> {
-    let k = candidates.len();
-    if k < 5 {
-        return Err(Error::NotHuman(Refusal::ExtremityCount(k)));
-    }
-    // The candidates lie on the part of the surface the distances reach; a
-    // surface whose pieces are joined so that most of it lies apart (a head
-    // left unlinked) shows only part of the figure, and its ends are not
-    // the figure's.
-    if reached_share(geodesic, &candidates.fields[0]) < REACHED {
-        return Err(Error::NotHuman(Refusal::ExtremitiesApart));
-    }
-    let joins = join_levels(geodesic, candidates);
+    let joins = reached_joins(geodesic, candidates)?;
     let mut all: Vec<Choice> = assignments(&candidates.pair)
         .into_iter()
-        .filter_map(|roles| {
-            let view = candidates.view(&joins, &roles);
-            let s = score::check(&view, &roles).ok()?;
-            Some(Choice {
-                roles,
-                charges: score::charges(&view, &roles, &s),
-            })
-        })
+        .filter_map(|roles| charged(candidates, &joins, roles).ok())
         .collect();
     all.sort_by(|a, b| a.cost().total_cmp(&b.cost()));
     let Some(best) = all.first().copied() else {
@@ -242,21 +224,46 @@ pub fn ranked(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice
 /// checks, and a left-out end as large as a limb's). For the paper's method
 /// and its baselines, which do not search.
 pub fn paper_choice(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice>, Error> {
-    if candidates.len() < 5 {
-        return Err(Error::NotHuman(Refusal::ExtremityCount(candidates.len())));
+    let joins = reached_joins(geodesic, candidates)?;
+    let choice = charged(candidates, &joins, paper_roles(candidates)).map_err(Error::NotHuman)?;
+    if choice.charges.unexplained >= 1.0 {
+        return Err(Error::NotHuman(Refusal::MoreThanFive));
+    }
+    Ok(vec![choice])
+}
+
+/// The join levels of the candidates, once the surface is one that shows a
+/// figure's ends: five candidates at least, on the part of the surface the
+/// distances reach. A surface whose pieces are joined so that most of it
+/// lies apart (a head left unlinked) shows only part of the figure, and its
+/// ends are not the figure's.
+fn reached_joins(
+    geodesic: &Geodesic,
+    candidates: &Candidates,
+) -> Result<Vec<Vec<Vec<f32>>>, Error> {
+    let k = candidates.len();
+    if k < 5 {
+        return Err(Error::NotHuman(Refusal::ExtremityCount(k)));
     }
     if reached_share(geodesic, &candidates.fields[0]) < REACHED {
         return Err(Error::NotHuman(Refusal::ExtremitiesApart));
     }
-    let joins = join_levels(geodesic, candidates);
-    let roles = paper_roles(candidates);
-    let view = candidates.view(&joins, &roles);
-    let measures = score::check(&view, &roles).map_err(Error::NotHuman)?;
-    let charges = score::charges(&view, &roles, &measures);
-    if charges.unexplained >= 1.0 {
-        return Err(Error::NotHuman(Refusal::MoreThanFive));
-    }
-    Ok(vec![Choice { roles, charges }])
+    Ok(join_levels(geodesic, candidates))
+}
+
+/// An assignment checked and charged by the model ([`score`]), or the check
+/// it fails.
+fn charged(
+    candidates: &Candidates,
+    joins: &[Vec<Vec<f32>>],
+    roles: Roles,
+) -> Result<Choice, Refusal> {
+    let view = candidates.view(joins, &roles);
+    let measures = score::check(&view, &roles)?;
+    Ok(Choice {
+        roles,
+        charges: score::charges(&view, &roles, &measures),
+    })
 }
 
 /// Two assignments name the same body when each role falls on the same part
