@@ -84,13 +84,7 @@ const HEAD_SHARE_TOLERANCE: f32 = 0.05;
 /// placed by: 1 within [`HEAD_SHARE`], halved at each
 /// [`HEAD_SHARE_TOLERANCE`] past it, squared as a cue's (see [`assess`]).
 fn trunk_prior_fits(joints: &[Vec3; 22]) -> f32 {
-    let at = |name: &str| joint_index(name).map_or(Vec3::NAN, |i| joints[i]);
-    let path = |names: &[&str]| {
-        names
-            .windows(2)
-            .map(|w| at(w[0]).distance(at(w[1])))
-            .sum::<f32>()
-    };
+    let path = |names: &[&str]| path_length(joints, names);
     let head = path(&["head_top", "neck"]);
     let trunk = path(&["neck", "chest", "spine", "pelvis"]);
     let leg = 0.5 * (path(&["hip_l", "knee_l", "ankle_l"]) + path(&["hip_r", "knee_r", "ankle_r"]));
@@ -101,6 +95,13 @@ fn trunk_prior_fits(joints: &[Vec3; 22]) -> f32 {
     let (low, high) = HEAD_SHARE;
     let z = (low - share).max(share - high).max(0.0) / HEAD_SHARE_TOLERANCE;
     2f32.powf(-z * z)
+}
+
+/// The length of the path through the named joints, in order; NaN if one
+/// is not a joint name.
+fn path_length(joints: &[Vec3; 22], names: &[&str]) -> f32 {
+    let at = |name: &str| joint_index(name).map_or(Vec3::NAN, |i| joints[i]);
+    names.windows(2).map(|w| at(w[0]).distance(at(w[1]))).sum()
 }
 
 /// What the pipeline knows of a skeleton.
@@ -436,9 +437,7 @@ fn measure(cue: Cue, e: &Evidence) -> Option<f32> {
         ),
         Cue::HeadOffTrunk => angle(up, at("head_top") - at("neck")),
         Cue::TrunkToLeg => {
-            let trunk = at("pelvis").distance(at("spine"))
-                + at("spine").distance(at("chest"))
-                + at("chest").distance(at("neck"));
+            let trunk = path_length(&e.joints, &["pelvis", "spine", "chest", "neck"]);
             2.0 * trunk / (leg(Side::Left) + leg(Side::Right))
         }
     })
