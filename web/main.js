@@ -441,18 +441,29 @@ $('export-json').addEventListener('click', () => {
   download(text, `${baseName(app.source.name)}.skeleton.json`, 'application/json');
 });
 
-/** The mesh of the current model as the worker binds it: OBJ bytes (UVs kept) or arrays. */
-function bindSource() {
-  if (app.source.type === 'obj') return { bytes: app.source.bytes, files: app.source.files };
-  return { positions: app.mesh.positions, indices: app.mesh.indices, looks: app.source.looks };
+/**
+ * The mesh of the current model as the worker binds it: OBJ bytes (UVs kept)
+ * or arrays. `warned` sends empty files or looks where there are none, so the
+ * worker binds through the calls that return the core's warnings (the same file).
+ */
+function bindSource({ warned = false } = {}) {
+  if (app.source.type === 'obj') {
+    return { bytes: app.source.bytes, files: app.source.files ?? (warned ? {} : undefined) };
+  }
+  return { positions: app.mesh.positions, indices: app.mesh.indices, looks: app.source.looks ?? (warned ? {} : undefined) };
+}
+
+/** Bind the current mesh to `joints` in the worker: `{ glb, warnings }` (see `bindSource`). */
+async function bindRig(joints, bones, { warned = false } = {}) {
+  const job = { type: 'bind', ...bindSource({ warned }), joints: Float32Array.from(joints), bones };
+  const bound = await client.run(job, { onProgress: showStage });
+  hideBusy();
+  return bound;
 }
 
 /** Bind the current mesh to `joints` in the worker: the rigged GLB (Uint8Array). */
 async function bindGlb(joints, bones) {
-  const job = { type: 'bind', ...bindSource(), joints: Float32Array.from(joints), bones };
-  const { glb } = await client.run(job, { onProgress: showStage });
-  hideBusy();
-  return glb;
+  return (await bindRig(joints, bones)).glb;
 }
 
 /** The VRM meta form's values; the avatar's name defaults to the file's. */
@@ -487,14 +498,7 @@ $('vrm-preview-button').addEventListener('click', async () => {
   const canvas = $('vrm-preview');
   canvas.dataset.drawn = 'false';
   try {
-    // Bound through the calls that return the core's warnings (with no
-    // looks or files: none to keep, the same file).
-    const source = bindSource();
-    if (source.positions && !source.looks) source.looks = {};
-    if (source.bytes && !source.files) source.files = {};
-    const job = { type: 'bind', ...source, joints: Float32Array.from(app.joints), bones: 'vrm' };
-    const { glb, warnings } = await client.run(job, { onProgress: showStage });
-    hideBusy();
+    const { glb, warnings } = await bindRig(app.joints, 'vrm', { warned: true });
     canvas.hidden = false;
     await drawVrmPreview(canvas, glb);
     canvas.dataset.drawn = 'true';
