@@ -3,7 +3,7 @@
 //! Flags take their value as the next argument or after `=` (`--levels 150`,
 //! `--levels=150`); `--` ends the flags.
 
-use isorig_core::options::{GeodesicSolver, Method, OptionSpec, Options, ValueSpec};
+use isorig_core::options::{GeodesicSolver, GivenEnds, Method, OptionSpec, Options, ValueSpec};
 use std::ffi::OsString;
 use std::path::PathBuf;
 
@@ -57,6 +57,9 @@ pub struct EvalArgs {
     pub out_dir: Option<PathBuf>,
     pub options: Options,
     pub quiet: bool,
+    /// Each pose's head, hands and feet marked where its ground truth has
+    /// them: the joints' placement scored apart from the naming of ends.
+    pub ends_from_truth: bool,
 }
 
 /// A usage error: exit code 2, the message on one line.
@@ -166,6 +169,7 @@ Options:
                              beside IN); '-' writes to stdout
 {}
 {}
+{ENDS_HELP}
       --dump DEBUG.json      also write the isolines and centrelines as JSON
   -q, --quiet                no summary line on stderr
   -h, --help                 this text
@@ -186,8 +190,8 @@ Extract the skeleton of a human mesh, compute skin weights (geodesic voxel
 binding, at most 4 joints per vertex) and write a rigged binary glTF 2.0 file:
 the mesh in the input's frame and units, its texture coordinates if it has
 any, and the joint hierarchy. With --bones vrm the file is VRM 1.0 (.vrm): in
-metres, +Y up, facing +Z, feet on y = 0, rest pose as rigged (not brought to a
-T-pose). The output is written whole or not at all.
+metres, +Y up, facing +Z, feet on y = 0, its arms and legs turned to VRM's
+T-pose. The output is written whole or not at all.
 
 Options:
   -o, --output PATH          output file (default: IN's stem + .glb, or .vrm
@@ -196,6 +200,7 @@ Options:
 {}
 {}
 {}
+{ENDS_HELP}
   -q, --quiet                no summary line on stderr
   -h, --help                 this text
 
@@ -224,6 +229,10 @@ Options:
       --json                 print the whole report as one JSON object
       --out-dir DIR          write each predicted skeleton as
                              DIR/METHOD/MODEL__POSE.skeleton.json
+      --ends-from-truth      mark each pose's head, hands and feet where its
+                             ground truth has them (as a person would with
+                             --ends): scores the joints' placement apart from
+                             the naming of the ends
 {}
   -q, --quiet                no progress lines on stderr
   -h, --help                 this text
@@ -302,6 +311,20 @@ fn pipeline_flag(c: &mut Cursor, flag: &str, o: &mut Options) -> Result<bool, Us
     Ok(true)
 }
 
+/// `--ends`: the head top, hand tips and toe tips a person marked.
+fn ends_value(c: &mut Cursor, flag: &str) -> Result<GivenEnds, UsageError> {
+    c.str_value(flag)?
+        .parse()
+        .map_err(|e: isorig_core::Error| UsageError(format!("{flag}: {e}")))
+}
+
+/// The `--ends` line of the help.
+const ENDS_HELP: &str = "      --ends HEAD;HAND;HAND;FOOT;FOOT
+                             the head top, both hand tips and both toe tips,
+                             each x,y,z in the input's frame (either hand or
+                             foot first), for a figure whose ends come out
+                             wrong: they are taken as given, not searched for";
+
 fn unknown(flag: &str, command: &str) -> UsageError {
     UsageError(format!(
         "unknown option '{flag}' for '{command}' (see 'isorig {command} --help')"
@@ -368,6 +391,7 @@ fn parse_extract(mut c: Cursor) -> Result<Command, UsageError> {
                     });
                 }
                 "--dump" => dump = Some(PathBuf::from(c.value(&f)?)),
+                "--ends" => options.ends = Some(ends_value(&mut c, &f)?),
                 "-q" | "--quiet" => quiet = true,
                 _ => {
                     if !pipeline_flag(&mut c, &f, &mut options)? {
@@ -422,6 +446,7 @@ fn parse_rig(mut c: Cursor) -> Result<Command, UsageError> {
                         .set(&f, &value)
                         .map_err(|e| UsageError(e.to_string()))?;
                 }
+                "--ends" => options.ends = Some(ends_value(&mut c, &f)?),
                 "-q" | "--quiet" => quiet = true,
                 _ => {
                     if !pipeline_flag(&mut c, &f, &mut options)? {
@@ -448,6 +473,7 @@ fn parse_eval(mut c: Cursor) -> Result<Command, UsageError> {
     let mut model = None;
     let mut json = false;
     let mut out_dir = None;
+    let mut ends_from_truth = false;
     let mut options = Options::default();
     let mut quiet = false;
     while let Some(arg) = next_arg(&mut c, &mut flags_done)? {
@@ -467,6 +493,7 @@ fn parse_eval(mut c: Cursor) -> Result<Command, UsageError> {
                 "--model" => model = Some(c.str_value(&f)?),
                 "--json" => json = true,
                 "--out-dir" => out_dir = Some(PathBuf::from(c.value(&f)?)),
+                "--ends-from-truth" => ends_from_truth = true,
                 "-q" | "--quiet" => quiet = true,
                 _ => {
                     if !pipeline_flag(&mut c, &f, &mut options)? {
@@ -484,6 +511,7 @@ fn parse_eval(mut c: Cursor) -> Result<Command, UsageError> {
         out_dir,
         options,
         quiet,
+        ends_from_truth,
     }))
 }
 
@@ -578,6 +606,23 @@ mod tests {
         assert!(parse_strs(&["rig"]).is_err());
         assert!(parse_strs(&["rig", "m.obj", "--bones", "unreal"]).is_err());
         assert!(parse_strs(&["rig", "m.obj", "--dump", "d.json"]).is_err());
+    }
+
+    #[test]
+    fn marked_ends_are_five_points() {
+        let ends = "0,1.7,0; 0.8,1.4,0;-0.8,1.4,0;0.1,0,0.1;-0.1,0,0.1";
+        let Ok(Command::Rig(a)) = parse_strs(&["rig", "m.obj", "--ends", ends]) else {
+            panic!("should parse");
+        };
+        let given = a.options.ends.unwrap();
+        assert_eq!(given.head.to_array(), [0.0, 1.7, 0.0]);
+        assert_eq!(given.feet[1].to_array(), [-0.1, 0.0, 0.1]);
+        let four = parse_strs(&["extract", "m.obj", "--ends=0,1,0;1,1,0;2,1,0;3,1,0"]);
+        let Err(UsageError(e)) = four else {
+            panic!("four points taken");
+        };
+        assert!(e.starts_with("--ends: ") && e.contains("not 12"), "{e}");
+        assert!(parse_strs(&["extract", "m.obj", "--ends", "a,b,c"]).is_err());
     }
 
     #[test]

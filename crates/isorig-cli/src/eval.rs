@@ -10,7 +10,8 @@ use crate::files;
 use crate::score::{self, Joints, PoseScore, RankingRow, Stats, GROUPS, TABLE1_JOINTS};
 use crate::table::{num, Table};
 use crate::Failure;
-use isorig_core::options::{Method, Options};
+use glam::DVec3;
+use isorig_core::options::{GivenEnds, Method, Options};
 use isorig_core::skeleton::{confidence::DOUBTFUL, JOINT_NAMES};
 use isorig_core::Input;
 use serde::{Deserialize, Serialize};
@@ -217,6 +218,16 @@ fn extract_one(
     })
 }
 
+/// The head top, hand tips and toe tips of a pose's ground truth, as marks.
+fn true_ends(joints: &score::Joints) -> Option<GivenEnds> {
+    let at = |name: &str| joints.get(name).map(|p| DVec3::from_array(*p));
+    Some(GivenEnds {
+        head: at("head_top")?,
+        hands: [at("hand_tip_l")?, at("hand_tip_r")?],
+        feet: [at("toe_tip_l")?, at("toe_tip_r")?],
+    })
+}
+
 fn out_file(out_dir: Option<&Path>, method: Method, case: &Case) -> Option<PathBuf> {
     out_dir.map(|d| {
         d.join(method_name(method))
@@ -232,6 +243,8 @@ struct OptionsJson {
     levels: usize,
     window: usize,
     angle_threshold_deg: f32,
+    /// The ends were marked from the ground truth (`--ends-from-truth`).
+    ends_from_truth: bool,
 }
 
 #[derive(Serialize)]
@@ -503,6 +516,9 @@ fn render_text(r: &Report, cases: &[Case]) -> String {
         r.dir, r.models, r.poses, r.poses_with_ground_truth, o.geodesic, o.levels, o.window,
         o.angle_threshold_deg, r.total_seconds
     ));
+    if o.ends_from_truth {
+        out.push_str("Ends marked from the ground truth (--ends-from-truth): the head, hands and feet are given, not found; these figures score the joints' placement alone.\n\n");
+    }
 
     // (1) per joint, per method.
     if r.poses_with_ground_truth > 0 {
@@ -844,6 +860,11 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
             let options = Options {
                 method,
                 keep_debug: false,
+                ends: if a.ends_from_truth {
+                    case.truth.as_ref().and_then(|t| true_ends(&t.joints))
+                } else {
+                    a.options.ends
+                },
                 ..a.options.clone()
             };
             let outcome = match &bytes {
@@ -950,6 +971,7 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
             levels: a.options.levels,
             window: a.options.window,
             angle_threshold_deg: a.options.angle_threshold_deg,
+            ends_from_truth: a.ends_from_truth,
         },
         models: model_names.len(),
         poses: cases.len(),

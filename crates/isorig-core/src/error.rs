@@ -107,6 +107,11 @@ pub enum Refusal {
     NoLoopCut,
     /// No surface showed an extremity.
     NoExtremities,
+    /// The head, hands and feet a person marked lie on pieces the distances
+    /// do not join.
+    MarksApart,
+    /// Two of the marked ends fall on one point of the surface.
+    MarksTogether,
     /// A refusal of a surface that closes loops through itself.
     WithLoops { refusal: Box<Refusal>, loops: usize },
 }
@@ -187,6 +192,14 @@ impl fmt::Display for Refusal {
             ),
             Refusal::NoLoopCut => write!(f, "no loop could be cut"),
             Refusal::NoExtremities => write!(f, "no extremities were found"),
+            Refusal::MarksApart => write!(
+                f,
+                "the head, hands and feet marked lie on parts of it that do not join"
+            ),
+            Refusal::MarksTogether => write!(
+                f,
+                "two of the head, hands and feet marked fall on the same point of it: mark each tip once"
+            ),
             Refusal::WithLoops { refusal, loops } if *loops > MAX_BODY_LOOPS => write!(
                 f,
                 "{refusal}; its surface closes {loops} loops through itself, more than hands and feet resting on a body could"

@@ -19,6 +19,7 @@
 use crate::error::{Error, Refusal};
 use crate::geodesic::{Geodesic, GeodesicSolver};
 use crate::isolines;
+use crate::limbs::rules::RoleRule;
 use crate::roles;
 
 /// Extremities by role, as vertex indices of the working mesh. Sides are still
@@ -216,12 +217,20 @@ pub struct Found {
 }
 
 /// The candidate extremities and the assignments of roles worth assembling.
-/// `search` off names them by the paper's rule alone ([`roles::paper_choice`]).
+/// `rule` says how: by the scored search, the paper's rule alone
+/// ([`roles::paper_choice`]), or as a person marked them.
 pub fn find_roles(
     geodesic: &Geodesic,
     solver: GeodesicSolver,
-    search: bool,
+    rule: &RoleRule,
 ) -> Result<Found, Error> {
+    if let RoleRule::Given(marks) = rule {
+        let (candidates, choices) = roles::given::given(geodesic, solver, marks)?;
+        return Ok(Found {
+            candidates,
+            choices,
+        });
+    }
     let n = geodesic.vertex_count();
     if n < 20 {
         return Err(Error::NotHuman(Refusal::TooFewVertices(n)));
@@ -231,7 +240,7 @@ pub fn find_roles(
         return Err(Error::NotHuman(Refusal::ExtremityCount(peaks.len())));
     }
     let candidates = roles::Candidates::new(geodesic, solver, &peaks);
-    let choices = if search {
+    let choices = if *rule == RoleRule::Search {
         roles::ranked(geodesic, &candidates)?
     } else {
         roles::paper_choice(geodesic, &candidates)?

@@ -46,7 +46,7 @@ pub mod voxel;
 pub use error::{Error, Refusal};
 pub use input::Input;
 pub use mesh::TriMesh;
-pub use options::Options;
+pub use options::{GivenEnds, Options};
 pub use pipeline::{Clock, Extraction};
 pub use rig::{bind_arrays, bind_obj, Bound, Rigged};
 

@@ -6,6 +6,7 @@
 
 use crate::input::LoadLimits;
 use crate::Error;
+use glam::DVec3;
 use std::str::FromStr;
 
 pub use crate::geodesic::GeodesicSolver;
@@ -270,6 +271,68 @@ pub struct Options {
     pub skin: SkinOptions,
     /// The bone names of the rigged file.
     pub bones: BoneNames,
+    /// The head, hands and feet as a person marked them, for a figure the
+    /// search names wrongly; `None` finds them.
+    pub ends: Option<GivenEnds>,
+}
+
+/// The head top, the two hand tips and the two toe tips as a person marked
+/// them, in the input's frame and units. A mark need not be exact: each goes
+/// to the nearest point of the surface, then to the tip of its part. Which
+/// hand and foot is left or right need not be said; the body's sides are
+/// found from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GivenEnds {
+    pub head: DVec3,
+    pub hands: [DVec3; 2],
+    pub feet: [DVec3; 2],
+}
+
+impl GivenEnds {
+    /// Fifteen numbers: x, y, z of the head top, a hand, the other hand, a
+    /// foot and the other foot.
+    pub fn from_flat(xyz: &[f64]) -> Result<GivenEnds, Error> {
+        if xyz.len() != 15 {
+            return Err(Error::BadOption(format!(
+                "the marked ends are five points, 15 numbers (head, hand, hand, foot, foot), not {}",
+                xyz.len()
+            )));
+        }
+        let at = |i: usize| DVec3::new(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+        Ok(GivenEnds {
+            head: at(0),
+            hands: [at(1), at(2)],
+            feet: [at(3), at(4)],
+        })
+    }
+
+    /// Head, hand, hand, foot, foot.
+    pub fn all(&self) -> [DVec3; 5] {
+        [
+            self.head,
+            self.hands[0],
+            self.hands[1],
+            self.feet[0],
+            self.feet[1],
+        ]
+    }
+}
+
+impl FromStr for GivenEnds {
+    type Err = Error;
+    /// `x,y,z;x,y,z;x,y,z;x,y,z;x,y,z`: head, hand, hand, foot, foot.
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let numbers: Result<Vec<f64>, _> = text
+            .split([';', ','])
+            .map(|n| n.trim().parse::<f64>())
+            .collect();
+        let numbers = numbers.map_err(|_| {
+            Error::BadOption(format!(
+                "the marked ends '{text}' are not numbers: give x,y,z;x,y,z;x,y,z;x,y,z;x,y,z (head, hand, hand, foot, foot)"
+            ))
+        })?;
+        GivenEnds::from_flat(&numbers)
+    }
 }
 
 /// The defaults of the settings in [`OPTION_SPECS`].
@@ -313,6 +376,7 @@ impl Default for Options {
             keep_debug: false,
             skin: SkinOptions::default(),
             bones: BoneNames::Canonical,
+            ends: None,
         }
     }
 }
@@ -341,6 +405,13 @@ impl Options {
                 ANGLE_THRESHOLD.range(" degrees"),
                 self.angle_threshold_deg.to_string(),
             );
+        }
+        if let Some(ends) = &self.ends {
+            if !ends.all().iter().all(|p| p.is_finite()) {
+                return Err(Error::BadOption(
+                    "the marked ends must be finite numbers".to_string(),
+                ));
+            }
         }
         if !(self.proxy_cell > 0.0005 && self.proxy_cell < 0.05) {
             return Err(Error::BadOption(format!(

@@ -144,7 +144,7 @@ fn extract_loaded(
     progress: &mut dyn FnMut(&str),
 ) -> Result<Extraction, Error> {
     let mut stages = StageClock::start(clock);
-    let rules = Rules::of(options);
+    let rules = Rules::of(options, loaded.origin);
     let search = Search::new(surfaces::plan(loaded, options));
     let rigged = search.run(loaded, |kind| {
         rig_surface(loaded, kind, options, &rules, &mut stages, &mut *progress)
@@ -393,7 +393,7 @@ fn rig_figure(
     lap: &mut dyn FnMut(&str),
     progress: &mut dyn FnMut(&str),
 ) -> Result<Figure, Error> {
-    let found = features::find_roles(shape.geodesic, options.solver, rules.roles_by_search);
+    let found = features::find_roles(shape.geodesic, options.solver, &rules.roles);
     lap("geodesic");
     let found = found?;
     let mut figures: Vec<Figure> = Vec::new();

@@ -23,10 +23,13 @@ pub struct Settings {
     pub surface: Option<String>,
     /// Defaults to true: the viewer draws the isolines and profiles.
     pub keep_debug: Option<bool>,
+    /// The head top, two hand tips and two toe tips a person marked, 15
+    /// numbers (see [`isorig_core::GivenEnds::from_flat`]).
+    pub ends: Option<Vec<f64>>,
 }
 
 /// The keys of the JavaScript options object, in the order of [`Settings`].
-pub const SETTING_KEYS: [&str; 7] = [
+pub const SETTING_KEYS: [&str; 8] = [
     "method",
     "solver",
     "levels",
@@ -34,6 +37,7 @@ pub const SETTING_KEYS: [&str; 7] = [
     "angleThresholdDeg",
     "surface",
     "keepDebug",
+    "ends",
 ];
 
 impl Settings {
@@ -62,6 +66,10 @@ impl Settings {
         }
         if let Some(name) = &self.surface {
             options.surface = name.parse().map_err(named)?;
+        }
+        if let Some(ends) = &self.ends {
+            let ends = isorig_core::GivenEnds::from_flat(ends).map_err(|e| e.to_string())?;
+            options.ends = Some(ends);
         }
         Ok(options)
     }

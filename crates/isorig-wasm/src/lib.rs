@@ -232,7 +232,9 @@ impl Extraction {
 /// `options`: an object with any of `method` (`isorig`, `paper`, `circularity`,
 /// `perimeter`), `solver` (`unfolding`, `dijkstra`), `levels`, `window`,
 /// `angleThresholdDeg`, `surface` (`auto`, `proxy`), `keepDebug` (default
-/// true), or undefined for the defaults.
+/// true), `ends` (the head top, a hand tip, the other, a toe tip, the other:
+/// five `[x, y, z]` in the file's frame, taken as given for a figure whose
+/// ends come out wrong), or undefined for the defaults.
 /// `progress` is called with each stage's name (`load`, `surface`, `geodesic`,
 /// `isolines`, `joints`) as it starts.
 #[wasm_bindgen]
@@ -335,7 +337,28 @@ fn settings_from_js(value: &JsValue) -> Result<Settings, JsError> {
         angle_threshold_deg: number("angleThresholdDeg")?,
         surface: string("surface")?,
         keep_debug: get("keepDebug").map(|v| v.is_truthy()),
+        ends: get("ends").map(|v| flat_numbers("ends", &v)).transpose()?,
     })
+}
+
+/// An array of numbers, or of arrays of numbers (`[[x, y, z], ...]`), as
+/// one flat list.
+fn flat_numbers(key: &str, value: &JsValue) -> Result<Vec<f64>, JsError> {
+    let bad = || JsError::new(&format!("bad option: {key} must be an array of numbers"));
+    if !js_sys::Array::is_array(value) {
+        return Err(bad());
+    }
+    let mut out = Vec::new();
+    for item in js_sys::Array::from(value).iter() {
+        if js_sys::Array::is_array(&item) {
+            for x in js_sys::Array::from(&item).iter() {
+                out.push(x.as_f64().ok_or_else(bad)?);
+            }
+        } else {
+            out.push(item.as_f64().ok_or_else(bad)?);
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -390,6 +413,23 @@ mod tests {
     }
 
     #[test]
+    fn marked_ends_are_fifteen_numbers() {
+        let marks: Vec<f64> = (0..15).map(f64::from).collect();
+        let s = Settings {
+            ends: Some(marks),
+            ..Settings::default()
+        };
+        let ends = s.to_options().unwrap().ends.unwrap();
+        assert_eq!(ends.feet[1].to_array(), [12.0, 13.0, 14.0]);
+        let short = Settings {
+            ends: Some(vec![1.0; 14]),
+            ..Settings::default()
+        };
+        let e = short.to_options().unwrap_err();
+        assert!(e.contains("five points, 15 numbers"), "{e}");
+    }
+
+    #[test]
     fn settings_by_name() {
         let s = Settings {
             method: Some("paper".into()),
@@ -399,6 +439,7 @@ mod tests {
             angle_threshold_deg: Some(150.0),
             surface: Some("proxy".into()),
             keep_debug: Some(false),
+            ends: None,
         };
         let o = s.to_options().unwrap();
         assert_eq!(o.surface, SurfaceMode::Proxy);
@@ -418,7 +459,7 @@ mod tests {
             .collect();
         let keys: Vec<&str> = SETTING_KEYS
             .into_iter()
-            .filter(|k| *k != "keepDebug")
+            .filter(|k| *k != "keepDebug" && *k != "ends")
             .collect();
         assert_eq!(keys, table);
         let specs: serde_json::Value = serde_json::from_str(&option_specs()).unwrap();

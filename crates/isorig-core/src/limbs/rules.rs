@@ -3,16 +3,27 @@
 
 use super::joints::Criterion;
 use crate::options::{Method, Options};
+use glam::DVec3;
 
 /// Search range (distance from the tip, in body lengths) and criterion of one joint.
 pub type JointRule = ((f32, f32), Criterion);
 
+/// How the head, hands and feet are told among the extremities.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RoleRule {
+    /// The scored search over readings ([`crate::roles::ranked`]).
+    Search,
+    /// The paper's rule ([`crate::roles::paper_choice`]).
+    Paper,
+    /// As a person marked them ([`crate::roles::given`]), in the working frame.
+    Given(crate::roles::given::Marks),
+}
+
 /// The method's rules for limbs and joints.
 #[derive(Debug, Clone, Copy)]
 pub struct Rules {
-    /// The head, hands and feet by the scored search over readings
-    /// ([`crate::roles::ranked`]); off, by the paper's rule.
-    pub roles_by_search: bool,
+    /// How the head, hands and feet are named.
+    pub roles: RoleRule,
     /// A limb's centreline may follow it past its region, up towards the
     /// armpit or the crotch (see [`super::limb_reach`]).
     pub reach_past_region: bool,
@@ -29,10 +40,17 @@ pub struct Rules {
 }
 
 impl Rules {
-    pub fn of(options: &Options) -> Rules {
+    /// The rules of `options`, on a working frame whose origin lies at
+    /// `origin` in the input's (see [`crate::input::LoadedMesh::origin`]).
+    pub fn of(options: &Options, origin: DVec3) -> Rules {
         let isorig = options.method == Method::Isorig;
+        let roles = match options.ends {
+            Some(ends) => RoleRule::Given(ends.all().map(|p| (p - origin).as_vec3())),
+            None if isorig => RoleRule::Search,
+            None => RoleRule::Paper,
+        };
         Rules {
-            roles_by_search: isorig,
+            roles,
             reach_past_region: isorig,
             head_isolines: options.method == Method::Circularity,
             elbows_by_proportion: isorig,

@@ -14,6 +14,7 @@
 //! which their regions join (the arms leave the trunk nearer the head than
 //! the legs; hair and a hat leave the head nearer still).
 
+pub mod given;
 pub mod score;
 
 #[cfg(test)]

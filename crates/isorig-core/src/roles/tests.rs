@@ -5,6 +5,7 @@
 use crate::error::Error;
 use crate::features::{self, FeatureFields};
 use crate::geodesic::{Geodesic, GeodesicSolver};
+use crate::limbs::rules::RoleRule;
 use crate::mannequin::{self, Pose, PoseName};
 use crate::skeleton::joint_index;
 use crate::volume::mesh_implicit;
@@ -80,7 +81,7 @@ fn assert_roles(mesh: &TriMesh, f: &FeatureFields, tips: &Tips, what: &str) {
 /// The feature fields of the cheapest assignment of roles.
 fn find(mesh: &TriMesh) -> Result<FeatureFields, Error> {
     let geodesic = Geodesic::new(mesh);
-    let found = features::find_roles(&geodesic, GeodesicSolver::Unfolding, true)?;
+    let found = features::find_roles(&geodesic, GeodesicSolver::Unfolding, &RoleRule::Search)?;
     let cheapest = found
         .choices
         .first()
