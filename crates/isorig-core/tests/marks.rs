@@ -1,0 +1,87 @@
+//! The head, hands and feet as a person marks them (`Options::ends`): the
+//! skeleton follows the marks, and marks that cannot be a figure's ends are
+//! refused in words.
+
+mod common;
+
+use common::{errors, extract, j, LIMB};
+use glam::DVec3;
+use isorig_core::mannequin::{Figure, PoseName};
+use isorig_core::{Error, GivenEnds, Options};
+
+const TIPS: [&str; 5] = [
+    "head_top",
+    "hand_tip_l",
+    "hand_tip_r",
+    "toe_tip_l",
+    "toe_tip_r",
+];
+
+/// Marks at the figure's true tips, given hand and foot in the order a
+/// person might click them: right before left.
+fn marks_at(joints: &[glam::Vec3; 22]) -> GivenEnds {
+    let at = |name: &str| joints[j(name)].as_dvec3();
+    GivenEnds {
+        head: at("head_top"),
+        hands: [at("hand_tip_r"), at("hand_tip_l")],
+        feet: [at("toe_tip_l"), at("toe_tip_r")],
+    }
+}
+
+#[test]
+fn marks_name_the_ends_of_a_figure_the_search_misnames() {
+    // A cartoon figure in a long coat (the varied bench's 25th): the search
+    // alone takes its right hand for its head and its head for that hand.
+    let figure = Figure::from_seed(25);
+    let pose = figure
+        .pose(PoseName::A)
+        .expect("the A pose clears the body");
+    let m = figure.build(&pose, 0.02);
+    let options = Options {
+        ends: Some(marks_at(&m.joints)),
+        ..Options::default()
+    };
+    let result = extract(&m.mesh, &options).expect("the marked figure rigs");
+    let errors = errors(&m, &result, &|p| p, 1.0);
+    for tip in TIPS {
+        let e = errors[j(tip)].1;
+        assert!(e < 5.0, "{tip} {e:.1} % of the height from its mark");
+    }
+    let limb: Vec<f32> = errors
+        .iter()
+        .filter(|(name, _)| LIMB.iter().any(|l| name.starts_with(l)))
+        .map(|e| e.1)
+        .collect();
+    let mean = limb.iter().sum::<f32>() / limb.len() as f32;
+    assert!(mean < 5.0, "limb joints {mean:.1} % off on average");
+}
+
+#[test]
+fn marks_on_one_point_or_apart_from_the_mesh_are_refused_in_words() {
+    let figure = Figure::from_seed(25);
+    let pose = figure
+        .pose(PoseName::A)
+        .expect("the A pose clears the body");
+    let m = figure.build(&pose, 0.03);
+    let mut ends = marks_at(&m.joints);
+    ends.hands[1] = ends.hands[0];
+    let options = Options {
+        ends: Some(ends),
+        ..Options::default()
+    };
+    let Err(Error::NotHuman(why)) = extract(&m.mesh, &options) else {
+        panic!("two marks on one hand were taken");
+    };
+    assert!(why.to_string().contains("mark each tip once"), "{why}");
+    let nowhere = Options {
+        ends: Some(GivenEnds {
+            head: DVec3::splat(f64::NAN),
+            ..marks_at(&m.joints)
+        }),
+        ..Options::default()
+    };
+    let Err(Error::BadOption(why)) = extract(&m.mesh, &nowhere) else {
+        panic!("a mark that is not a number was taken");
+    };
+    assert!(why.contains("finite"), "{why}");
+}
