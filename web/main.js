@@ -12,6 +12,7 @@ import * as bake from './lib/bake.js';
 import { withVrmMeta } from './lib/vrm-meta.js';
 import { drawVrmPreview } from './vrm-preview.js';
 import { ClipPanel } from './clips.js';
+import { MarkMode, markable, markingPanel } from './marks.js';
 import {
   ACCEPTED, droppedEntries, extensionOf, meshAndCompanions, readCompanions, readMeshFile,
 } from './loaders.js';
@@ -69,10 +70,12 @@ function hideBusy() {
   $('busy').hidden = true;
 }
 
-function showMessage(text, kind = 'error') {
+/** `mark`: the message offers marking the ends (a refusal of a mesh that can be marked). */
+function showMessage(text, kind = 'error', { mark = false } = {}) {
   $('message-text').textContent = text;
   $('message').className = kind;
   $('message').hidden = false;
+  $('message-mark').hidden = !mark;
 }
 
 function hideMessage() {
@@ -92,6 +95,29 @@ const clips = new ClipPanel({
 app.clips = clips;
 
 $('message-close').addEventListener('click', hideMessage);
+
+// ---- marking the head, hands and feet (marks.js) --------------------------------
+
+const marks = new MarkMode(viewer, {
+  bar: $('marking'), text: $('marking-text'), hint: $('marking-hint'), undo: $('marking-undo'), cancel: $('marking-cancel'),
+});
+app.marks = marks;
+const marking = markingPanel(marks, {
+  app,
+  busy: () => client.busy,
+  rig: (source, how) => rig(source, how),
+  showMessage,
+  hideMessage,
+  // The marks are raycast on the mesh in the bind pose, and a click is a mark, not a joint grabbed.
+  beforeMarking: () => {
+    if ($('edit-joints').checked) {
+      $('edit-joints').checked = false;
+      $('edit-joints').dispatchEvent(new Event('change'));
+    }
+    stopMotion();
+    $('pose-reset').click();
+  },
+});
 $('cancel').addEventListener('click', () => client.cancel());
 
 // ---- parameters -------------------------------------------------------------
@@ -143,11 +169,16 @@ $('params').addEventListener('submit', (event) => {
  *       | { name, type: 'arrays', positions, indices }
  * The previous model stays until the new one is rigged.
  */
-async function rig(source, { keepMesh = false } = {}) {
+async function rig(source, { keepMesh = false, ends } = {}) {
+  marks.cancel();
   hideMessage();
   setState('working');
   showStage(source.type === 'mannequin' ? 'mannequin' : 'load');
   const options = readOptions();
+  // The marks made on this source go with every run of it until cleared.
+  // `ends: null` runs without them (clearing).
+  const marked = ends === undefined ? (source === marks.source ? marks.applied : null) : ends;
+  if (marked) options.ends = marked;
   // Bound too: the preview shows the skinned mesh (canonical bone names).
   const job = { type: source.type, options, bind: 'canonical' };
   if (source.type === 'mannequin') Object.assign(job, { pose: source.pose, cell: 0.02 });
@@ -162,21 +193,26 @@ async function rig(source, { keepMesh = false } = {}) {
   try {
     result = await runJob(job);
   } catch (e) {
+    if (ends) marks.revert();
     if (e.name === 'AbortError') {
       if (!client.busy) {
         hideBusy();
         setState(app.lastResult ? 'ready' : 'error');
       }
-      return;
+      return false;
     }
     hideBusy();
     app.lastError = e.message;
     setState('error');
     document.body.dataset.error = e.message;
-    const what = source.name ? `${source.name}: ` : '';
-    const still = app.lastResult ? ` The previous model (${app.source?.name}) is still shown.` : '';
-    showMessage(`Could not rig ${what}${e.message}.${still}`);
-    return;
+    const what = source.name ? `${source.name}${ends ? ' with the marks' : ''}: ` : '';
+    const kept = source === app.source ? 'skeleton' : `model (${app.source?.name})`;
+    const still = app.lastResult ? ` The previous ${kept} is still shown.` : '';
+    // A mesh refused as not human may be one whose ends the search named wrongly.
+    app.refused = markable(source, e.message, app.source) ? source : null;
+    showMessage(`Could not rig ${what}${e.message}.${still}`, 'error', { mark: Boolean(app.refused) });
+    $('marks-panel').hidden = false;
+    return false;
   }
   hideBusy();
   if (result.mesh) {
@@ -190,6 +226,11 @@ async function rig(source, { keepMesh = false } = {}) {
   app.lastResult = result;
   app.lastError = null;
   app.runs += 1;
+  app.lastOptions = options;
+  app.refused = null;
+  if (ends) marks.keep(source, ends);
+  else if (ends === null || source !== marks.source) marks.clear();
+  marking.show();
   delete document.body.dataset.error;
   viewer.setResult(result, { frame: Boolean(result.mesh) || !keepMesh });
   app.joints = viewer.jointPositions;
@@ -203,6 +244,7 @@ async function rig(source, { keepMesh = false } = {}) {
   }
   showResult(result, source);
   setState('ready');
+  return true;
 }
 
 /** Load the rigged GLB into the view (the pose preview and weight view work on it). */
@@ -645,7 +687,8 @@ $('weight-bone').addEventListener('change', updateWeights);
 
 // A click (not a drag) on a joint chooses it for the weight view.
 let down = null;
-viewer.canvas.addEventListener('pointerdown', (e) => { down = { x: e.clientX, y: e.clientY }; });
+// While marking, a click is a mark (marks.js).
+viewer.canvas.addEventListener('pointerdown', (e) => { down = marks.active ? null : { x: e.clientX, y: e.clientY }; });
 viewer.canvas.addEventListener('pointerup', (e) => {
   if (!down || Math.hypot(e.clientX - down.x, e.clientY - down.y) > 4 || editing()) return;
   const name = viewer.jointAt(e);

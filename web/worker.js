@@ -1,6 +1,6 @@
 // The extraction worker: runs isorig-wasm off the main thread.
 //
-// In:  { id, type: 'mannequin', pose, cell, options }
+// In:  { id, type: 'mannequin', pose, cell, options }   (options: as extract_obj's, `ends` included)
 //      { id, type: 'obj', bytes: ArrayBuffer, files?: { path: Uint8Array }, options }
 //      { id, type: 'arrays', positions: Float32Array, indices: Uint32Array, looks?, options }
 //      (looks: a glTF file's UVs and materials, loaders.js `looksOf`, kept in the GLB)

@@ -41,3 +41,15 @@ export async function validateInPage(page, bytes) {
     return { errors: report.issues.numErrors, warnings: report.issues.numWarnings, messages: report.issues.messages.slice(0, 5) };
   }, bytes.toString('base64'));
 }
+
+/** Where points of the model's frame ([x, y, z]) are on the page now, as the viewer's camera sees them. */
+export function screenOf(page, points) {
+  return page.evaluate((points) => {
+    const { viewer, lib: { THREE } } = window.isorig;
+    const rect = viewer.canvas.getBoundingClientRect();
+    return points.map((p) => {
+      const v = new THREE.Vector3(...p).project(viewer.camera);
+      return { x: rect.left + ((v.x + 1) / 2) * rect.width, y: rect.top + ((1 - v.y) / 2) * rect.height };
+    });
+  }, points);
+}

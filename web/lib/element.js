@@ -7,7 +7,9 @@
 // procedural mannequin), pose (the mannequin's pose, default a), method
 // (isorig | paper | circularity | perimeter), xray (boolean: skeleton seen
 // through the surface), view (surface | distance: coloured by geodesic distance
-// from the head). Property `.result`: the last result (as extractSkeleton's),
+// from the head), ends (the head top, hand tips and toe tips marked for a figure
+// whose ends come out wrong, as the CLI's --ends: "x,y,z;x,y,z;x,y,z;x,y,z;x,y,z"
+// in the file's frame). Property `.result`: the last result (as extractSkeleton's),
 // or null. Events (bubbling, composed): isorig-progress (detail: stage name),
 // isorig-skeleton (detail: the result), isorig-error (detail: message).
 //
@@ -20,6 +22,7 @@ import { WorkerClient } from './worker-client.js';
 import { toPublicResult } from './pack.js';
 import { STAGES, progressOfRun } from './stages.js';
 import { ACCEPTED, extensionOf, readMeshFile } from '../loaders.js';
+import { parseEnds } from './ends.js';
 
 const STYLE = `
 :host {
@@ -48,7 +51,7 @@ const STYLE = `
 const METHODS = ['isorig', 'paper', 'circularity', 'perimeter'];
 
 export class IsorigViewer extends HTMLElement {
-  static observedAttributes = ['src', 'pose', 'method', 'xray', 'view'];
+  static observedAttributes = ['src', 'pose', 'method', 'xray', 'view', 'ends'];
 
   #viewport;
   #status;
@@ -176,6 +179,8 @@ export class IsorigViewer extends HTMLElement {
         throw new Error(`unknown method '${method}' (one of ${METHODS.join(', ')})`);
       }
       const options = { keepDebug: true, ...(method ? { method } : {}) };
+      const ends = this.getAttribute('ends');
+      if (ends) options.ends = parseEnds(ends);
       let job;
       if (!src) {
         this.#progress('mannequin');

@@ -6,6 +6,7 @@
 //   const { joints } = await extractSkeleton(await file.arrayBuffer(), { onProgress: console.log });
 import { WorkerClient, abortError, workerStats } from './worker-client.js';
 import { toPublicResult } from './pack.js';
+import { endsOption } from './ends.js';
 
 export { workerStats, WorkerClient };
 export { STAGES, STAGE_WORDS } from './stages.js';
@@ -33,7 +34,10 @@ let shared = null;
  * options: `method` ('isorig' | 'paper' | 'circularity' | 'perimeter'), `solver`
  *   ('unfolding' | 'dijkstra'), `levels`, `window`, `angleThresholdDeg`,
  *   `surface` ('auto' | 'proxy': always the solid rebuilt from voxels),
- *   `keepDebug` (default false here: true adds `result.debug`).
+ *   `keepDebug` (default false here: true adds `result.debug`), `ends` (the head
+ *   top, one hand tip, the other, one toe tip, the other, marked by a person for a
+ *   figure whose ends come out wrong: five `[x, y, z]` in the input's frame, 15
+ *   numbers, a Float32Array or `'x,y,z;x,y,z;…'`; each snaps to the nearest tip).
  * onProgress(stage): called with 'load', 'surface', 'geodesic', 'isolines', 'joints'.
  * signal: an AbortSignal; aborting terminates the worker and rejects with its
  *   reason (an AbortError DOMException by default).
@@ -50,6 +54,7 @@ export async function extractSkeleton(input, { options = {}, onProgress, signal 
   const job = await toJob(input, signal);
   if (signal?.aborted) throw abortError(signal);
   job.options = { keepDebug: false, ...options };
+  if (options.ends !== undefined) job.options.ends = endsOption(options.ends);
   shared ??= new WorkerClient();
   const packed = await shared.run(job, { onProgress, signal });
   return toPublicResult(packed);
