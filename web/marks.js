@@ -8,7 +8,8 @@ import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
 import { MARKS, formatEnds } from './lib/ends.js';
 import { trianglesOf } from './loaders.js';
 
-const COLOURS = { head: 0xffd400, hand: 0xff8c42, foot: 0x5ad19a };
+/** One colour for the marks, none of the overlays' (feature points yellow, red, blue; joints green, amber, red). */
+const MARK_COLOUR = 0xff4fd8;
 /** A press that moves further than this (pixels) is a drag (orbiting), not a click. */
 const CLICK_SLOP = 4;
 
@@ -26,9 +27,7 @@ export class MarkMode {
     this.group.name = 'marks';
     viewer.scene.add(this.group);
     this.geometry = new THREE.SphereGeometry(1, 16, 12);
-    this.materials = Object.fromEntries(Object.entries(COLOURS).map(([role, color]) => [
-      role, new THREE.MeshBasicMaterial({ color, depthTest: false }),
-    ]));
+    this.material = new THREE.MeshBasicMaterial({ color: MARK_COLOUR, depthTest: false });
     let down = null;
     viewer.canvas.addEventListener('pointerdown', (e) => { down = e.button === 0 ? { x: e.clientX, y: e.clientY } : null; });
     viewer.canvas.addEventListener('pointerup', (e) => {
@@ -141,10 +140,10 @@ export class MarkMode {
     this.group.clear();
     const points = this.active || this.pending.length ? this.pending : (this.applied ?? []);
     const mesh = this.alone ?? this.viewer.mesh;
-    const radius = 0.018 * (mesh?.geometry.boundingSphere?.radius ?? 1);
+    const radius = 0.02 * (mesh?.geometry.boundingSphere?.radius ?? 1);
     points.forEach((p, i) => {
       const { role } = MARKS[i];
-      const marker = new THREE.Mesh(this.geometry, this.materials[role]);
+      const marker = new THREE.Mesh(this.geometry, this.material);
       marker.position.fromArray(p);
       marker.scale.setScalar(radius);
       marker.renderOrder = 6;

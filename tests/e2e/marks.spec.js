@@ -7,6 +7,7 @@ import { readFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
 import { openApp, screenOf } from './page.js';
 import { initSync, joint_names, mannequin } from '../../web/pkg/isorig_wasm.js';
+import { meshToObj } from '../../web/obj.js';
 
 const RESULTS = new URL('./results/', import.meta.url);
 const shot = (name) => new URL(name, RESULTS).pathname;
@@ -169,35 +170,69 @@ test('five marks re-run the extraction; Undo, Esc and a drag change nothing; a b
   expect(errors).toEqual([]);
 });
 
-test('a refused mesh can be drawn and marked; Esc brings the previous model back', async ({ page }) => {
+/**
+ * The demo mannequin holding a sword (a thin box, 0.7 m, through the right
+ * hand) as OBJ text: the core refuses it plain ("more than five extremities
+ * of similar size") and rigs it from the marked ends.
+ */
+function swordObj() {
+  const m = mannequin('a', 0.02);
+  const mid = truth.hand_tip_r.map((x, k) => (x + truth.wrist_r[k]) / 2);
+  const r = 0.015;
+  const box = [];
+  for (const y of [mid[1] + 0.1, mid[1] - 0.7]) {
+    for (const [a, b] of [[-1, -1], [1, -1], [1, 1], [-1, 1]]) box.push(mid[0] + a * r, y, mid[2] + b * r);
+  }
+  const quads = [[0, 1, 2, 3], [7, 6, 5, 4], [0, 4, 5, 1], [1, 5, 6, 2], [2, 6, 7, 3], [3, 7, 4, 0]];
+  const n = m.positions.length / 3;
+  const positions = Float32Array.from([...m.positions, ...box]);
+  const indices = Uint32Array.from([...m.indices, ...quads.flatMap(([a, b, c, d]) => [a, b, c, a, c, d].map((i) => i + n))]);
+  return Buffer.from(meshToObj(positions, indices));
+}
+
+test('a refused mesh is drawn alone to be marked: Esc brings the previous model back, five marks rig it', async ({ page }) => {
   const errors = await openApp(page, { consoleErrors: true });
   const before = await state(page);
-  const cube = 'v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n'
-    + 'f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 3 4 8\nf 3 8 7\nf 2 3 7\nf 2 7 6\nf 1 5 8\nf 1 8 4\n';
-  await page.locator('#file').setInputFiles({ name: 'cube.obj', mimeType: 'text/plain', buffer: Buffer.from(cube) });
+  await page.locator('#file').setInputFiles({ name: 'sword.obj', mimeType: 'text/plain', buffer: swordObj() });
   const message = page.locator('#message');
-  await expect(message).toContainText('does not look like a human');
+  await expect(message).toContainText('more than five extremities');
+  await expect(message).toContainText('previous model');
   await expect(page.locator('#message-mark')).toBeVisible();
-  await page.locator('#message-mark').click();
-  await expect(page.locator('body')).toHaveAttribute('data-marking', 'on');
-  await expect(message).toBeHidden();
-  const drawn = await page.evaluate(() => {
+
+  const drawn = () => page.evaluate(() => {
     const { viewer } = window.isorig;
     const alone = viewer.scene.getObjectByName('mesh to mark');
     return { alone: Boolean(alone?.visible), model: viewer.model.visible, overlays: viewer.overlays.visible };
   });
-  expect(drawn).toEqual({ alone: true, model: false, overlays: false });
-  await clickAt(page, [0.5, 0.5, 1]);
+  await page.locator('#message-mark').click();
+  await expect(page.locator('body')).toHaveAttribute('data-marking', 'on');
+  await expect(message).toBeHidden();
+  expect(await drawn()).toEqual({ alone: true, model: false, overlays: false });
+  await clickAt(page, TIPS[0][1]);
   expect((await state(page)).pending).toBe(1);
-  await page.screenshot({ path: shot('marks-refused.png') });
   await page.keyboard.press('Escape');
-  await expect(message).toContainText('does not look like a human');
+  await expect(message).toContainText('more than five extremities');
   await expect(message).toContainText('previous model');
-  const after = await page.evaluate(() => {
-    const { viewer } = window.isorig;
-    return { alone: Boolean(viewer.scene.getObjectByName('mesh to mark')), model: viewer.model.visible, overlays: viewer.overlays.visible };
-  });
-  expect(after).toEqual({ alone: false, model: true, overlays: true });
+  expect(await drawn()).toEqual({ alone: false, model: true, overlays: true });
   expect((await state(page)).joints).toEqual(before.joints);
+
+  // Marked, it rigs: a hand's mark near its tip, off the sword's hilt.
+  await page.locator('#message-mark').click();
+  const tips = [TIPS[0], ['hand_tip_r', inward('hand_tip_r', 'wrist_r', 0.1)], ...TIPS.slice(2)];
+  for (const [i, [, point]] of tips.entries()) {
+    if (i === 4) await page.screenshot({ path: shot('marks-refused.png') });
+    await clickAt(page, point);
+  }
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  await expect(page.locator('#model-name')).toHaveText('sword.obj');
+  await expect(page.locator('body')).toHaveAttribute('data-marks', 'on');
+  expect(await drawn()).toEqual({ alone: false, model: true, overlays: true });
+  const now = await state(page);
+  expect(now.runs).toBe(before.runs + 1);
+  for (const name of ['head_top', 'hand_tip_l', 'hand_tip_r', 'toe_tip_l', 'toe_tip_r']) {
+    expect(distance(now.ends[name], truth[name]) / height, name).toBeLessThan(0.05);
+  }
+  await expect(page.locator('#export-glb')).toBeEnabled();
+  await page.screenshot({ path: shot('marks-refused-rigged.png') });
   expect(errors).toEqual([]);
 });
