@@ -6,6 +6,7 @@
 import { readFileSync, mkdirSync } from 'node:fs';
 import { test, expect } from '@playwright/test';
 import { openApp, screenOf } from './page.js';
+import { formatEnds } from '../../web/lib/ends.js';
 import { initSync, joint_names, mannequin } from '../../web/pkg/isorig_wasm.js';
 import { meshToObj } from '../../web/obj.js';
 
@@ -153,6 +154,16 @@ test('five marks re-run the extraction; Undo, Esc and a drag change nothing; a b
   expect(offset.seen).toBeGreaterThan(15);
   expect(offset.worst).toBeLessThan(1e-4);
 
+  // The doubt banner offers the same (shown here by hand: the mannequin is not doubtful).
+  await page.evaluate(() => { document.getElementById('doubt').hidden = false; });
+  await page.locator('#doubt-mark').click();
+  await expect(page.locator('body')).toHaveAttribute('data-marking', 'on');
+  await expect(page.locator('#doubt')).toBeHidden();
+  await page.locator('#marking-cancel').click();
+  await expect(page.locator('#marking')).toBeHidden();
+  await page.evaluate(() => { document.getElementById('doubt').hidden = true; });
+  expect((await state(page)).runs).toBe(first.runs + 1);
+
   // A re-run with changed parameters keeps the marks; Clear marks runs without them.
   await page.locator('#params input[name="levels"]').fill('120');
   await page.locator('#run').click();
@@ -234,5 +245,38 @@ test('a refused mesh is drawn alone to be marked: Esc brings the previous model 
   }
   await expect(page.locator('#export-glb')).toBeEnabled();
   await page.screenshot({ path: shot('marks-refused-rigged.png') });
+  expect(errors).toEqual([]);
+});
+
+test('the library and the element take the marks: extractSkeleton options.ends, <isorig-viewer ends>', async ({ page }) => {
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto('/embed.html');
+  const small = page.locator('#small');
+  await expect(small).toHaveAttribute('data-state', 'ready');
+  const tips = TIPS.map(([name]) => truth[name]);
+  const m = mannequin('a', 0.02);
+  const out = await page.evaluate(async ({ positions, indices, flat }) => {
+    const { extractSkeleton } = await import('./lib/isorig.js');
+    const mesh = { positions: new Float32Array(positions), indices: new Uint32Array(indices) };
+    const marked = await extractSkeleton(mesh, { options: { ends: new Float32Array(flat) } });
+    const together = await extractSkeleton(mesh, { options: { ends: Array(5).fill(flat.slice(6, 9)) } })
+      .then(() => null, (e) => e.message);
+    const bad = await extractSkeleton(mesh, { options: { ends: '1,2,3' } }).then(() => null, (e) => e.message);
+    return { joints: marked.joints, together, bad };
+  }, { positions: Array.from(m.positions), indices: Array.from(m.indices), flat: tips.flat() });
+  const at = (joints, name) => joints.find((j) => j.name === name).position;
+  for (const [name] of TIPS) expect(distance(at(out.joints, name), truth[name]) / height, name).toBeLessThan(0.05);
+  expect(out.together).toMatch(/fall on the same point of it: mark each tip once/);
+  expect(out.bad).toMatch(/are not five points/);
+
+  // The element: bad text is an error in words; the marks rig the mannequin.
+  await page.evaluate(() => document.getElementById('small').setAttribute('ends', '1,2,3'));
+  await expect(small).toHaveAttribute('data-state', 'error');
+  await expect(small.locator('.status')).toContainText('are not five points');
+  await page.evaluate((ends) => document.getElementById('small').setAttribute('ends', ends), formatEnds(tips));
+  await expect(small).toHaveAttribute('data-state', 'ready');
+  const joints = await page.evaluate(() => document.getElementById('small').result.joints);
+  for (const [name] of TIPS) expect(distance(at(joints, name), truth[name]) / height, name).toBeLessThan(0.05);
   expect(errors).toEqual([]);
 });
