@@ -105,7 +105,7 @@ app.marks = marks;
 const marking = markingPanel(marks, {
   app,
   busy: () => client.busy,
-  rig: (source, how) => rig(source, how),
+  rig,
   showMessage,
   hideMessage,
   // The marks are raycast on the mesh in the bind pose, and a click is a mark, not a joint grabbed.
@@ -205,7 +205,7 @@ async function rig(source, { keepMesh = false, ends } = {}) {
     app.lastError = e.message;
     setState('error');
     document.body.dataset.error = e.message;
-    const what = source.name ? `${source.name}${ends ? ' with the marks' : ''}: ` : '';
+    const what = source.name ? `${source.name}${marked ? ' with the marks' : ''}: ` : '';
     const kept = source === app.source ? 'skeleton' : `model (${app.source?.name})`;
     const still = app.lastResult ? ` The previous ${kept} is still shown.` : '';
     // A mesh refused as not human may be one whose ends the search named wrongly.

@@ -53,6 +53,7 @@ export class MarkMode {
     this.callbacks = { onDone, onCancel };
     this.active = true;
     this.pending = [];
+    this.ui.hint.textContent = '';
     document.body.dataset.marking = 'on';
     this.ui.bar.hidden = false;
     this.update();
