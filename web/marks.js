@@ -197,9 +197,21 @@ export function markable(source, message, shown) {
   return source === shown || source.type === 'arrays' || source.type === 'obj';
 }
 
+/**
+ * The largest refused OBJ read a second time, by three.js, to be drawn for
+ * marking: its OBJLoader took 4.4 s and 190 MB for a 34 MB file (318k
+ * vertices, Node 20, 2026-12-20), growing with the file, so a file at the
+ * core's 512 MB limit would take a minute and some 3 GB.
+ */
+const MAX_OBJ_TO_DRAW = 64 * 1024 * 1024;
+
 /** A refused file's mesh, to draw and mark: its arrays, or its OBJ text read by three.js. */
 function meshToMark(source) {
   if (source.type === 'arrays') return { positions: source.positions, indices: source.indices };
+  if (source.bytes.byteLength > MAX_OBJ_TO_DRAW) {
+    const mb = (n) => `${Math.round(n / 1024 / 1024)} MB`;
+    throw new Error(`the OBJ is too large to be read a second time for drawing (${mb(source.bytes.byteLength)}; up to ${mb(MAX_OBJ_TO_DRAW)}): give the ends with the command line's --ends`);
+  }
   const mesh = trianglesOf(new OBJLoader().parse(new TextDecoder().decode(source.bytes)));
   if (mesh.indices.length === 0) throw new Error('three.js finds no triangles in it');
   return mesh;
