@@ -72,6 +72,9 @@ pub struct Assembled {
     /// The name of each of `BodyParts::limbs`: `arm_l`, `arm_r`, `leg_l` or `leg_r`.
     pub limb_names: [&'static str; 4],
     pub warnings: Vec<String>,
+    /// The head's girth: the largest perimeter of the trunk's sections above
+    /// the neck; NaN where there are none.
+    pub head_girth: f32,
 }
 
 /// Point on a centreline at `level`, interpolated between sections.
@@ -252,7 +255,19 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         features,
         limb_names,
         warnings,
+        head_girth: head_girth(&line),
     })
+}
+
+/// The largest perimeter of the trunk's sections above the neck's level.
+fn head_girth(line: &TrunkLine) -> f32 {
+    let neck_level = proportion::NECK_OF_ARMPIT * line.armpit;
+    line.torso
+        .sections
+        .iter()
+        .filter(|s| s.level <= neck_level && s.perimeter.is_finite())
+        .map(|s| s.perimeter)
+        .fold(f32::NAN, f32::max)
 }
 
 /// The torso's centreline, read at levels of the head's distance field

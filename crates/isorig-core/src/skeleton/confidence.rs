@@ -7,7 +7,7 @@
 //! continues its forearm, a foot turns off its shin), the trunk's shape (the
 //! shoulders not turned far against the hips, above the hips along the
 //! trunk, the head on the trunk's line, the trunk neither far shorter nor far
-//! longer than a leg). Each has a range that right skeletons and the
+//! longer than a leg, the head thicker than any limb). Each has a range that right skeletons and the
 //! artists' rigs of the bench lie in, chibi, cartoon and robot figures
 //! included (see [`CUES`]); inside it the cue raises no doubt. Past it by
 //! `x`, on the cue's scale (a share for a difference, a half turn for an
@@ -77,6 +77,10 @@ pub const TRUNK_PROPORTION: f32 = 0.91;
 /// their limbs' joints, placed along each limb's own chain, stay near.
 const HEAD_SHARE: (f32, f32) = (0.10, 0.22);
 
+/// The head's girth over the thickest limb's (see [`Cue::HeadGirth`]): at
+/// least 1.23 on the bench's right skeletons, every character and pose.
+const HEAD_GIRTH_LOW: f32 = 1.1;
+
 /// How far past [`HEAD_SHARE`] halves the trunk joints' confidence.
 const HEAD_SHARE_TOLERANCE: f32 = 0.05;
 
@@ -115,6 +119,8 @@ pub struct Evidence {
     /// The girth of each limb, `arm_l`, `arm_r`, `leg_l`, `leg_r`: the median
     /// perimeter of its centreline's sections; NaN where there are none.
     pub girths: [f32; 4],
+    /// The head's girth (see [`Assembled::head_girth`]).
+    pub head_girth: f32,
 }
 
 impl Evidence {
@@ -124,6 +130,7 @@ impl Evidence {
             joints,
             by_proportion: [false; 22],
             girths: [f32::NAN; 4],
+            head_girth: f32::NAN,
         }
     }
 
@@ -131,6 +138,7 @@ impl Evidence {
     /// [`Assembled::limb_names`]).
     pub fn of(assembled: &Assembled, limbs: &[Limb]) -> Evidence {
         let mut evidence = Evidence::of_joints(assembled.joints);
+        evidence.head_girth = assembled.head_girth;
         for (limb, name) in limbs.iter().zip(assembled.limb_names) {
             let Some(k) = LIMBS.iter().position(|n| *n == name) else {
                 continue;
@@ -224,6 +232,10 @@ pub enum Cue {
     HeadOffTrunk,
     /// The trunk's length (pelvis to neck through the spine and chest) over a leg's.
     TrunkToLeg,
+    /// The head's girth over the thickest limb's (the median perimeter of
+    /// each): a head is thicker than an arm or a leg, a hand or a foot
+    /// taken for it is not.
+    HeadGirth,
 }
 
 /// How a cue's distance past its range is measured.
@@ -258,7 +270,7 @@ const fn range(cue: Cue, low: f32, high: f32, scale: Scale) -> Range {
 /// among them) and the mannequin benches (80 figures in 20 poses, 80 in
 /// random poses); "rigs": the artists' rigs of the bench, whose two sides
 /// are alike.
-const CUES: [Range; 14] = {
+const CUES: [Range; 15] = {
     use Cue::*;
     use Scale::*;
     [
@@ -290,6 +302,10 @@ const CUES: [Range; 14] = {
         // Rigs 0.48-1.86 (the chibis' trunks are nearly twice their legs),
         // right skeletons 0.43-0.94.
         range(TrunkToLeg, 0.4, 1.9, Ratio),
+        // Right skeletons 1.23 (the soldier, its armour thickening its
+        // limbs) to 10.1 (the chibi mage); on wrong ones down to 0 (a foot
+        // taken for the head).
+        range(HeadGirth, HEAD_GIRTH_LOW, f32::INFINITY, Ratio),
     ]
 };
 
@@ -439,6 +455,13 @@ fn measure(cue: Cue, e: &Evidence) -> Option<f32> {
         Cue::TrunkToLeg => {
             let trunk = path_length(&e.joints, &["pelvis", "spine", "chest", "neck"]);
             2.0 * trunk / (leg(Side::Left) + leg(Side::Right))
+        }
+        Cue::HeadGirth => {
+            let thickest = e.girths.iter().copied().fold(f32::NAN, f32::max);
+            if !(e.head_girth.is_finite() && thickest > 0.0) {
+                return None;
+            }
+            e.head_girth / thickest
         }
     })
 }
@@ -591,6 +614,9 @@ impl Doubt {
             }
             Cue::HeadOffTrunk => format!("the head leans {v:.0}° off the trunk's line"),
             Cue::TrunkToLeg => format!("the trunk is {share:.0} % as long as a leg"),
+            Cue::HeadGirth => format!(
+                "the head is {share:.0} % as thick as the thickest limb (a head is thicker)"
+            ),
         }
     }
 
@@ -605,6 +631,7 @@ impl Doubt {
             Cue::Twist | Cue::RootsOffTrunk => vec![Part::Roots],
             Cue::HeadOffTrunk => vec![Part::Head],
             Cue::TrunkToLeg => vec![Part::Trunk],
+            Cue::HeadGirth => vec![Part::Head],
         }
     }
 }

@@ -188,6 +188,26 @@ fn arms_of_unlike_girth_are_doubted() {
 }
 
 #[test]
+fn a_head_thinner_than_a_limb_is_doubted() {
+    let mut evidence = Evidence::of_joints(exact(PoseName::T));
+    // An adult's: arms 0.25 m round at the middle of their sections, legs
+    // 0.37 (thigh to ankle), the head 0.57 (the bench's adults: 1.23-3.5
+    // times the thickest limb).
+    evidence.girths = [0.25, 0.26, 0.36, 0.37];
+    evidence.head_girth = 0.57;
+    assert_eq!(assess(&evidence).confidence.skeleton, 1.0);
+    // A foot taken for the head: a chibi knight seated, upside down, gave 0.35.
+    evidence.head_girth = 0.13;
+    let a = assess(&evidence);
+    assert!(a.confidence.skeleton < 0.01, "{a:?}");
+    let warning = a.warning().unwrap();
+    assert!(
+        warning.contains("the head is 35 % as thick as the thickest limb"),
+        "{warning}"
+    );
+}
+
+#[test]
 fn a_joint_placed_by_proportion_alone_is_doubted_in_a_sound_skeleton() {
     let mut evidence = Evidence::of_joints(exact(PoseName::Bent));
     let elbow = joint_index("elbow_l").unwrap();
