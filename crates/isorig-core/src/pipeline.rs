@@ -17,10 +17,11 @@ use crate::features::{self, FeatureFields};
 use crate::geodesic::Geodesic;
 use crate::input::LoadedMesh;
 use crate::limbs::cut_ends::end_cut_limbs;
-use crate::limbs::rules::Rules;
+use crate::limbs::rules::{RoleRule, Rules};
 use crate::limbs::{self, Limb};
 use crate::skeleton::confidence::{self, Assessment, Evidence};
 use crate::skeleton::{self, Skeleton};
+use crate::surfaces::search::PLAUSIBLE;
 use crate::surfaces::{self, Outcome, Search, SurfaceKind, WorkingSurface};
 use crate::{Input, TriMesh};
 use std::collections::BTreeMap;
@@ -269,12 +270,19 @@ fn rig_surface(
         )
     };
     // A hand resting on the body closes a loop through it: cut the loop
-    // open where the head's paths round it meet, and look again.
-    let loops = match result {
-        Err(Error::NotHuman(_)) => {
-            loops_counted.unwrap_or_else(|| loops_through(&surface, &bridges))
-        }
-        _ => 0,
+    // open where the head's paths round it meet, and look again. The search
+    // sees it as a figure short of a limb; marked ends trace one anyway,
+    // through the hip, and it comes out implausible.
+    let marked = matches!(rules.roles, RoleRule::Given(_));
+    let worth_cutting = match &result {
+        Err(Error::NotHuman(_)) => true,
+        Ok(figure) => marked && figure.cost >= PLAUSIBLE,
+        Err(_) => false,
+    };
+    let loops = if worth_cutting {
+        loops_counted.unwrap_or_else(|| loops_through(&surface, &bridges))
+    } else {
+        0
     };
     if loops > 0 {
         let cut = cut_at_contacts(&surface, &geodesic);
@@ -293,7 +301,12 @@ fn rig_surface(
                 &mut |stage| stages.lap(stage),
                 &mut |_| {},
             );
-            if again.is_ok() {
+            let better = match (&again, &result) {
+                (Ok(cut_open), Ok(whole)) => cut_open.cost < whole.cost,
+                (Ok(_), Err(_)) => true,
+                (Err(_), _) => false,
+            };
+            if better {
                 surface = cut.mesh;
                 note.push_str(&cut.note);
                 result = again;

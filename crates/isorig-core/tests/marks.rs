@@ -6,7 +6,7 @@ mod common;
 
 use common::{errors, extract, j, LIMB};
 use glam::DVec3;
-use isorig_core::mannequin::{Figure, PoseName};
+use isorig_core::mannequin::{Figure, Pose, PoseName};
 use isorig_core::{Error, GivenEnds, Options};
 
 const TIPS: [&str; 5] = [
@@ -84,4 +84,28 @@ fn marks_on_one_point_or_apart_from_the_mesh_are_refused_in_words() {
         panic!("a mark that is not a number was taken");
     };
     assert!(why.contains("finite"), "{why}");
+}
+
+#[test]
+fn marks_on_hands_resting_on_the_hips_find_the_wrists() {
+    // Both hands on the hips close two loops through the body; the search
+    // cuts them open when the figure shows too few limbs, and the marks must
+    // not keep it from doing so. The fingers are sunk in the hips: a person
+    // clicks the hand where it shows, by the wrist.
+    let m = common::build(&Pose::hands_on_hips(true), 0.02, false);
+    let at = |name: &str| m.joints[j(name)].as_dvec3();
+    let options = Options {
+        ends: Some(GivenEnds {
+            head: at("head_top"),
+            hands: [at("wrist_l"), at("wrist_r")],
+            feet: [at("toe_tip_l"), at("toe_tip_r")],
+        }),
+        ..Options::default()
+    };
+    let result = extract(&m.mesh, &options).expect("the marked figure rigs");
+    let errors = errors(&m, &result, &|p| p, 1.0);
+    for joint in ["wrist_l", "wrist_r", "elbow_l", "elbow_r"] {
+        let e = errors[j(joint)].1;
+        assert!(e < 5.0, "{joint} {e:.1} % of the height off");
+    }
 }

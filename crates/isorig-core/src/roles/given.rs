@@ -10,9 +10,9 @@ use crate::error::{Error, Refusal};
 use crate::geodesic::{Geodesic, GeodesicSolver};
 use glam::Vec3;
 
-/// How far over the surface from a mark its tip is looked for, as a share
-/// of the body's length (head mark to foot marks): a click on a palm or the
-/// middle of a foot reaches the finger or toe tip, about a tenth of the
+/// How far from a mark its tip is looked for, as a share of the body's
+/// length (head mark to foot marks, over the surface): a click on a palm or
+/// the middle of a foot reaches the finger or toe tip, about a tenth of the
 /// height away on a chibi's stub foot.
 const TIP_REACH: f32 = 0.1;
 
@@ -36,35 +36,38 @@ pub fn given(
         return Err(Error::NotHuman(Refusal::TooFewVertices(n)));
     }
     let nearest = marks.map(|m| nearest_vertex(geodesic, m));
-    let from_mark: Vec<Vec<f32>> = nearest
-        .iter()
-        .map(|&v| geodesic.distances(&[v], GeodesicSolver::Dijkstra))
-        .collect();
-    for (i, field) in from_mark.iter().enumerate() {
-        if nearest.iter().any(|&v| !field[v as usize].is_finite()) {
-            return Err(Error::NotHuman(Refusal::MarksApart));
-        }
-        if (0..5).any(|j| j != i && nearest[j] == nearest[i]) {
-            return Err(Error::NotHuman(Refusal::MarksTogether));
+    if (0..5).any(|i| (0..i).any(|j| nearest[i] == nearest[j])) {
+        return Err(Error::NotHuman(Refusal::MarksTogether));
+    }
+    let from_head = geodesic.distances(&[nearest[0]], GeodesicSolver::Dijkstra);
+    if nearest.iter().any(|&v| !from_head[v as usize].is_finite()) {
+        return Err(Error::NotHuman(Refusal::MarksApart));
+    }
+    let length = 0.5 * (from_head[nearest[3] as usize] + from_head[nearest[4] as usize]);
+    // Each mark goes to the nearest end of the surface within reach of it in
+    // space, nearest pairs first, one end a mark; bumps are not ends. In
+    // space, not over the surface: where a hand resting on a hip was cut
+    // free, its mark lies on the hand left on the hip and its forearm's end
+    // lies just beside it, but far round over the body.
+    let peaks = crate::features::ranked_peaks(geodesic).unwrap_or_default();
+    let mut pairs: Vec<(f32, usize, u32)> = Vec::new();
+    for (i, mark) in marks.iter().enumerate() {
+        for &(peak, persistence) in &peaks {
+            let apart = geodesic.position(peak).distance(*mark);
+            if persistence >= BUMP * length && apart <= TIP_REACH * length {
+                pairs.push((apart, i, peak));
+            }
         }
     }
-    let length = 0.5 * (from_mark[0][nearest[3] as usize] + from_mark[0][nearest[4] as usize]);
-    let reach = TIP_REACH * length;
-    // Each mark goes to the nearest of the surface's ends within reach of it
-    // and nearer to it than to any other mark (a hand over the head keeps its
-    // own tip); bumps of the surface are not ends.
-    let peaks = crate::features::ranked_peaks(geodesic).unwrap_or_default();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut tip: [Option<u32>; 5] = [None; 5];
+    for (_, i, peak) in pairs {
+        if tip[i].is_none() && !tip.contains(&Some(peak)) {
+            tip[i] = Some(peak);
+        }
+    }
     let tips: Vec<(u32, f32)> = (0..5)
-        .map(|i| {
-            let d = |v: u32| from_mark[i][v as usize];
-            let own = |v: u32| (0..5).all(|j| d(v) <= from_mark[j][v as usize]);
-            let tip = peaks
-                .iter()
-                .filter(|p| p.1 >= BUMP * length && d(p.0) <= reach && own(p.0))
-                .min_by(|a, b| d(a.0).total_cmp(&d(b.0)))
-                .map_or(nearest[i], |p| p.0);
-            (tip, f32::INFINITY)
-        })
+        .map(|i| (tip[i].unwrap_or(nearest[i]), f32::INFINITY))
         .collect();
     if (0..5).any(|i| (0..i).any(|j| tips[i].0 == tips[j].0)) {
         return Err(Error::NotHuman(Refusal::MarksTogether));

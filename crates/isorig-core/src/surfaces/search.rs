@@ -12,7 +12,7 @@ use std::collections::VecDeque;
 
 /// A figure scoring under this ends the search (a skeleton's confidence,
 /// 2^-doubts, is over one half there: not doubtful).
-const PLAUSIBLE: f32 = 1.0;
+pub const PLAUSIBLE: f32 = 1.0;
 
 /// How far out of proportion (see [`crate::skeleton::disproportion`]) counts
 /// as one tolerance of doubt.
