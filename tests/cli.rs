@@ -928,6 +928,71 @@ fn eval_counts_a_failed_pose_as_misses() {
     assert!(cube["errors"]["elbow_l"].is_null());
 }
 
+/// A bench of one pose the search named wrongly when this was written: the
+/// varied figure 25 (a cartoon figure in a long coat, its right hand taken
+/// for its head), with its exact joints as ground truth.
+fn misnamed_bench(s: &Scratch) -> PathBuf {
+    use isorig_core::mannequin::Figure;
+    use isorig_core::skeleton::JOINT_NAMES;
+    let figure = Figure::from_seed(25);
+    let pose = figure
+        .pose(PoseName::A)
+        .expect("the A pose clears the body");
+    let m = figure.build(&pose, 0.02);
+    s.file("bench/coat/a.obj", m.mesh.to_obj().as_bytes());
+    let canonical: serde_json::Map<String, serde_json::Value> = JOINT_NAMES
+        .iter()
+        .zip(&m.joints)
+        .map(|(name, p)| (name.to_string(), serde_json::json!({ "pos": p.to_array() })))
+        .collect();
+    let truth = serde_json::json!({
+        "model": "coat", "pose": "a", "height": m.height,
+        "has_ground_truth": true, "canonical": canonical,
+    });
+    s.file("bench/coat/a.json", truth.to_string().as_bytes());
+    s.dir.join("bench")
+}
+
+#[test]
+fn eval_with_the_ends_from_the_truth_scores_placement_alone() {
+    let s = Scratch::new("evalends");
+    let bench = misnamed_bench(&s);
+    let head_error = |marked: bool| {
+        let mut args = vec![
+            "eval".as_ref(),
+            bench.as_os_str(),
+            "--methods=isorig".as_ref(),
+            "--json".as_ref(),
+            "-q".as_ref(),
+        ];
+        if marked {
+            args.push("--ends-from-truth".as_ref());
+        }
+        let out = isorig(&args, None);
+        assert!(out.status.success(), "stderr: {}", stderr_of(&out));
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(report["options"]["ends_from_truth"], marked);
+        let pose = &report["poses_detail"][0];
+        pose["errors"]["head_top"].as_f64().unwrap()
+    };
+    // Whatever the search makes of it, the marks put the head where it is.
+    head_error(false);
+    let marked = head_error(true);
+    assert!(marked < 5.0, "the marked head top is {marked:.1} % off");
+    let out = isorig(
+        &[
+            "eval".as_ref(),
+            bench.as_os_str(),
+            "--methods=isorig".as_ref(),
+            "--ends-from-truth".as_ref(),
+            "-q".as_ref(),
+        ],
+        None,
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("Ends marked from the ground truth"), "{text}");
+}
+
 #[test]
 fn eval_without_a_folder_says_to_give_one() {
     // The default ../shared/bench does not exist beside a fresh temp folder.

@@ -6,7 +6,7 @@ mod common;
 
 use common::{errors, extract, j, LIMB};
 use glam::DVec3;
-use isorig_core::mannequin::{Figure, Pose, PoseName};
+use isorig_core::mannequin::{Figure, Mannequin, Pose, PoseName};
 use isorig_core::{Error, GivenEnds, Options};
 
 const TIPS: [&str; 5] = [
