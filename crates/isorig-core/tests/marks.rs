@@ -28,15 +28,21 @@ fn marks_at(joints: &[glam::Vec3; 22]) -> GivenEnds {
     }
 }
 
-#[test]
-fn marks_name_the_ends_of_a_figure_the_search_misnames() {
-    // A cartoon figure in a long coat (the varied bench's 25th): the search
-    // alone takes its right hand for its head and its head for that hand.
+/// A cartoon figure in a long coat (the varied bench's 25th), in its A
+/// pose, meshed with cells of `cell` m.
+fn coat(cell: f32) -> Mannequin {
     let figure = Figure::from_seed(25);
     let pose = figure
         .pose(PoseName::A)
         .expect("the A pose clears the body");
-    let m = figure.build(&pose, 0.02);
+    figure.build(&pose, cell)
+}
+
+#[test]
+fn marks_name_the_ends_of_a_figure_the_search_misnames() {
+    // The coat figure: the search alone took its right hand for its head
+    // and its head for that hand.
+    let m = coat(0.02);
     let options = Options {
         ends: Some(marks_at(&m.joints)),
         ..Options::default()
@@ -58,11 +64,7 @@ fn marks_name_the_ends_of_a_figure_the_search_misnames() {
 
 #[test]
 fn marks_on_one_point_or_apart_from_the_mesh_are_refused_in_words() {
-    let figure = Figure::from_seed(25);
-    let pose = figure
-        .pose(PoseName::A)
-        .expect("the A pose clears the body");
-    let m = figure.build(&pose, 0.03);
+    let m = coat(0.03);
     let mut ends = marks_at(&m.joints);
     ends.hands[1] = ends.hands[0];
     let options = Options {
