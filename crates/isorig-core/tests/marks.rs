@@ -32,9 +32,9 @@ fn marks_at(joints: &[glam::Vec3; 22]) -> GivenEnds {
 /// pose, meshed with cells of `cell` m.
 fn coat(cell: f32) -> Mannequin {
     let figure = Figure::from_seed(25);
-    let pose = figure
-        .pose(PoseName::A)
-        .expect("the A pose clears the body");
+    let Some(pose) = figure.pose(PoseName::A) else {
+        panic!("the A pose of the coat figure does not clear its body");
+    };
     figure.build(&pose, cell)
 }
 
