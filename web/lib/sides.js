@@ -1,0 +1,38 @@
+// Left and right swapped: on a stylised figure the core may take the sides
+// the wrong way round (it reads them from where the feet point, which stub
+// feet leave unsure), and a rig with its sides swapped plays every clip
+// mirrored. The page's "Swap left and right" gives each `_l` joint its `_r`
+// twin's place and back; the skin is then bound again to the new joints.
+
+/**
+ * The flat joint positions (3 per name, `names` as `joint_names()` gives them)
+ * with every `_l`/`_r` pair's positions exchanged; the joints without a twin
+ * (pelvis, spine, chest, neck, head, head_top) stay. A new array of the
+ * input's kind; swapping twice gives the input back.
+ */
+export function swapSides(names, joints) {
+  if (joints.length !== 3 * names.length) {
+    throw new Error(`the skeleton has ${joints.length} coordinates for ${names.length} joints (3 each expected)`);
+  }
+  const out = joints.slice();
+  names.forEach((name, j) => {
+    const twin = name.endsWith('_l') ? `${name.slice(0, -2)}_r` : name.endsWith('_r') ? `${name.slice(0, -2)}_l` : null;
+    const t = twin === null ? -1 : names.indexOf(twin);
+    if (t < 0) return;
+    for (let k = 0; k < 3; k++) out[3 * j + k] = joints[3 * t + k];
+  });
+  return out;
+}
+
+/**
+ * The core's five feature points (15 numbers: head, hand_l, hand_r, foot_l,
+ * foot_r) with the hands and the feet exchanged, to go with `swapSides`.
+ */
+export function swapFeatureSides(features) {
+  if (features.length !== 15) throw new Error(`the feature points have ${features.length} coordinates (15 expected)`);
+  const out = features.slice();
+  for (const [a, b] of [[1, 2], [3, 4]]) {
+    for (let k = 0; k < 3; k++) [out[3 * a + k], out[3 * b + k]] = [features[3 * b + k], features[3 * a + k]];
+  }
+  return out;
+}
