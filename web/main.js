@@ -19,6 +19,7 @@ import {
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
 import { TIERS, countTiers, splitDoubt, tierOf } from './lib/confidence.js';
+import { swapFeatureSides, swapSides } from './lib/sides.js';
 import initWasm, { option_specs } from './pkg/isorig_wasm.js';
 /** Larger files are refused before reading (a wasm32 tab has 4 GB in all). */
 const MAX_FILE_BYTES = 512 * 1024 * 1024;
@@ -236,6 +237,8 @@ async function rig(source, { keepMesh = false, ends } = {}) {
   app.joints = viewer.jointPositions;
   app.edited = false;
   $('rebind').disabled = true;
+  $('swap-sides').disabled = false;
+  document.body.dataset.swapped = 'false';
   stopMotion();
   try {
     await showRig(result.glb);
@@ -733,10 +736,15 @@ window.addEventListener('pointermove', (e) => {
   const point = viewer.raycaster.ray.intersectPlane(drag.plane, new THREE.Vector3());
   if (!point) return;
   viewer.moveJoint(drag.j, point);
+  markEdited();
+});
+
+/** The joints shown are not the extraction's: the export writes them, the skin waits to be re-bound to them. */
+function markEdited() {
   app.edited = true;
   $('rebind').disabled = false;
   document.body.dataset.edited = 'true';
-});
+}
 
 window.addEventListener('pointerup', () => { drag = null; });
 
@@ -755,6 +763,16 @@ async function rebind() {
   }
 }
 $('rebind').addEventListener('click', rebind);
+
+// Left and right the wrong way round (lib/sides.js): the joints (edited or
+// not) change sides and the skin is bound to them as after editing.
+$('swap-sides').addEventListener('click', () => {
+  if (!app.rigGlb || client.busy || marks.active) return;
+  viewer.placeJoints(swapSides(app.lastResult.names, app.joints), swapFeatureSides(viewer.featurePositions));
+  markEdited();
+  document.body.dataset.swapped = String(document.body.dataset.swapped !== 'true');
+  rebind();
+});
 
 // ---- the demo mannequin ---------------------------------------------------------
 

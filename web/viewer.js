@@ -291,6 +291,9 @@ export class Viewer {
     // The five feature points, labelled.
     const features = this.layer('features');
     const featureGeometry = new THREE.OctahedronGeometry(radius * 0.026);
+    /** Where the feature points are drawn: the extraction's, or with the sides swapped (`placeJoints`). */
+    this.featurePositions = Float32Array.from(result.features);
+    this.featureMarkers = [];
     FEATURES.forEach(([key, text, colour], i) => {
       const marker = new THREE.Mesh(featureGeometry, new THREE.MeshBasicMaterial({ color: colour, depthTest: false }));
       marker.position.copy(at(result.features, i));
@@ -305,6 +308,7 @@ export class Viewer {
       marker.add(label);
       this.featureLabels.push(label);
       features.add(marker);
+      this.featureMarkers.push(marker);
       this.pickable.push(marker);
       void key;
     });
@@ -604,6 +608,15 @@ export class Viewer {
   /** Move joint `j` (bind pose) to `position`; its markers follow. Re-bind to skin to it. */
   moveJoint(j, position) {
     position.toArray(this.jointPositions, 3 * j);
+    this.followPose();
+    this.requestRender();
+  }
+
+  /** Move every joint (bind pose, flat) and the five feature points to `joints` and `features`; the markers follow. Re-bind to skin to them. */
+  placeJoints(joints, features) {
+    this.jointPositions.set(joints);
+    this.featurePositions.set(features);
+    this.featureMarkers.forEach((marker, i) => marker.position.fromArray(features, 3 * i));
     this.followPose();
     this.requestRender();
   }
