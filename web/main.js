@@ -253,6 +253,9 @@ async function rig(source, { keepMesh = false, ends } = {}) {
 /** Load the rigged GLB into the view (the pose preview and weight view work on it). */
 async function showRig(glb) {
   app.rigGlb = glb;
+  // A preview of the previous rig's VRM is stale now (a new run, a re-bind, a swap).
+  $('vrm-preview').hidden = true;
+  $('vrm-preview-notes').replaceChildren();
   const gltf = await new GLTFLoader().parseAsync(glb.slice().buffer, '');
   clips.rigChanged();
   viewer.setRig(gltf.scene);
@@ -285,10 +288,7 @@ function showResult(result, source) {
   showDoubt(result);
   $('export-json').disabled = false;
   $('export-glb').disabled = false;
-  // A preview of the previous rig's VRM is stale now.
   $('vrm-preview-button').disabled = false;
-  $('vrm-preview').hidden = true;
-  $('vrm-preview-notes').replaceChildren();
   redrawProfile();
 }
 

@@ -70,12 +70,17 @@ test('Swap left and right swaps the exported rig and, pressed again, swaps it ba
   const featuresBefore = await page.evaluate(() => Array.from(window.isorig.viewer.featurePositions));
   await page.locator('#bones').selectOption('canonical');
   await page.screenshot({ path: shot('swap-before.png') });
+  await page.locator('#bones').selectOption('vrm');
+  await page.locator('#vrm-meta summary').click();
+  await page.locator('#vrm-preview-button').click();
+  await expect(page.locator('#vrm-preview')).toHaveAttribute('data-drawn', 'true');
+  await page.locator('#vrm-preview').screenshot({ path: shot('swap-vrm-before.png') });
 
   await swap(page, 1);
   await expect(page.locator('body')).toHaveAttribute('data-swapped', 'true');
   const after = await exported(page);
   expectSwapped(before, after);
-  // The bind the preview shows is the swapped one (the canonical export is that GLB).
+  // The skeleton drawn and the joints the page holds are the swapped ones.
   const shown = await page.evaluate(() => {
     const { viewer, joints, lastResult } = window.isorig;
     const j = lastResult.names.indexOf('elbow_l');
@@ -94,6 +99,13 @@ test('Swap left and right swaps the exported rig and, pressed again, swaps it ba
   await page.waitForTimeout(200);
   await page.screenshot({ path: shot('swap-swapped.png') });
   await page.locator('#marks-panel').screenshot({ path: shot('swap-panel.png') });
+  // The T-pose preview of the rig before the swap is gone; it is drawn again from the swapped joints.
+  await page.locator('#bones').selectOption('vrm');
+  await expect(page.locator('#vrm-preview')).toBeHidden();
+  await page.locator('#vrm-preview-button').click();
+  await expect(page.locator('#vrm-preview')).toHaveAttribute('data-drawn', 'true');
+  await expect(page.locator('#vrm-preview')).toBeVisible();
+  await page.locator('#vrm-preview').screenshot({ path: shot('swap-vrm-after.png') });
 
   // Pressed again: back to the core's sides.
   await swap(page, 2);
