@@ -176,7 +176,8 @@ fn extract_loaded(
     skeleton
         .warnings
         .extend(loaded.left_out.as_ref().map(|l| l.warning()));
-    let assessment = assessment.with_rivals(role_share);
+    let mut assessment = assessment.with_rivals(role_share);
+    assessment.roles_marked = matches!(rules.roles, RoleRule::Given(_));
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());
     stages.lap("joints");

@@ -359,6 +359,10 @@ pub struct Assessment {
     /// which end is the head, the hands and the feet (1 when none comes
     /// close; see [`Assessment::with_rivals`]).
     pub roles_share: f32,
+    /// The head, hands and feet were marked by a person (see
+    /// [`crate::roles::given`]): a doubt then does not suggest they were
+    /// taken for one another.
+    pub roles_marked: bool,
 }
 
 /// Assess a skeleton (see the module's notes).
@@ -371,6 +375,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
             },
             doubts: Vec::new(),
             roles_share: 1.0,
+            roles_marked: false,
         };
     }
     let mut doubts: Vec<Doubt> = CUES
@@ -402,6 +407,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
         confidence: Confidence { skeleton, joints },
         doubts,
         roles_share: 1.0,
+        roles_marked: false,
     }
 }
 
@@ -567,7 +573,7 @@ impl Assessment {
         } else {
             reasons.join(", ")
         };
-        let swapped = if parts.len() > 1 || rivalled {
+        let swapped = if !self.roles_marked && (parts.len() > 1 || rivalled) {
             " (the head, hands and feet may have been taken for one another)"
         } else {
             ""

@@ -108,6 +108,17 @@ fn a_head_taken_for_a_hand_is_doubted() {
         warning.ends_with("check the head, the shoulders and hips and the arms (the head, hands and feet may have been taken for one another)"),
         "{warning}"
     );
+    // Where a person marked the head, hands and feet, the doubt is the
+    // same but does not blame their naming.
+    let marked = Assessment {
+        roles_marked: true,
+        ..a
+    };
+    let warning = marked.warning().expect("a doubtful skeleton says so");
+    assert!(
+        warning.ends_with("check the head, the shoulders and hips and the arms"),
+        "{warning}"
+    );
 }
 
 #[test]
