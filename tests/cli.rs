@@ -15,6 +15,7 @@
 // The OBJ writer with texture coordinates the core's GLB tests use too.
 #[path = "../crates/isorig-core/tests/common/uv_obj.rs"]
 mod uv_obj;
+mod validator;
 
 use isorig_core::mannequin::{self, Pose, PoseName};
 use std::fs;
@@ -1023,23 +1024,6 @@ fn eval_on_an_empty_folder_or_unknown_model() {
 
 // ---------------------------------------------------------------- rig
 
-/// Run the validator script on `files`; `None` when node or the package is missing.
-fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    if !root.join("node_modules/gltf-validator").exists() {
-        return None;
-    }
-    let out = Command::new("node")
-        .arg(root.join("scripts/validate-gltf.mjs"))
-        .args(files)
-        .output()
-        .ok()?;
-    Some((
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-    ))
-}
-
 #[test]
 fn isorig_rig_writes_a_valid_glb_beside_the_input() {
     let s = Scratch::new("rig");
@@ -1105,20 +1089,7 @@ fn isorig_rig_writes_a_valid_glb_beside_the_input() {
     assert!(out.status.success());
     files.push(dir.join("man_far.glb"));
 
-    match validate(&files) {
-        None => println!(
-            "note: node_modules/gltf-validator or node not found; the validator check is skipped"
-        ),
-        Some((ok, report)) => {
-            println!("{report}");
-            assert!(ok, "{report}");
-            assert_eq!(
-                report.matches("errors 0, warnings 0").count(),
-                files.len(),
-                "{report}"
-            );
-        }
-    }
+    validator::assert_valid(&files);
 }
 
 #[test]

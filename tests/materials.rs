@@ -9,6 +9,7 @@
 
 #[path = "../crates/isorig-core/tests/common/uv_obj.rs"]
 mod uv_obj;
+mod validator;
 
 use isorig_core::gltf::parse_glb;
 use isorig_core::mannequin::{self, Pose, PoseName};
@@ -16,6 +17,7 @@ use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use validator::assert_valid;
 
 /// A fresh folder under the system temp dir, removed on drop.
 struct Scratch(PathBuf);
@@ -43,38 +45,6 @@ fn isorig(args: &[&std::ffi::OsStr]) -> Output {
         .args(args)
         .output()
         .unwrap()
-}
-
-/// Run the validator script on `files`; `None` when node or the package is missing.
-fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    if !root.join("node_modules/gltf-validator").exists() {
-        return None;
-    }
-    let out = Command::new("node")
-        .arg(root.join("scripts/validate-gltf.mjs"))
-        .args(files)
-        .output()
-        .ok()?;
-    Some((
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-    ))
-}
-
-fn assert_valid(files: &[PathBuf]) {
-    match validate(files) {
-        None => println!("note: node_modules/gltf-validator or node not found; validator skipped"),
-        Some((ok, report)) => {
-            println!("{report}");
-            assert!(ok, "{report}");
-            assert_eq!(
-                report.matches("errors 0, warnings 0").count(),
-                files.len(),
-                "{report}"
-            );
-        }
-    }
 }
 
 /// A PNG of `size` × `size` RGBA pixels, written by hand: zlib with stored
