@@ -375,18 +375,26 @@ mod tests {
     use super::*;
     use crate::gltf::parse_glb;
 
+    /// The default options with a coarse skinning grid (48 voxels): enough
+    /// for these small figures, and quick.
+    pub(super) fn coarse_skin() -> Options {
+        Options {
+            skin: SkinOptions {
+                resolution: 48,
+                ..SkinOptions::default()
+            },
+            ..Options::default()
+        }
+    }
+
     #[test]
     fn arrays_bind_to_given_joints_like_the_obj_path() {
         let m = crate::mannequin::build(&crate::mannequin::Pose::rest(), 0.05);
         let positions: Vec<f32> = m.mesh.positions.iter().flat_map(|p| p.to_array()).collect();
         let indices: Vec<u32> = m.mesh.triangles.iter().flatten().copied().collect();
         let options = Options {
-            skin: SkinOptions {
-                resolution: 48,
-                ..SkinOptions::default()
-            },
             bones: BoneNames::Mixamo,
-            ..Options::default()
+            ..coarse_skin()
         };
         let arrays = Input::Arrays {
             positions: &positions,
@@ -423,6 +431,7 @@ mod tests {
 
 #[cfg(test)]
 mod material_tests {
+    use super::tests::coarse_skin;
     use super::*;
     use crate::gltf::parse_glb;
 
@@ -465,13 +474,7 @@ mod material_tests {
         let mtl =
             b"newmtl top\nKd 0.2 0.4 0.6\nmap_Kd skin.png\nnewmtl legs\nKd 0.1 0.2 0.3\nd 0.5\n";
         let mut asked = Vec::new();
-        let options = Options {
-            skin: SkinOptions {
-                resolution: 48,
-                ..SkinOptions::default()
-            },
-            ..Options::default()
-        };
+        let options = coarse_skin();
         let bound = bind_obj(obj.as_bytes(), &joints, &options, &mut |path, _| {
             asked.push(path.to_string());
             match path {
@@ -544,13 +547,7 @@ mod material_tests {
     #[test]
     fn without_the_files_the_rig_is_written_plain() {
         let (obj, _, joints) = textured_obj();
-        let options = Options {
-            skin: SkinOptions {
-                resolution: 48,
-                ..SkinOptions::default()
-            },
-            ..Options::default()
-        };
+        let options = coarse_skin();
         let bound = bind_obj(obj.as_bytes(), &joints, &options, &mut |_, _| {
             Err("not found".into())
         })
@@ -605,13 +602,7 @@ mod material_tests {
                 image: Some(Ok(b"RIFF....WEBP".to_vec())),
             },
         ];
-        let options = Options {
-            skin: SkinOptions {
-                resolution: 48,
-                ..SkinOptions::default()
-            },
-            ..Options::default()
-        };
+        let options = coarse_skin();
         let joints = m.joints.map(|p| p.as_dvec3());
         let materials = given_materials(given, &per_triangle);
         let bound = bind_arrays(
