@@ -17,7 +17,7 @@ use crate::features::{self, FeatureFields};
 use crate::geodesic::Geodesic;
 use crate::input::LoadedMesh;
 use crate::limbs::cut_ends::end_cut_limbs;
-use crate::limbs::rules::{RoleRule, Rules};
+use crate::limbs::rules::Rules;
 use crate::limbs::{self, Limb};
 use crate::skeleton::confidence::{self, Assessment, Evidence};
 use crate::skeleton::{self, Skeleton};
@@ -177,7 +177,7 @@ fn extract_loaded(
         .warnings
         .extend(loaded.left_out.as_ref().map(|l| l.warning()));
     let mut assessment = assessment.with_rivals(role_share);
-    assessment.roles_marked = matches!(rules.roles, RoleRule::Given(_));
+    assessment.roles_marked = rules.roles_marked();
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());
     stages.lap("joints");
@@ -274,10 +274,9 @@ fn rig_surface(
     // open where the head's paths round it meet, and look again. The search
     // sees it as a figure short of a limb; marked ends trace one anyway,
     // through the hip, and it comes out implausible.
-    let marked = matches!(rules.roles, RoleRule::Given(_));
     let worth_cutting = match &result {
         Err(Error::NotHuman(_)) => true,
-        Ok(figure) => marked && figure.cost >= PLAUSIBLE,
+        Ok(figure) => rules.roles_marked() && figure.cost >= PLAUSIBLE,
         Err(_) => false,
     };
     let loops = if worth_cutting {

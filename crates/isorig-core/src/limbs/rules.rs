@@ -60,6 +60,11 @@ impl Rules {
         }
     }
 
+    /// The head, hands and feet were marked by a person, not searched for.
+    pub fn roles_marked(&self) -> bool {
+        matches!(self.roles, RoleRule::Given(_))
+    }
+
     /// The distal and proximal joint rules of an arm or a leg.
     pub fn joints(&self, is_arm: bool) -> (JointRule, JointRule) {
         if is_arm {

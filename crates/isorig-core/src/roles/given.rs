@@ -1,9 +1,9 @@
 //! Roles a person gave: the head top, the two hand tips and the two toe tips
 //! marked on the mesh (five clicks in the page, `--ends` on the command
 //! line), for a figure the search names wrongly. They replace the search
-//! over candidates: each mark is moved to the nearest vertex of the working
-//! surface, then to the tip of its part, and the one assignment they make is
-//! traced and assembled like any other.
+//! over candidates: each mark goes to the nearest end of the working surface
+//! within reach of it in space (else to its nearest vertex), and the one
+//! assignment they make is traced and assembled like any other.
 
 use super::{Candidates, Charges, Choice, Roles};
 use crate::error::{Error, Refusal};
