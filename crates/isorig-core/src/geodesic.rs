@@ -40,13 +40,14 @@ impl GeodesicSolver {
 /// Mesh connectivity prepared for repeated distance solves.
 pub struct Geodesic {
     positions: Vec<Vec3>,
-    triangles: Vec<[u32; 3]>,
     /// CSR adjacency: neighbours of v are `neighbours[first_neighbour[v]..first_neighbour[v+1]]`.
     first_neighbour: Vec<u32>,
     neighbours: Vec<(u32, f32)>,
-    /// CSR vertex → incident triangles.
-    first_triangle: Vec<u32>,
-    vertex_triangles: Vec<u32>,
+    /// CSR vertex → the other two corners of each incident triangle, in the
+    /// triangle's order after it: what the unfolding step reads, kept per
+    /// vertex so that it needs no lookup of the triangle.
+    first_corner: Vec<u32>,
+    corners: Vec<[u32; 2]>,
 }
 
 /// A vertex waiting in the queue, nearest first: its distance's bits above
@@ -110,22 +111,22 @@ impl Geodesic {
                 count[v as usize] += 1;
             }
         }
-        let first_triangle = prefix_sum(&count);
-        let mut fill = first_triangle.clone();
-        let mut vertex_triangles = vec![0u32; 3 * mesh.triangles.len()];
-        for (i, t) in mesh.triangles.iter().enumerate() {
-            for &v in t {
-                vertex_triangles[fill[v as usize] as usize] = i as u32;
-                fill[v as usize] += 1;
+        let first_corner = prefix_sum(&count);
+        let mut fill = first_corner.clone();
+        let mut corners = vec![[0u32; 2]; 3 * mesh.triangles.len()];
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                let v = t[k] as usize;
+                corners[fill[v] as usize] = [t[(k + 1) % 3], t[(k + 2) % 3]];
+                fill[v] += 1;
             }
         }
         Geodesic {
             positions: mesh.positions.clone(),
-            triangles: mesh.triangles.clone(),
             first_neighbour,
             neighbours,
-            first_triangle,
-            vertex_triangles,
+            first_corner,
+            corners,
         }
     }
 
@@ -174,14 +175,9 @@ impl Geodesic {
                 continue;
             }
             // Across each triangle (v, a, b): with v and a settled, reach b.
-            let range = self.first_triangle[v as usize] as usize
-                ..self.first_triangle[v as usize + 1] as usize;
-            for &t in &self.vertex_triangles[range] {
-                let tri = self.triangles[t as usize];
-                let Some(k) = tri.iter().position(|&x| x == v) else {
-                    continue;
-                };
-                let (x, y) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+            let range =
+                self.first_corner[v as usize] as usize..self.first_corner[v as usize + 1] as usize;
+            for &[x, y] in &self.corners[range] {
                 for (a, b) in [(x, y), (y, x)] {
                     if !settled[a as usize] || settled[b as usize] {
                         continue;

@@ -230,10 +230,15 @@ fn sweep_down<I: IntoIterator<Item = u32>>(
     mut merge: impl FnMut(u32, u32, u32),
 ) -> (Vec<u32>, Vec<bool>) {
     let n = values.len();
-    let mut order: Vec<u32> = (0..n as u32)
+    // Highest first, ties by index: one sort of plain integers (the value's
+    // bits made to order as `total_cmp` does, flipped, above the index) is
+    // several times faster than comparing values looked up by index.
+    let mut keyed: Vec<u64> = (0..n as u32)
         .filter(|&v| values[v as usize].is_finite())
+        .map(|v| (u64::from(!ordered_bits(values[v as usize])) << 32) | u64::from(v))
         .collect();
-    order.sort_by(|&a, &b| values[b as usize].total_cmp(&values[a as usize]));
+    keyed.sort_unstable();
+    let order: Vec<u32> = keyed.into_iter().map(|k| k as u32).collect();
     let mut parent: Vec<u32> = (0..n as u32).collect();
     let mut added = vec![false; n];
     for &v in &order {
@@ -250,6 +255,16 @@ fn sweep_down<I: IntoIterator<Item = u32>>(
         }
     }
     (parent, added)
+}
+
+/// A float's bits, made to order as [`f32::total_cmp`] orders the floats.
+fn ordered_bits(x: f32) -> u32 {
+    let bits = x.to_bits();
+    if bits >> 31 == 1 {
+        !bits
+    } else {
+        bits | 1 << 31
+    }
 }
 
 /// For each of `marks` (vertices), the level at which its superlevel region
@@ -372,6 +387,31 @@ pub fn region_beyond<I: IntoIterator<Item = u32>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bits of floats order as the floats do, negative ones and infinities
+    /// included: the sweep's one integer sort relies on it.
+    #[test]
+    fn ordered_bits_order_as_the_floats() {
+        let values = [
+            f32::NEG_INFINITY,
+            -3.5,
+            -1e-30,
+            -0.0,
+            0.0,
+            1e-30,
+            0.25,
+            7.0,
+            f32::INFINITY,
+        ];
+        for pair in values.windows(2) {
+            assert!(
+                ordered_bits(pair[0]) < ordered_bits(pair[1]),
+                "{} before {}",
+                pair[0],
+                pair[1]
+            );
+        }
+    }
     use crate::geodesic::tests::{icosphere, jittered_grid};
 
     #[test]
