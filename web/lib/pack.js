@@ -62,7 +62,7 @@ export function transferables(packed) {
  *   skeletonJson: the skeleton file as the core writes it (`format: isorig-skeleton`)
  *   debug:        only with `keepDebug`: the core's debug data (profiles, centrelines,
  *                 limb_isolines, limb_ends, joint_rows, body_length, leg_separation,
- *                 surface) plus `headIsolines` { points, starts, levels } and
+ *                 surface, attempts: [{ surface, ms, outcome }] of the search) plus `headIsolines` { points, starts, levels } and
  *                 `workingSurface` { positions, triangles, fromHead, step } as typed arrays.
  */
 export function toPublicResult(packed) {

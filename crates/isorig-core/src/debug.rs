@@ -38,6 +38,20 @@ pub struct DebugData {
     pub from_head: Vec<f32>,
     /// Isoline spacing: level k lies at distance k × step from the head.
     pub step: f32,
+    /// Every working surface the search tried, in order: where the time of
+    /// a slow figure went, and what each surface showed.
+    pub attempts: Vec<AttemptRecord>,
+}
+
+/// One attempt of the search over working surfaces.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct AttemptRecord {
+    /// The surface, as `docs/working-surfaces.md` names it, with its settings.
+    pub surface: String,
+    /// How long building and rigging it took, in milliseconds.
+    pub ms: f64,
+    /// What came of it, in words.
+    pub outcome: String,
 }
 
 impl DebugData {
@@ -184,6 +198,8 @@ pub fn debug_data(
         surface_triangles: surface.triangles.clone(),
         from_head: fields.from_head.clone(),
         step,
+        // The caller knows the search: see `pipeline::extract_loaded`.
+        attempts: Vec::new(),
     }
 }
 

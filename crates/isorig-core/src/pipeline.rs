@@ -11,7 +11,7 @@
 
 use crate::centreline::{self, Centreline};
 use crate::contacts::{cut_at_contacts, loops_through};
-use crate::debug::{debug_data, DebugData};
+use crate::debug::{debug_data, AttemptRecord, DebugData};
 use crate::error::{Error, Refusal};
 use crate::features::{self, FeatureFields};
 use crate::geodesic::Geodesic;
@@ -147,8 +147,16 @@ fn extract_loaded(
     let mut stages = StageClock::start(clock);
     let rules = Rules::of(options, loaded.origin);
     let search = Search::new(surfaces::plan(loaded, options));
+    let mut attempts = Vec::new();
     let rigged = search.run(loaded, |kind| {
-        rig_surface(loaded, kind, options, &rules, &mut stages, &mut *progress)
+        let start = clock();
+        let outcome = rig_surface(loaded, kind, options, &rules, &mut stages, &mut *progress);
+        attempts.push(AttemptRecord {
+            surface: format!("{kind:?}"),
+            ms: clock() - start,
+            outcome: outcome.summary(),
+        });
+        outcome
     })?;
     // Checked once a figure is found: pieces that show none (balls apart)
     // are refused for that, not counted as figures.
@@ -183,7 +191,7 @@ fn extract_loaded(
     stages.lap("joints");
     skeleton.timings_ms = stages.timings;
     let debug = options.keep_debug.then(|| {
-        debug_data(
+        let mut debug = debug_data(
             &surface,
             &fields,
             &limbs,
@@ -191,8 +199,9 @@ fn extract_loaded(
             &torso,
             step,
             note,
-        )
-        .in_input_frame(loaded.origin)
+        );
+        debug.attempts = attempts;
+        debug.in_input_frame(loaded.origin)
     });
     Ok(Extraction { skeleton, debug })
 }

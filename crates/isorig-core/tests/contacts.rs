@@ -159,8 +159,23 @@ fn hands_pressed_on_the_thighs_of_a_figure_in_pieces_are_freed_by_the_opened_pro
     let m = mannequin::build_in_pieces(&Pose::arms_lowered(40.0), 0.02);
     let options = as_if_large(&m, 5);
     let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{e}"));
-    let surface = &result.debug.as_ref().unwrap().surface;
-    assert!(surface.contains("taken off"), "{surface}");
+    let debug = result.debug.as_ref().unwrap();
+    assert!(debug.surface.contains("taken off"), "{}", debug.surface);
+    // The debug data lists the attempts: the opened proxy rigged last, the
+    // surfaces before it refused.
+    let attempts = &debug.attempts;
+    let last = attempts.last().expect("the attempts are listed");
+    assert_eq!(last.surface, "OpenedProxy", "{attempts:#?}");
+    assert!(last.outcome.starts_with("rigged"), "{attempts:#?}");
+    assert!(
+        attempts.len() > 1
+            && attempts
+                .iter()
+                .rev()
+                .skip(1)
+                .all(|a| !a.outcome.starts_with("rigged")),
+        "{attempts:#?}"
+    );
     let e = errors(&m, &result, &|p| p, 1.0);
     let (name, limb) = worst(&e, &LIMB);
     let (root_name, root) = worst(&e, &ROOTS);

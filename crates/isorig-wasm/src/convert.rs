@@ -2,7 +2,7 @@
 //! boundary: settings by name, flat arrays, and the debug data as JSON. Nothing
 //! here touches JavaScript, so it is tested natively.
 
-use isorig_core::debug::DebugData;
+use isorig_core::debug::{AttemptRecord, DebugData};
 use isorig_core::input::{in_input_frame, LoadedMesh};
 use isorig_core::options::{Options, UnknownName};
 use isorig_core::pipeline::Extraction;
@@ -138,6 +138,9 @@ pub struct DebugView {
     pub leg_separation: f32,
     /// Which working surface was used.
     pub surface: String,
+    /// Every working surface the search tried: its name, milliseconds, and
+    /// what came of it.
+    pub attempts: Vec<AttemptRecord>,
 }
 
 /// Flatten one extraction.
@@ -196,6 +199,7 @@ fn debug_view(debug: &DebugData) -> DebugView {
         body_length: debug.body_length,
         leg_separation: debug.leg_separation,
         surface: debug.surface.clone(),
+        attempts: debug.attempts.clone(),
     }
 }
 

@@ -40,6 +40,25 @@ pub enum Outcome<R> {
     Failed(Error),
 }
 
+impl<R> Outcome<R> {
+    /// What came of the attempt, in a few words (for the debug data).
+    pub fn summary(&self) -> String {
+        match self {
+            Outcome::Rigged { off, cost, .. } => {
+                format!("rigged: implausibility {cost:.2}, out of proportion by {off:.2}")
+            }
+            Outcome::Refused { refusal, loops: 0 } => format!("refused: {refusal}"),
+            Outcome::Refused { refusal, loops } => {
+                format!("refused, {loops} loops through itself: {refusal}")
+            }
+            Outcome::Apart(refusal) => format!("pieces apart: {refusal}"),
+            Outcome::Empty => "empty: nothing inside the proxy".into(),
+            Outcome::Skipped => "skipped: no loop to cut".into(),
+            Outcome::Failed(e) => format!("failed: {e}"),
+        }
+    }
+}
+
 /// The state of the search: what is left to try, the best skeleton so far,
 /// and what the refusals said.
 pub struct Search<R> {
