@@ -19,7 +19,7 @@ import {
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
 import { TIERS, countTiers, splitDoubt, tierOf } from './lib/confidence.js';
-import { swapFeatureSides, swapSides } from './lib/sides.js';
+import { swapFeatureSides, swapFileSides, swapSideWords, swapSides } from './lib/sides.js';
 import initWasm, { option_specs } from './pkg/isorig_wasm.js';
 /** Larger files are refused before reading (a wasm32 tab has 4 GB in all). */
 const MAX_FILE_BYTES = 512 * 1024 * 1024;
@@ -312,7 +312,9 @@ function confidenceRow(result) {
  * is shown, it may be wrong) and first among the warnings; the joints' legend.
  */
 function showDoubt(result) {
-  const { doubt, others } = splitDoubt(result.warnings);
+  // The warnings name the sides the core read; after a swap, the joints' sides.
+  const warnings = sidesSwapped() ? result.warnings.map(swapSideWords) : result.warnings;
+  const { doubt, others } = splitDoubt(warnings);
   $('doubt-text').textContent = doubt ?? '';
   $('doubt').hidden = !doubt;
   document.body.dataset.doubtful = String(Boolean(doubt));
@@ -324,6 +326,19 @@ function showDoubt(result) {
   }
   $('warnings').replaceChildren(...items);
   showJointLegend(result.confidence?.joints);
+}
+
+/** Whether the joints shown have their sides swapped from the core's (the Swap button). */
+const sidesSwapped = () => document.body.dataset.swapped === 'true';
+
+/**
+ * The skeleton file of `result` as the page shows it: with its sides swapped
+ * when the joints are (lib/sides.js `swapFileSides`: the feature points, the
+ * joints' confidences and the warnings' words go with the joints).
+ */
+function shownFile(result) {
+  const file = JSON.parse(result.skeletonJson);
+  return sidesSwapped() ? swapFileSides(file) : file;
 }
 
 /** What the joints' colours mean, with how many joints are in each tier. */
@@ -474,8 +489,9 @@ $('export-json').addEventListener('click', () => {
   if (!app.lastResult) return;
   let text = app.lastResult.skeletonJson;
   if (app.edited) {
-    // Edited joints replace the extracted positions; the rest of the file stays.
-    const file = JSON.parse(text);
+    // Edited (or swapped) joints replace the extracted positions; the rest
+    // of the file stays, its sides swapped with the joints'.
+    const file = shownFile(app.lastResult);
     for (const joint of file.joints) {
       const j = app.lastResult.names.indexOf(joint.name);
       if (j >= 0) joint.position = Array.from(app.joints.subarray(3 * j, 3 * j + 3));
@@ -769,8 +785,10 @@ $('rebind').addEventListener('click', rebind);
 $('swap-sides').addEventListener('click', () => {
   if (!app.rigGlb || client.busy || marks.active) return;
   viewer.placeJoints(swapSides(app.lastResult.names, app.joints), swapFeatureSides(viewer.featurePositions));
+  viewer.swapJointConfidence();
   markEdited();
-  document.body.dataset.swapped = String(document.body.dataset.swapped !== 'true');
+  document.body.dataset.swapped = String(!sidesSwapped());
+  showDoubt(app.lastResult);
   rebind();
 });
 

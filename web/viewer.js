@@ -53,6 +53,11 @@ export function ramp(t, target = new THREE.Color()) {
   return target.setHSL(h, 0.85, 0.35 + 0.25 * t);
 }
 
+/** A joint marker's tooltip: its name, and the core's confidence in it when there is one. */
+function jointLabel(name, tier, confidence) {
+  return tier ? `joint ${name} (confidence ${confidence.toFixed(2)})` : `joint ${name}`;
+}
+
 export class Viewer {
   constructor(container) {
     this.container = container;
@@ -266,7 +271,8 @@ export class Viewer {
       joint.position.copy(p);
       joint.name = name;
       joint.userData.tier = tier;
-      joint.userData.label = tier ? `joint ${name} (confidence ${confidence.toFixed(2)})` : `joint ${name}`;
+      joint.userData.confidence = confidence;
+      joint.userData.label = jointLabel(name, tier, confidence);
       joint.renderOrder = 3;
       skeleton.add(joint);
       this.pickable.push(joint);
@@ -618,6 +624,27 @@ export class Viewer {
     this.featurePositions.set(features);
     this.featureMarkers.forEach((marker, i) => marker.position.fromArray(features, 3 * i));
     this.followPose();
+    this.requestRender();
+  }
+
+  /**
+   * Each sided joint's colour and confidence exchanged with its twin's, to go
+   * with `placeJoints` after a swap of left and right: how sure the core was
+   * of a joint goes with the joint, which now has the other name.
+   */
+  swapJointConfidence() {
+    const markers = this.jointMarkers ?? [];
+    const byName = new Map(markers.filter(Boolean).map((m) => [m.name, m]));
+    for (const marker of byName.values()) {
+      if (!marker.name.endsWith('_l')) continue;
+      const twin = byName.get(`${marker.name.slice(0, -2)}_r`);
+      if (!twin) continue;
+      [marker.material, twin.material] = [twin.material, marker.material];
+      for (const key of ['tier', 'confidence']) {
+        [marker.userData[key], twin.userData[key]] = [twin.userData[key], marker.userData[key]];
+      }
+      for (const m of [marker, twin]) m.userData.label = jointLabel(m.name, m.userData.tier, m.userData.confidence);
+    }
     this.requestRender();
   }
 

@@ -157,3 +157,74 @@ test('Swap works on dragged joints and on a marked run', async ({ page }) => {
   expectSwapped(marked, await exported(page));
   expect(errors).toEqual([]);
 });
+
+/** The skeleton file the page exports, parsed. */
+async function exportedFile(page) {
+  const [json] = await Promise.all([page.waitForEvent('download'), page.locator('#export-json').click()]);
+  return JSON.parse(readFileSync(await json.path(), 'utf8'));
+}
+
+test('what the core said of each side goes with the joints: the file, the joints\' colours and the warnings', async ({ page }) => {
+  const errors = await openApp(page, { consoleErrors: true });
+  // Hands on the hips: the core warns of each hand by its side.
+  await page.locator('#pose').selectOption('hands_on_hips');
+  await expect(page.locator('#model-name')).toHaveText('mannequin-hands_on_hips');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  const warningsShown = () => page.locator('#warnings li').allTextContents();
+  const warnings = await warningsShown();
+  expect(warnings.some((w) => /\bleft\b/.test(w)), warnings.join(' | ')).toBe(true);
+  const markerConfidence = () => page.evaluate(() => {
+    const out = {};
+    for (const m of window.isorig.viewer.jointMarkers) if (m) out[m.name] = m.userData.confidence;
+    return out;
+  });
+  // The core is as sure of either side of this mannequin; one elbow is
+  // made unsure here (its marker's confidence and colour), so that a swap
+  // leaving the colours where they were would fail below.
+  await page.evaluate(() => {
+    const { viewer, lastResult } = window.isorig;
+    const elbow = viewer.jointMarkers[lastResult.names.indexOf('elbow_l')];
+    elbow.material = elbow.material.clone();
+    elbow.material.name = 'unsure elbow';
+    Object.assign(elbow.userData, { confidence: 0.3, tier: 'unsure' });
+  });
+  const coloursBefore = await markerConfidence();
+  expect(coloursBefore.elbow_l).not.toBe(coloursBefore.elbow_r);
+  const before = await exportedFile(page);
+  expect(before.sides_swapped).toBeUndefined();
+
+  await swap(page, 1);
+  // The warnings now name the joints' sides.
+  const other = { left: 'right', right: 'left' };
+  expect(await warningsShown()).toEqual(warnings.map((w) => w.replace(/\b(left|right)\b/g, (s) => other[s])));
+  // Each joint keeps the confidence the core gave it, under its new name.
+  const colours = await markerConfidence();
+  for (const part of SIDED) {
+    expect(colours[`${part}_l`], part).toBe(coloursBefore[`${part}_r`]);
+    expect(colours[`${part}_r`], part).toBe(coloursBefore[`${part}_l`]);
+  }
+  const unsure = await page.evaluate(() => {
+    const { viewer, lastResult } = window.isorig;
+    const m = viewer.jointMarkers[lastResult.names.indexOf('elbow_r')];
+    return { material: m.material.name, tier: m.userData.tier, label: m.userData.label };
+  });
+  expect(unsure).toEqual({ material: 'unsure elbow', tier: 'unsure', label: 'joint elbow_r (confidence 0.30)' });
+  // The file: joints, feature points and confidences swapped together.
+  const after = await exportedFile(page);
+  expect(after.sides_swapped).toBe(true);
+  const position = (file, name) => file.joints.find((j) => j.name === name).position;
+  for (const part of SIDED) {
+    expect(distance(position(after, `${part}_l`), position(before, `${part}_r`)), part).toBeLessThan(TOL);
+    expect(after.confidence.joints[`${part}_l`], part).toBe(before.confidence.joints[`${part}_r`]);
+  }
+  expect(after.features.hand_l).toEqual(before.features.hand_r);
+  expect(after.features.foot_r).toEqual(before.features.foot_l);
+  expect(after.features.head).toEqual(before.features.head);
+  expect(after.warnings).toEqual(before.warnings.map((w) => w.replace(/\b(left|right)\b/g, (s) => other[s])));
+
+  // Swapped back, the page says what the core said.
+  await swap(page, 2);
+  expect(await warningsShown()).toEqual(warnings);
+  expect(await markerConfidence()).toEqual(coloursBefore);
+  expect(errors).toEqual([]);
+});

@@ -4,7 +4,7 @@
 import { readFileSync } from 'node:fs';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { initSync, joint_names, mannequin } from '../../web/pkg/isorig_wasm.js';
-import { swapFeatureSides, swapSides } from '../../web/lib/sides.js';
+import { swapFeatureSides, swapFileSides, swapSideWords, swapSides, twinOf } from '../../web/lib/sides.js';
 
 let names;
 let joints;
@@ -58,5 +58,61 @@ describe('swapFeatureSides', () => {
     expect(Array.from(swapFeatureSides(f))).toEqual([0, 1, 2, 6, 7, 8, 3, 4, 5, 12, 13, 14, 9, 10, 11]);
     expect(swapFeatureSides(swapFeatureSides(f))).toEqual(f);
     expect(() => swapFeatureSides(f.slice(1))).toThrow(/14 coordinates \(15 expected\)/);
+  });
+});
+
+describe('swapSideWords', () => {
+  it('exchanges left and right in the core\'s warnings, whole words only', () => {
+    expect(swapSideWords('the left elbow was placed by proportion: the isolines along that limb stop short of it'))
+      .toBe('the right elbow was placed by proportion: the isolines along that limb stop short of it');
+    expect(swapSideWords('Left knee bent; the right foot is lifted')).toBe('Right knee bent; the left foot is lifted');
+    // Not inside other words.
+    expect(swapSideWords('leftover brightness')).toBe('leftover brightness');
+    expect(swapSideWords(swapSideWords('the left and right legs differ'))).toBe('the left and right legs differ');
+  });
+});
+
+describe('swapFileSides', () => {
+  const file = {
+    format: 'isorig-skeleton',
+    joints: [{ name: 'elbow_l', position: [1, 2, 3] }, { name: 'elbow_r', position: [-1, 2, 3] }],
+    features: { head: [0, 9, 0], hand_l: [5, 5, 0], hand_r: [-5, 5, 0], foot_l: [1, 0, 0], foot_r: [-1, 0, 0] },
+    confidence: { skeleton: 0.3, joints: { elbow_l: 0.2, elbow_r: 0.9, neck: 0.6, knee_l: 0.4, knee_r: 0.7 } },
+    warnings: ['the left elbow was placed by proportion: the isolines along that limb stop short of it'],
+  };
+
+  it('moves the feature points, the confidences and the warnings\' sides with the joints', () => {
+    const out = swapFileSides(file);
+    expect(out.features.hand_l).toEqual([-5, 5, 0]);
+    expect(out.features.hand_r).toEqual([5, 5, 0]);
+    expect(out.features.foot_l).toEqual([-1, 0, 0]);
+    expect(out.features.head).toEqual([0, 9, 0]);
+    // A joint's confidence goes with the joint that moved to the other name.
+    expect(out.confidence.joints).toEqual({ elbow_l: 0.9, elbow_r: 0.2, neck: 0.6, knee_l: 0.7, knee_r: 0.4 });
+    expect(out.confidence.skeleton).toBe(0.3);
+    expect(out.warnings).toEqual(['the right elbow was placed by proportion: the isolines along that limb stop short of it']);
+    expect(out.sides_swapped).toBe(true);
+    // Positions are the caller's, and the input is left alone.
+    expect(out.joints).toEqual(file.joints);
+    expect(file.features.hand_l).toEqual([5, 5, 0]);
+    expect(file.confidence.joints.elbow_l).toBe(0.2);
+    expect(file.sides_swapped).toBeUndefined();
+  });
+
+  it('swaps back, and takes a file without confidences or warnings', () => {
+    const back = swapFileSides(swapFileSides(file));
+    expect(back.features).toEqual(file.features);
+    expect(back.confidence).toEqual(file.confidence);
+    expect(back.warnings).toEqual(file.warnings);
+    expect(back.sides_swapped).toBe(false);
+    const bare = swapFileSides({ joints: [], features: file.features });
+    expect(bare.features.hand_l).toEqual([-5, 5, 0]);
+    expect(bare.confidence).toBeUndefined();
+  });
+
+  it('names each joint\'s twin', () => {
+    expect(twinOf('toe_tip_l')).toBe('toe_tip_r');
+    expect(twinOf('hip_r')).toBe('hip_l');
+    expect(twinOf('pelvis')).toBeNull();
   });
 });

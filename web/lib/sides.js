@@ -16,7 +16,7 @@ export function swapSides(names, joints) {
   }
   const out = joints.slice();
   names.forEach((name, j) => {
-    const twin = name.endsWith('_l') ? `${name.slice(0, -2)}_r` : name.endsWith('_r') ? `${name.slice(0, -2)}_l` : null;
+    const twin = twinOf(name);
     const t = twin === null ? -1 : names.indexOf(twin);
     if (t < 0) return;
     for (let k = 0; k < 3; k++) out[3 * j + k] = joints[3 * t + k];
@@ -34,5 +34,49 @@ export function swapFeatureSides(features) {
   for (const [a, b] of [[1, 2], [3, 4]]) {
     for (let k = 0; k < 3; k++) [out[3 * a + k], out[3 * b + k]] = [features[3 * b + k], features[3 * a + k]];
   }
+  return out;
+}
+
+/** A joint's twin on the other side (`elbow_l` → `elbow_r`), or null for a middle joint. */
+export function twinOf(name) {
+  if (name.endsWith('_l')) return `${name.slice(0, -2)}_r`;
+  if (name.endsWith('_r')) return `${name.slice(0, -2)}_l`;
+  return null;
+}
+
+/**
+ * `text` with the words left and right exchanged (whole words; a capital
+ * stays a capital): the core's warnings name the sides it read ("the left
+ * elbow was placed by proportion"), which a swap exchanges.
+ */
+export function swapSideWords(text) {
+  const other = { left: 'right', right: 'left', Left: 'Right', Right: 'Left' };
+  return text.replace(/\b(left|right|Left|Right)\b/g, (word) => other[word]);
+}
+
+/**
+ * What a skeleton file (`format: isorig-skeleton`, parsed) says of each side,
+ * exchanged to go with joints whose sides were swapped: the hands and feet
+ * among the five feature points, each joint's confidence (it follows the
+ * joint, not the name), and the sides the warnings name; `sides_swapped`
+ * says so. The joints' positions are the caller's (`swapSides`). A new
+ * object; the input is left alone.
+ */
+export function swapFileSides(file) {
+  const out = structuredClone(file);
+  if (out.features) {
+    for (const [a, b] of [['hand_l', 'hand_r'], ['foot_l', 'foot_r']]) {
+      [out.features[a], out.features[b]] = [file.features[b], file.features[a]];
+    }
+  }
+  const joints = file.confidence?.joints;
+  if (joints) {
+    for (const name of Object.keys(joints)) {
+      const twin = twinOf(name);
+      if (twin !== null && twin in joints) out.confidence.joints[name] = joints[twin];
+    }
+  }
+  if (Array.isArray(file.warnings)) out.warnings = file.warnings.map(swapSideWords);
+  out.sides_swapped = !file.sides_swapped;
   return out;
 }
