@@ -194,6 +194,7 @@ test('what the core said of each side goes with the joints: the file, the joints
   expect(before.sides_swapped).toBeUndefined();
 
   await swap(page, 1);
+  await page.screenshot({ path: shot('swap-warnings.png') });
   // The warnings now name the joints' sides.
   const other = { left: 'right', right: 'left' };
   expect(await warningsShown()).toEqual(warnings.map((w) => w.replace(/\b(left|right)\b/g, (s) => other[s])));
