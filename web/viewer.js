@@ -58,6 +58,14 @@ function jointLabel(name, tier, confidence) {
   return tier ? `joint ${name} (confidence ${confidence.toFixed(2)})` : `joint ${name}`;
 }
 
+/** A three-quarter view of a body facing `front`, its left `across`: turned 0.45 rad towards its left, a little from above. */
+function threeQuarter(front, across, up) {
+  return front.clone().multiplyScalar(Math.cos(0.45))
+    .addScaledVector(across, Math.sin(0.45))
+    .addScaledVector(up, 0.18)
+    .normalize();
+}
+
 export class Viewer {
   constructor(container) {
     this.container = container;
@@ -674,6 +682,15 @@ export class Viewer {
    * head snapped to an axis, a three-quarter front view. */
   orient(result) {
     const sphere = this.mesh?.geometry.boundingSphere ?? new THREE.Sphere(new THREE.Vector3(), 1);
+    if (tierOf(result.confidence?.skeleton) === 'doubtful') {
+      // The head and shoulders of a doubtful skeleton may be anything (a
+      // hat's brim taken for the head showed a chibi from above): keep the
+      // file's own up, +Y as OBJ and glTF have it, and look from the front
+      // (+Z), three-quarter, as for marking the head, hands and feet.
+      const up = new THREE.Vector3(0, 1, 0);
+      this.frame(sphere, up, threeQuarter(new THREE.Vector3(0, 0, 1), new THREE.Vector3(1, 0, 0), up));
+      return;
+    }
     const idx = (n) => result.names.indexOf(n);
     const at = (i) => new THREE.Vector3(result.joints[3 * i], result.joints[3 * i + 1], result.joints[3 * i + 2]);
     const body = at(idx('head_top')).sub(at(idx('pelvis')));
@@ -683,11 +700,7 @@ export class Viewer {
     if (across.lengthSq() < 1e-12) across = new THREE.Vector3(1, 0, 0).cross(up).lengthSq() > 0.1 ? new THREE.Vector3(1, 0, 0) : new THREE.Vector3(0, 0, 1);
     across.normalize();
     const front = new THREE.Vector3().crossVectors(across, up).normalize();
-    const view = front.clone().multiplyScalar(Math.cos(0.45))
-      .addScaledVector(across, Math.sin(0.45))
-      .addScaledVector(up, 0.18)
-      .normalize();
-    this.frame(sphere, up, view);
+    this.frame(sphere, up, threeQuarter(front, across, up));
   }
 
   frame(sphere, up = new THREE.Vector3(0, 1, 0), view = new THREE.Vector3(0, 0.15, 1).normalize()) {

@@ -41,6 +41,11 @@ function swollenArmObj(factor) {
   return Buffer.from(meshToObj(p, indices));
 }
 
+/** The same figure turned on its side in the file (head along -X, Y still up): it lies as the file has it. */
+function turnedOnItsSide(obj) {
+  return Buffer.from(obj.toString().replace(/^v (\S+) (\S+) (\S+)/gm, (_, x, y, z) => `v ${-Number(y)} ${x} ${z}`));
+}
+
 let swollen;
 let core;
 test.beforeAll(() => {
@@ -127,5 +132,33 @@ test('a doubtful skeleton: the core\'s words in a caution banner, first among th
   await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
   await expect(banner).toBeHidden();
   await expect(page.locator('#warnings li.doubt')).toHaveCount(0);
+  expect(errors).toEqual([]);
+});
+
+test('a doubtful skeleton is viewed in the file\'s own up, not its own', async ({ page }) => {
+  // On its side, the figure's skeleton runs along -X; doubtful, it may be
+  // anything (a chibi's hat brim taken for its head showed it from above),
+  // so the view keeps the file's +Y up and looks from the front, +Z.
+  const turned = turnedOnItsSide(swollen);
+  const extraction = extract_obj(new Uint8Array(turned), {}, null);
+  const file = JSON.parse(extraction.skeleton_json);
+  extraction.free();
+  expect(file.confidence.skeleton).toBeLessThan(0.5);
+  const joint = (n) => file.joints.find((j) => j.name === n).position;
+  expect(joint('head_top')[0] - joint('pelvis')[0]).toBeLessThan(-0.5);
+
+  const errors = await openApp(page);
+  await page.locator('#file').setInputFiles({ name: 'turned.obj', mimeType: 'text/plain', buffer: turned });
+  await expect(page.locator('#model-name')).toHaveText('turned.obj');
+  await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
+  await expect(page.locator('body')).toHaveAttribute('data-doubtful', 'true');
+  const view = await page.evaluate(() => {
+    const { camera, controls } = window.isorig.viewer;
+    return { up: camera.up.toArray(), from: camera.position.clone().sub(controls.target).normalize().toArray() };
+  });
+  expect(view.up).toEqual([0, 1, 0]);
+  // From the front and a little to the side: most of the view along +Z.
+  expect(view.from[2]).toBeGreaterThan(0.8);
+  await page.screenshot({ path: shot('doubtful-turned.png') });
   expect(errors).toEqual([]);
 });
