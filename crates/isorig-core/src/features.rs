@@ -6,15 +6,19 @@
 //!   smallest), they are the five most persistent maxima of the distance: a peak's
 //!   persistence is its height above the level where its region joins a higher
 //!   peak's, so small bumps never compete with limbs.
-//! * **Naming them** (the paper): geodesic distance does not change with pose, and
-//!   the head-to-hand distances are the shortest of all pairs; the head is the point
-//!   they share, the hands the other ends, the feet the rest. When the two shortest
-//!   pairs share no point, the head is the point with the smallest sum of distances
-//!   to the others, which the same proportions imply.
-//! * **Checking them**: a human's limbs are long protrusions. Each hand and foot must
-//!   lie well beyond the level where its region separates from the rest in the
-//!   distance field from the head (see `isolines::separation_levels`); a cube or a
-//!   sphere has no such protrusions and is refused as "not a human".
+//! * **Naming them**: for the isorig method, a scored search over more candidates
+//!   than five ([`crate::roles`]: every assignment of head, hands and feet is
+//!   checked and charged by one model of a humanoid), or as a person marked them
+//!   ([`crate::roles::given`]). The paper's rule, kept for its method and
+//!   baselines ([`identify`]): geodesic distance does not change with pose, and
+//!   the head-to-hand distances are the shortest of all pairs; the head is the
+//!   point they share, the hands the other ends, the feet the rest. When the two
+//!   shortest pairs share no point, the head is the point with the smallest sum of
+//!   distances to the others, which the same proportions imply.
+//! * **Checking them** ([`crate::roles::score`]): a human's limbs are long
+//!   protrusions. Each hand and foot must lie well beyond the level where its
+//!   region separates from the rest in the distance field from the head; a cube or
+//!   a sphere has no such protrusions and is refused as "not a human".
 
 use crate::error::{Error, Refusal};
 use crate::geodesic::{Geodesic, GeodesicSolver};

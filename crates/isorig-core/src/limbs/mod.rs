@@ -103,12 +103,19 @@ pub fn trace_limbs(
     }
     for (pair, name) in [([0, 1], "arms"), ([2, 3], "legs")] {
         let (a, b) = (limb_span(&limbs[pair[0]]), limb_span(&limbs[pair[1]]));
-        if a.max(b) > 1.8 * a.min(b) {
+        if a.max(b) > LIMBS_DIFFER * a.min(b) {
             return Err(Error::NotHuman(Refusal::LimbsDiffer(name)));
         }
     }
     Ok((limbs, crotch))
 }
+
+/// Two arms, or two legs, whose spans differ by more than this factor are
+/// refused as misnamed ends ([`Refusal::LimbsDiffer`]), so another surface
+/// is tried. No measurement is recorded for it; the plausibility model's
+/// `Cue::LegsDiffer` judges the same spans, `Cue::ArmsDiffer` barely at
+/// this size (see `docs/rules.md`).
+const LIMBS_DIFFER: f32 = 1.8;
 
 /// Where a foot's toes are, when they are not where its tip was found. The
 /// tip is the foot's point farthest from the body's middle, which on a short

@@ -101,8 +101,9 @@ const ON_HEAD: f32 = 0.02;
 /// candidate on the head costs 1.
 const HEAD_END: f32 = 0.05;
 
-/// Each limb sticks out of the body by at least this share of its length
-/// (big shoulder armour makes arms look short).
+/// Each hand and foot sticks out beyond where its limb leaves the body by
+/// at least this share of the body's length (big shoulder armour makes arms
+/// look short).
 const LIMB_OUT: f32 = 0.12;
 
 /// Every chosen end stands out from the body's middle by at least this share

@@ -139,7 +139,6 @@ const SIDES_DIFFER: f32 = 0.35;
 const ARMS_TO_LEGS: (f32, f32) = (0.35, 1.0);
 
 #[cfg(test)]
-#[cfg(test)]
 mod tests {
     use super::*;
 
