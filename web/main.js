@@ -284,7 +284,7 @@ function showResult(result, source) {
       tr.append(el('td', s), el('td', `${result.timings[s].toFixed(0)} ms`));
       return tr;
     });
-  $('timings').replaceChildren(...rows);
+  $('timings').replaceChildren(...rows, ...attemptsRow(result.debug?.attempts));
   showDoubt(result);
   $('export-json').disabled = false;
   $('export-glb').disabled = false;
@@ -293,6 +293,22 @@ function showResult(result, source) {
 }
 
 // ---- how sure the core is ------------------------------------------------------
+
+/**
+ * How many working surfaces the core's search tried (a slow figure tries many:
+ * see docs/working-surfaces.md), each with its time and what came of it in
+ * the row's tooltip; nothing without the debug data.
+ */
+function attemptsRow(attempts) {
+  if (!attempts?.length) return [];
+  const tr = el('tr');
+  tr.id = 'attempts';
+  tr.dataset.count = String(attempts.length);
+  const words = attempts.length === 1 ? '1 surface tried' : `${attempts.length} surfaces tried`;
+  tr.append(el('td', 'search'), el('td', words));
+  tr.title = attempts.map((a) => `${a.surface}: ${a.ms.toFixed(0)} ms, ${a.outcome}`).join('\n');
+  return [tr];
+}
 
 /** The summary's confidence row (nothing from a core that writes none). */
 function confidenceRow(result) {

@@ -73,6 +73,11 @@ test('opens with the mannequin rigged: 22 joints, a drawn canvas', async ({ page
   // Stage timings are shown.
   await expect(page.locator('#timings')).toContainText('geodesic');
   await expect(page.locator('#timings')).toContainText('total');
+  // The search's attempts: the clean mannequin is used as it is, one surface.
+  const attempts = page.locator('#attempts');
+  await expect(attempts).toHaveAttribute('data-count', '1');
+  await expect(attempts).toContainText('1 surface tried');
+  expect(await attempts.getAttribute('title')).toMatch(/^Input: \d+ ms, rigged: implausibility \d/);
   const drawn = await page.evaluate(() => window.isorig.viewer.drawnPixels());
   expect(drawn.count / drawn.total).toBeGreaterThan(0.03);
   // A joint is named on hover, with the core's confidence in it.
