@@ -1,20 +1,19 @@
-//! Whether a skeleton has a human's proportions: left and right limbs alike,
-//! arms and trunk in their measured ratios to the legs.
+//! Whether a skeleton has a human's proportions: arms and trunk in their
+//! measured ratios to the legs. (Left and right limbs alike is the
+//! plausibility model's to judge: `Cue::ArmsDiffer` and `Cue::LegsDiffer`
+//! in [`super::confidence`].)
 
 use super::joint_index;
 use crate::error::Refusal;
 use glam::Vec3;
 
-/// Left and right limbs of a human are equally long, and the arms (shoulder
-/// to wrist) are 0.54–0.69 as long as the legs (hip to ankle) in the artists'
-/// rigs of the bench (skeletons found by isorig that are right come out at
-/// 0.41–0.68). A skeleton far outside that is likely wrong somewhere the
-/// checks on the extremities cannot see (armour taken for a hand, hands that
-/// cross or rest on the body and end short). Lengths are summed over the
-/// bones, so they do not change with the pose.
+/// The arms (shoulder to wrist) are 0.54–0.69 as long as the legs (hip to
+/// ankle) in the artists' rigs of the bench (skeletons found by isorig that
+/// are right come out at 0.41–0.68). A skeleton far outside that is likely
+/// wrong somewhere the checks on the extremities cannot see (armour taken
+/// for a hand, hands that cross or rest on the body and end short). Lengths
+/// are summed over the bones, so they do not change with the pose.
 struct Proportions {
-    /// How much the left and right arms, then legs, differ, as a share of the longer.
-    sides_differ: [f32; 2],
     arms_to_legs: f32,
     /// The trunk (pelvis to neck, through the spine and chest) over a leg.
     trunk_to_legs: f32,
@@ -35,36 +34,30 @@ impl Proportions {
             chain(["hip_l", "knee_l", "ankle_l"]),
             chain(["hip_r", "knee_r", "ankle_r"]),
         ];
-        let differ = |pair: [f32; 2]| {
-            (pair[0] - pair[1]).abs() / pair[0].max(pair[1]).max(f32::MIN_POSITIVE)
-        };
         let trunk = chain(["pelvis", "spine", "chest"]) + at("chest").distance(at("neck"));
+        // Not `max`, which would turn legs of no number into the smallest length.
+        let over_legs = |x: f32| {
+            let legs = legs[0] + legs[1];
+            if legs > 0.0 {
+                x / legs
+            } else {
+                f32::NAN
+            }
+        };
         Proportions {
-            sides_differ: [differ(arms), differ(legs)],
-            arms_to_legs: (arms[0] + arms[1]) / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
-            trunk_to_legs: 2.0 * trunk / (legs[0] + legs[1]).max(f32::MIN_POSITIVE),
+            arms_to_legs: over_legs(arms[0] + arms[1]),
+            trunk_to_legs: 2.0 * over_legs(trunk),
         }
     }
 
     /// How far outside a human's proportions, 0 inside them; infinite for
     /// lengths that are not numbers.
     fn excess(&self) -> f32 {
-        let all = [
-            self.sides_differ[0],
-            self.sides_differ[1],
-            self.arms_to_legs,
-        ];
-        if !all.iter().all(|x| x.is_finite()) {
+        if !self.arms_to_legs.is_finite() {
             return f32::INFINITY;
         }
-        let sides: f32 = self
-            .sides_differ
-            .iter()
-            .map(|d| (d - SIDES_DIFFER).max(0.0))
-            .sum();
-        let ratio = (ARMS_TO_LEGS.0 - self.arms_to_legs).max(0.0)
-            + (self.arms_to_legs - ARMS_TO_LEGS.1).max(0.0);
-        sides + ratio
+        (ARMS_TO_LEGS.0 - self.arms_to_legs).max(0.0)
+            + (self.arms_to_legs - ARMS_TO_LEGS.1).max(0.0)
     }
 }
 
@@ -94,26 +87,6 @@ const TRUNK_TO_LEGS: f32 = 0.3;
 pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
     let p = Proportions::of(joints);
     let mut warnings = Vec::new();
-    let limbs = [
-        (
-            "arms",
-            "shoulder to wrist",
-            "a hand may have been found on armour or clothing, or an elbow misplaced",
-        ),
-        (
-            "legs",
-            "hip to ankle",
-            "a foot may have been found on clothing, or a knee misplaced",
-        ),
-    ];
-    for (difference, (limb, span, cause)) in p.sides_differ.into_iter().zip(limbs) {
-        if difference > SIDES_DIFFER {
-            warnings.push(format!(
-                "the left and right {limb} differ in length by {:.0} % ({span}): {cause}; check the {limb}",
-                100.0 * difference
-            ));
-        }
-    }
     if p.arms_to_legs < ARMS_TO_LEGS.0 {
         warnings.push(format!(
             "the arms come out {:.0} % as long as the legs (a human's are 55-70 %): the hands may be joined or resting on the body and found short of their ends; check the hands",
@@ -127,11 +100,6 @@ pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
     }
     warnings
 }
-
-/// See [`proportion_warnings`]: the largest difference between the left and
-/// right limbs, as a share of the longer, before a warning. Rigs that are
-/// right come out within 0.23 on the bench (a soldier of armour plates).
-const SIDES_DIFFER: f32 = 0.35;
 
 /// See [`proportion_warnings`]: the arms' length over the legs' outside which
 /// a warning is given. The artists' rigs of the bench are at 0.54-0.69, the
@@ -183,20 +151,6 @@ mod tests {
     }
 
     #[test]
-    fn an_arm_much_shorter_than_the_other_is_told() {
-        // The right "hand" found on a shoulder plate: its wrist just below the shoulder.
-        let mut joints = standing();
-        set(&mut joints, "elbow_r", Vec3::new(-0.2, 1.35, 0.0));
-        set(&mut joints, "wrist_r", Vec3::new(-0.2, 1.25, 0.0));
-        let warnings = proportion_warnings(&joints);
-        assert_eq!(warnings.len(), 1, "{warnings:?}");
-        assert!(
-            warnings[0].contains("left and right arms differ in length by 6"),
-            "{warnings:?}"
-        );
-    }
-
-    #[test]
     fn arms_too_short_for_the_legs_are_told() {
         // Hands crossed over the head, both found where the forearms cross.
         let mut joints = standing();
@@ -226,15 +180,31 @@ mod tests {
         let mut lost = standing();
         set(&mut lost, "knee_l", Vec3::NAN);
         assert_eq!(disproportion(&lost), f32::INFINITY);
-        let with_forearm = |wrist_height: f32| {
+        // Both arms `share` of their length, hanging: 0.55 each against legs
+        // of 0.85, so at a share of 0.5 the arms come out 0.32 of the legs.
+        let with_arms = |share: f32| {
             let mut joints = standing();
-            set(&mut joints, "wrist_r", Vec3::new(-0.2, wrist_height, 0.0));
+            for (side, x) in [("l", 1.0f32), ("r", -1.0)] {
+                let elbow = Vec3::new(x * 0.18, 1.45 - 0.3 * share, 0.0);
+                set(&mut joints, &format!("elbow_{side}"), elbow);
+                set(
+                    &mut joints,
+                    &format!("wrist_{side}"),
+                    elbow - Vec3::Y * 0.25 * share,
+                );
+            }
             disproportion(&joints)
         };
-        // The right arm 0.55 long, then 0.35 (36 % shorter), then 0.31.
-        assert_eq!(with_forearm(0.9), 0.0);
-        assert!(with_forearm(1.1) > 0.0);
-        assert!(with_forearm(1.14) > with_forearm(1.1));
+        assert_eq!(with_arms(1.0), 0.0);
+        assert!(with_arms(0.5) > 0.0);
+        assert!(with_arms(0.4) > with_arms(0.5));
+        // One arm much shorter than the other is the plausibility model's to
+        // judge (`Cue::ArmsDiffer`), not a disproportion.
+        let mut one_short = standing();
+        set(&mut one_short, "elbow_r", Vec3::new(-0.2, 1.35, 0.0));
+        set(&mut one_short, "wrist_r", Vec3::new(-0.2, 1.25, 0.0));
+        assert_eq!(disproportion(&one_short), 0.0);
+        assert!(proportion_warnings(&one_short).is_empty());
     }
 
     #[test]
@@ -256,19 +226,5 @@ mod tests {
         }
         let why = implausible(&joints).expect("refused").to_string();
         assert!(why.starts_with("its trunk comes out 24 %"), "{why}");
-    }
-
-    #[test]
-    fn a_leg_much_shorter_than_the_other_is_told() {
-        let mut joints = standing();
-        set(&mut joints, "knee_r", Vec3::new(-0.1, 0.8, 0.0));
-        set(&mut joints, "ankle_r", Vec3::new(-0.1, 0.6, 0.0));
-        let warnings = proportion_warnings(&joints);
-        assert!(
-            warnings
-                .iter()
-                .any(|w| w.contains("left and right legs differ")),
-            "{warnings:?}"
-        );
     }
 }
