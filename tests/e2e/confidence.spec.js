@@ -14,7 +14,7 @@ const shot = (name) => new URL(name, RESULTS).pathname;
  * The T-posed mannequin with its left arm (x > 0.3 m, past the shoulder)
  * swollen `factor` times about its own axis, as a sleeve or a pauldron would
  * make it: the core doubts a figure whose arms differ in girth (2.5 times
- * scores 0.05, 3.5 times 0.00 and warns of the arms' lengths too).
+ * scores 0.05, 3.5 times 0.00).
  */
 function swollenArmObj(factor) {
   const { positions, indices } = mannequin('t', 0.02);
@@ -46,14 +46,26 @@ function turnedOnItsSide(obj) {
   return Buffer.from(obj.toString().replace(/^v (\S+) (\S+) (\S+)/gm, (_, x, y, z) => `v ${-Number(y)} ${x} ${z}`));
 }
 
+/**
+ * The figure standing on a ground quad larger than itself: the core leaves
+ * the ground out and says so, a warning before its doubt.
+ */
+function onTheGround(obj) {
+  const n = (obj.toString().match(/^v /gm) ?? []).length;
+  const ground = `v -2 -0.01 -2\nv 2 -0.01 -2\nv 2 -0.01 2\nv -2 -0.01 2\nf ${n + 1} ${n + 4} ${n + 3} ${n + 2}\n`;
+  return Buffer.concat([obj, Buffer.from(`\n${ground}`)]);
+}
+
 let swollen;
+let grounded;
 let core;
 test.beforeAll(() => {
   mkdirSync(RESULTS, { recursive: true });
   initSync({ module: readFileSync(new URL('../../web/pkg/isorig_wasm_bg.wasm', import.meta.url)) });
   swollen = swollenArmObj(3.5);
+  grounded = onTheGround(swollen);
   // What the core itself says of the figure, to hold the page to its words.
-  const extraction = extract_obj(new Uint8Array(swollen), {}, null);
+  const extraction = extract_obj(new Uint8Array(grounded), {}, null);
   core = JSON.parse(extraction.skeleton_json);
   extraction.free();
 });
@@ -94,7 +106,7 @@ test('a doubtful skeleton: the core\'s words in a caution banner, first among th
   expect(core.warnings[0]).not.toBe(doubt);
 
   const errors = await openApp(page);
-  await page.locator('#file').setInputFiles({ name: 'swollen-arm.obj', mimeType: 'text/plain', buffer: swollen });
+  await page.locator('#file').setInputFiles({ name: 'swollen-arm.obj', mimeType: 'text/plain', buffer: grounded });
   await expect(page.locator('#model-name')).toHaveText('swollen-arm.obj');
   await expect(page.locator('body')).toHaveAttribute('data-state', 'ready');
   await expect(page.locator('body')).toHaveAttribute('data-doubtful', 'true');
