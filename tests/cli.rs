@@ -1118,3 +1118,39 @@ fn isorig_rig_refuses_bad_input_in_one_line_and_writes_nothing() {
     );
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// The summary line says how many working surfaces the search tried when it
+/// tried more than the first: a figure in pieces with its hands on its hips
+/// tries several, a clean
+/// closed one only itself.
+#[test]
+fn the_summary_says_how_many_surfaces_were_tried() {
+    let s = Scratch::new("surfaces-tried");
+    let summary = |name: &str, obj: String| {
+        let input = s.file(name, obj.as_bytes());
+        let out = isorig(&["extract".as_ref(), input.as_os_str()], None);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+        let err = stderr_of(&out);
+        err.lines().last().unwrap_or_default().to_string()
+    };
+    let clean = summary(
+        "clean.obj",
+        mannequin::build(&Pose::named(PoseName::T), 0.03)
+            .mesh
+            .to_obj(),
+    );
+    assert!(clean.contains("22 joints in"), "{clean}");
+    assert!(!clean.contains("surfaces tried"), "{clean}");
+    let pieces = summary(
+        "pieces.obj",
+        mannequin::build_in_pieces(&Pose::hands_on_hips(true), 0.03)
+            .mesh
+            .to_obj(),
+    );
+    let tried: usize = pieces
+        .split_once(" working surfaces tried")
+        .and_then(|(before, _)| before.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count of surfaces tried in: {pieces}"));
+    assert!(tried >= 2, "{pieces}");
+}

@@ -107,11 +107,22 @@ pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
             .map(|d| format!(", debug -> {}", d.display()))
             .unwrap_or_default();
         eprintln!(
-            "isorig: {name}: {} joints in {wall_ms:.0} ms{pipeline} -> {out_label}{dump}",
-            skeleton.joints.len()
+            "isorig: {name}: {} joints in {wall_ms:.0} ms{pipeline}{} -> {out_label}{dump}",
+            skeleton.joints.len(),
+            surfaces_tried(extraction.attempts.len()),
         );
     }
     Ok(())
+}
+
+/// What the summary line says of the search: nothing when the first working
+/// surface was the one (a clean closed mesh), how many were tried otherwise.
+fn surfaces_tried(attempts: usize) -> String {
+    if attempts > 1 {
+        format!(", {attempts} working surfaces tried")
+    } else {
+        String::new()
+    }
 }
 
 #[cfg(test)]

@@ -34,6 +34,9 @@ pub struct Extraction {
     pub skeleton: Skeleton,
     /// Present when `Options::keep_debug` is set.
     pub debug: Option<DebugData>,
+    /// Every working surface the search tried, in order (also in the debug
+    /// data): a slow figure is one that tried many.
+    pub attempts: Vec<AttemptRecord>,
 }
 
 /// Stage names reported to progress callbacks and in `timings_ms`.
@@ -200,10 +203,14 @@ fn extract_loaded(
             step,
             note,
         );
-        debug.attempts = attempts;
+        debug.attempts = attempts.clone();
         debug.in_input_frame(loaded.origin)
     });
-    Ok(Extraction { skeleton, debug })
+    Ok(Extraction {
+        skeleton,
+        debug,
+        attempts,
+    })
 }
 
 /// A skeleton on one working surface, and what it was made from.
