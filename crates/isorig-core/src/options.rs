@@ -15,8 +15,10 @@ pub use crate::geodesic::GeodesicSolver;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// The default: the paper's centrelines and angle minima, with the cue that
-    /// marks each joint best where the limb is straight (the narrowest section for
-    /// wrists, proportion for elbows, circularity for knees). See [`crate::limbs::rules`].
+    /// marks each joint best where the limb is straight (for wrists where the flat
+    /// hand turns round into the forearm, for elbows where the forearm's and the
+    /// upper arm's straight runs meet, for knees the least round section). See
+    /// [`crate::limbs::rules`].
     Isorig,
     /// Hao et al. 2011: isolines from each limb end, angle minima, else circularity minima.
     Paper,
