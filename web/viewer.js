@@ -8,6 +8,7 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { CSS2DObject, CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
 import { onRest, restRotations } from './retarget.js';
 import { colourOf, tierOf } from './lib/confidence.js';
+import { twinOf } from './lib/sides.js';
 
 const FEATURES = [
   ['head', 'head', 0xffd400],
@@ -645,7 +646,7 @@ export class Viewer {
     const byName = new Map(markers.filter(Boolean).map((m) => [m.name, m]));
     for (const marker of byName.values()) {
       if (!marker.name.endsWith('_l')) continue;
-      const twin = byName.get(`${marker.name.slice(0, -2)}_r`);
+      const twin = byName.get(twinOf(marker.name));
       if (!twin) continue;
       [marker.material, twin.material] = [twin.material, marker.material];
       for (const key of ['tier', 'confidence']) {
