@@ -3,7 +3,7 @@
 use crate::args::{ExtractArgs, Output};
 use crate::files;
 use crate::Failure;
-use isorig_core::debug::DebugData;
+use isorig_core::debug::{AttemptRecord, DebugData};
 use isorig_core::{Error, Extraction, Options};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -73,8 +73,11 @@ pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
         None => None,
         Some(_) => {
             let fallback = DebugData::default();
-            let debug = extraction.debug.as_ref().unwrap_or(&fallback);
-            let json = serde_json::to_string(debug)
+            let dump = Dump {
+                debug: extraction.debug.as_ref().unwrap_or(&fallback),
+                attempts: &extraction.attempts,
+            };
+            let json = serde_json::to_string(&dump)
                 .map_err(|e| fail(1, format!("cannot encode the debug data: {e}")))?;
             Some(json)
         }
@@ -113,6 +116,15 @@ pub fn run(a: &ExtractArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// The `--dump` file: the debug data, and every working surface the search
+/// tried (`attempts`: its name, milliseconds and what came of it).
+#[derive(serde::Serialize)]
+struct Dump<'a> {
+    #[serde(flatten)]
+    debug: &'a DebugData,
+    attempts: &'a [AttemptRecord],
 }
 
 /// What the summary line says of the search: nothing when the first working

@@ -38,12 +38,10 @@ pub struct DebugData {
     pub from_head: Vec<f32>,
     /// Isoline spacing: level k lies at distance k × step from the head.
     pub step: f32,
-    /// Every working surface the search tried, in order: where the time of
-    /// a slow figure went, and what each surface showed.
-    pub attempts: Vec<AttemptRecord>,
 }
 
-/// One attempt of the search over working surfaces.
+/// One attempt of the search over working surfaces
+/// ([`crate::pipeline::Extraction::attempts`]), written with the debug data.
 #[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct AttemptRecord {
     /// The surface, as `docs/working-surfaces.md` names it, with its settings.
@@ -198,8 +196,6 @@ pub fn debug_data(
         surface_triangles: surface.triangles.clone(),
         from_head: fields.from_head.clone(),
         step,
-        // The caller knows the search: see `pipeline::extract_loaded`.
-        attempts: Vec::new(),
     }
 }
 

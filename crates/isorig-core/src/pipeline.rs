@@ -34,8 +34,8 @@ pub struct Extraction {
     pub skeleton: Skeleton,
     /// Present when `Options::keep_debug` is set.
     pub debug: Option<DebugData>,
-    /// Every working surface the search tried, in order (also in the debug
-    /// data): a slow figure is one that tried many.
+    /// Every working surface the search tried, in order: a slow figure is one
+    /// that tried many. The CLI's dump and the page's debug data show them.
     pub attempts: Vec<AttemptRecord>,
 }
 
@@ -194,7 +194,7 @@ fn extract_loaded(
     stages.lap("joints");
     skeleton.timings_ms = stages.timings;
     let debug = options.keep_debug.then(|| {
-        let mut debug = debug_data(
+        debug_data(
             &surface,
             &fields,
             &limbs,
@@ -202,9 +202,8 @@ fn extract_loaded(
             &torso,
             step,
             note,
-        );
-        debug.attempts = attempts.clone();
-        debug.in_input_frame(loaded.origin)
+        )
+        .in_input_frame(loaded.origin)
     });
     Ok(Extraction {
         skeleton,

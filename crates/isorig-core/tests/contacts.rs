@@ -161,9 +161,9 @@ fn hands_pressed_on_the_thighs_of_a_figure_in_pieces_are_freed_by_the_opened_pro
     let result = extract(&m.mesh, &options).unwrap_or_else(|e| panic!("{e}"));
     let debug = result.debug.as_ref().unwrap();
     assert!(debug.surface.contains("taken off"), "{}", debug.surface);
-    // The debug data lists the attempts: the opened proxy rigged last, the
+    // The extraction lists the attempts: the opened proxy rigged last, the
     // surfaces before it refused.
-    let attempts = &debug.attempts;
+    let attempts = &result.attempts;
     let last = attempts.last().expect("the attempts are listed");
     assert_eq!(last.surface, "OpenedProxy", "{attempts:#?}");
     assert!(last.outcome.starts_with("rigged"), "{attempts:#?}");

@@ -183,13 +183,13 @@ pub fn flatten(extraction: &Extraction) -> Flat {
         flat.surface_triangles = debug.surface_triangles.iter().flatten().copied().collect();
         flat.from_head = debug.from_head.clone();
         flat.step = debug.step;
-        let view = debug_view(debug);
+        let view = debug_view(debug, &extraction.attempts);
         flat.debug_json = serde_json::to_string(&view).ok();
     }
     flat
 }
 
-fn debug_view(debug: &DebugData) -> DebugView {
+fn debug_view(debug: &DebugData, attempts: &[AttemptRecord]) -> DebugView {
     DebugView {
         profiles: debug.profiles.clone(),
         centrelines: debug.centrelines.clone(),
@@ -199,7 +199,7 @@ fn debug_view(debug: &DebugData) -> DebugView {
         body_length: debug.body_length,
         leg_separation: debug.leg_separation,
         surface: debug.surface.clone(),
-        attempts: debug.attempts.clone(),
+        attempts: attempts.to_vec(),
     }
 }
 
