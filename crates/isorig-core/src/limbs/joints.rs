@@ -27,6 +27,9 @@ pub enum Rule {
     CircularityRise,
     /// Where the two straight runs of the centreline meet (see [`Criterion::TwoLinesThenAngle`]).
     TwoLines,
+    /// The narrowest section of the range that is narrower than both its
+    /// neighbours (see [`waist`]).
+    Waist,
     /// Placed at the middle of its range: the limb is straight there, or its
     /// centreline does not reach the range.
     Proportion,
@@ -76,7 +79,8 @@ pub enum Criterion {
     /// range included): a slope that runs on out of the range is the edge of
     /// a bend elsewhere (a knee pad at the top of the shin), not a joint,
     /// unless the slope ends within a window's length past the range in a
-    /// bend sharper than 130°.
+    /// bend sharper than 130°. With no bend, the limb's waist in the range
+    /// (see [`waist`]) before the circularity minimum.
     BendThenCircularity {
         threshold_deg: f32,
     },
@@ -163,6 +167,11 @@ pub fn find_joint(
                 (j, Rule::AngleMinimum)
             } else if angles[i] < threshold_deg && bend {
                 (i, Rule::AngleMinimum)
+            } else if let Some(i) = (matches!(criterion, Criterion::BendThenCircularity { .. }))
+                .then(|| waist(line, &in_range))
+                .flatten()
+            {
+                (i, Rule::Waist)
             } else {
                 (
                     arg_min(&|i| line.sections[i].circularity),
@@ -247,6 +256,28 @@ pub fn find_joint(
         rule,
         angle_deg: angles[index],
     }
+}
+
+/// A straight limb's waist among the sections `in_range`: the narrowest
+/// section narrower than the sections on either side of it (those just
+/// outside the range count as neighbours). A straight knee shows no bend, and
+/// its circularity hardly changes along the leg (0.93-0.96 on the realistic
+/// avatar's legs, whose least round section was at the top of the calf, 11 %
+/// of the height below the knee); a knee is the leg's waist between the
+/// calf's bulge and the thigh. None on a limb of even or tapering width, which
+/// has no waist.
+fn waist(line: &Centreline, in_range: &[usize]) -> Option<usize> {
+    let sections = &line.sections;
+    in_range
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let width = sections[i].perimeter;
+            let before = i.checked_sub(1).map(|j| sections[j].perimeter);
+            let after = sections.get(i + 1).map(|s| s.perimeter);
+            before.is_some_and(|w| w > width) && after.is_some_and(|w| w > width)
+        })
+        .min_by(|&a, &b| sections[a].perimeter.total_cmp(&sections[b].perimeter))
 }
 
 /// Where levels are missing next to a bend (skipped because their isolines
@@ -444,7 +475,9 @@ mod tests {
         let points = turning_at(5, Vec3::new(0.8, 0.6, 0.0));
         let mut circularity = [0.9f32; 21];
         circularity[10] = 0.6;
-        let line = line_through(&points, &circularity);
+        let mut line = line_through(&points, &circularity);
+        // Of even width: no waist to take before the least round section.
+        line.sections.iter_mut().for_each(|s| s.perimeter = 1.0);
         let angles = angles_deg(&line, 3);
         assert!(
             angles[7] < 175.0,
@@ -464,9 +497,41 @@ mod tests {
             (Some(10), Rule::CircularityMinimum)
         );
         // A right angle just past the range is the joint all the same.
-        let line = line_through(&turning_at(13, Vec3::Y), &circularity);
+        let mut line = line_through(&turning_at(13, Vec3::Y), &circularity);
+        line.sections.iter_mut().for_each(|s| s.perimeter = 1.0);
         let joint = find_joint(&line, (7.0, 12.0), 3, bend);
         assert_eq!((joint.section, joint.rule), (Some(13), Rule::AngleMinimum));
+    }
+
+    #[test]
+    fn a_straight_knee_is_the_legs_waist() {
+        // A straight leg from the toes (0) up: the calf bulges round 6, the
+        // knee is narrowest at 9, the thigh widens from there; the least
+        // round section is on the calf, at 7.
+        let points: Vec<Vec3> = (0..=20).map(|i| Vec3::new(0.0, i as f32, 0.0)).collect();
+        let perimeter = [
+            0.5, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 0.95, 0.9, 0.85, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5,
+            1.6, 1.7, 1.8, 1.9,
+        ];
+        let mut line = line_through(&points, &[0.95; 21]);
+        line.sections[7].circularity = 0.93;
+        for (s, w) in line.sections.iter_mut().zip(perimeter) {
+            s.perimeter = w;
+        }
+        let bend = Criterion::BendThenCircularity {
+            threshold_deg: 170.0,
+        };
+        let joint = find_joint(&line, (5.0, 12.0), 3, bend);
+        assert_eq!((joint.section, joint.rule), (Some(9), Rule::Waist));
+        // A leg widening evenly all the way up has no waist: the least round.
+        for (i, s) in line.sections.iter_mut().enumerate() {
+            s.perimeter = 0.5 + 0.1 * i as f32;
+        }
+        let joint = find_joint(&line, (5.0, 12.0), 3, bend);
+        assert_eq!(
+            (joint.section, joint.rule),
+            (Some(7), Rule::CircularityMinimum)
+        );
     }
 
     #[test]

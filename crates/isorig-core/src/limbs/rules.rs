@@ -97,7 +97,8 @@ fn joint_rules(options: &Options, is_arm: bool) -> (JointRule, JointRule) {
             // since the cue is sharp); an elbow is where the forearm's and the
             // upper arm's straight runs meet (armour plates make the angle at
             // one section zigzag), and a straight elbow shows nothing
-            // reliable; a straight knee is least round. Ankles are always bent.
+            // reliable; a straight knee is the leg's waist between calf and
+            // thigh, else least round. Ankles are always bent.
             let bent = Criterion::BendThenCircularity {
                 threshold_deg: threshold_deg.max(170.0),
             };
