@@ -7,7 +7,8 @@ const CIRC = '#f0a040';
 
 /**
  * debug: the worker's `debug` (profiles rows [level, angle_deg, circularity, perimeter],
- * joint_rows, body_length); limb: 'arm_l' etc.; threshold: the angle threshold (degrees).
+ * joint_rows, joint_rules, body_length); limb: 'arm_l' etc.; threshold: the angle threshold
+ * (degrees). Each chosen joint is labelled with the rule that placed it (`knee_l: Waist`).
  */
 export function drawProfile(canvas, debug, limb, threshold) {
   const dpr = window.devicePixelRatio || 1;
@@ -83,6 +84,7 @@ export function drawProfile(canvas, debug, limb, threshold) {
 
   // The chosen joints.
   const marks = debug.joint_rows?.find(([name]) => name === limb)?.[1] ?? [];
+  const rules = new Map(debug.joint_rules ?? []);
   g.textAlign = 'center';
   for (const [joint, row] of marks) {
     if (row >= rows.length) continue;
@@ -94,8 +96,9 @@ export function drawProfile(canvas, debug, limb, threshold) {
     g.lineTo(px, pad.top + h);
     g.stroke();
     g.fillStyle = '#7dff9a';
-    const half = g.measureText(joint).width / 2;
-    g.fillText(joint, Math.min(Math.max(px, half + 2), width - half - 2), pad.top - 4);
+    const label = rules.has(joint) ? `${joint}: ${rules.get(joint)}` : joint;
+    const half = g.measureText(label).width / 2;
+    g.fillText(label, Math.min(Math.max(px, half + 2), width - half - 2), pad.top - 4);
   }
 
   // Legend.

@@ -61,7 +61,8 @@ export function transferables(packed) {
  *   confidence:   { skeleton, joints: { name: c } }, each in [0, 1] (below 0.5: doubtful)
  *   skeletonJson: the skeleton file as the core writes it (`format: isorig-skeleton`)
  *   debug:        only with `keepDebug`: the core's debug data (profiles, centrelines,
- *                 limb_isolines, limb_ends, joint_rows, body_length, leg_separation,
+ *                 limb_isolines, limb_ends, joint_rows, joint_rules: [[joint, rule]],
+ *                 body_length, leg_separation,
  *                 surface, attempts: [{ surface, ms, outcome }] of the search) plus `headIsolines` { points, starts, levels } and
  *                 `workingSurface` { positions, triangles, fromHead, step } as typed arrays.
  */

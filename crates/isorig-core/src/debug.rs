@@ -24,6 +24,12 @@ pub struct DebugData {
     /// Per limb: the section index (row of `profiles`) of its distal and
     /// proximal joint, when a section was chosen: e.g. `("arm_l", [("wrist_l", 14), ("elbow_l", 32)])`.
     pub joint_rows: Vec<(String, Vec<(String, usize)>)>,
+    /// Per limb joint, wrist, elbow, ankle and knee of each side: the rule
+    /// that placed it, as `docs/rules.md` names it (`AngleMinimum`, `Waist`,
+    /// `Proportion`, ...; see [`crate::limbs::joints::Rule`]), e.g.
+    /// `("knee_l", "Waist")`. How often each rule lands within 5 % of the
+    /// rig's joint is in `docs/rules.md`.
+    pub joint_rules: Vec<(String, String)>,
     pub body_length: f32,
     pub leg_separation: f32,
     /// Head-field levels at which each arm's region separates from the rest.
@@ -181,8 +187,23 @@ pub fn debug_data(
             (n.to_string(), rows)
         })
         .collect();
+    let joint_rules = limbs
+        .iter()
+        .zip(names)
+        .flat_map(|(l, n)| {
+            let side = &n[n.len() - 1..];
+            let (distal, proximal) = if n.starts_with("arm") {
+                ("wrist", "elbow")
+            } else {
+                ("ankle", "knee")
+            };
+            [(distal, l.distal.rule), (proximal, l.proximal.rule)]
+                .map(|(j, rule)| (format!("{j}_{side}"), rule.name().to_string()))
+        })
+        .collect();
     DebugData {
         joint_rows,
+        joint_rules,
         head_isolines,
         limb_isolines,
         centrelines,

@@ -134,6 +134,8 @@ pub struct DebugView {
     pub limb_ends: Vec<(String, [f32; 3], [f32; 3])>,
     /// Per limb: the joints placed on it and the profile row each was chosen at.
     pub joint_rows: Vec<(String, Vec<(String, usize)>)>,
+    /// Per limb joint: the rule that placed it (see the core's `DebugData`).
+    pub joint_rules: Vec<(String, String)>,
     pub body_length: f32,
     pub leg_separation: f32,
     /// Which working surface was used.
@@ -196,6 +198,7 @@ fn debug_view(debug: &DebugData, attempts: &[AttemptRecord]) -> DebugView {
         limb_isolines: debug.limb_isolines.clone(),
         limb_ends: debug.limb_ends.clone(),
         joint_rows: debug.joint_rows.clone(),
+        joint_rules: debug.joint_rules.clone(),
         body_length: debug.body_length,
         leg_separation: debug.leg_separation,
         surface: debug.surface.clone(),

@@ -529,6 +529,18 @@ mod tests {
         assert_eq!(limbs, ["arm_l", "arm_r", "leg_l", "leg_r", "torso"]);
         let rows = debug["joint_rows"].as_array().unwrap();
         assert_eq!(rows.len(), 4);
+        // Every limb joint says which rule placed it.
+        let rules = debug["joint_rules"].as_array().unwrap();
+        let mut named: Vec<&str> = rules.iter().map(|r| r[0].as_str().unwrap()).collect();
+        named.sort_unstable();
+        assert_eq!(
+            named,
+            [
+                "ankle_l", "ankle_r", "elbow_l", "elbow_r", "knee_l", "knee_r", "wrist_l",
+                "wrist_r"
+            ]
+        );
+        assert!(rules.iter().all(|r| !r[1].as_str().unwrap().is_empty()));
         let skeleton: serde_json::Value = serde_json::from_str(&flat.skeleton_json).unwrap();
         assert_eq!(skeleton["joints"].as_array().unwrap().len(), 22);
     }

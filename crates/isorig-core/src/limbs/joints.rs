@@ -38,6 +38,22 @@ pub enum Rule {
     AtCut,
 }
 
+impl Rule {
+    /// The rule's name, as `docs/rules.md` spells it (in the debug data).
+    pub fn name(self) -> &'static str {
+        match self {
+            Rule::AngleMinimum => "AngleMinimum",
+            Rule::CircularityMinimum => "CircularityMinimum",
+            Rule::PerimeterMinimum => "PerimeterMinimum",
+            Rule::CircularityRise => "CircularityRise",
+            Rule::TwoLines => "TwoLines",
+            Rule::Waist => "Waist",
+            Rule::Proportion => "Proportion",
+            Rule::AtCut => "AtCut",
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointChoice {
     pub position: Vec3,
