@@ -381,7 +381,12 @@ fn left_of(limbs: &[Limb], up: Vec3, warnings: &mut Vec<String>) -> Vec3 {
         ankle: limbs[i].distal.position,
         tip: limbs[i].tip_point,
     });
-    let forward = forward_of_legs(&legs, up);
+    let arms = [0, 1].map(|i| ArmPoints {
+        root: limbs[i].root,
+        elbow: limbs[i].proximal.position,
+        wrist: limbs[i].distal.position,
+    });
+    let forward = forward_of_legs(&legs, up) + elbows_point_back(&arms, up);
     let forward = forward.try_normalize().unwrap_or_else(|| {
         warnings
             .push("the feet give no forward direction; left and right may be swapped".to_string());
@@ -632,6 +637,46 @@ fn forward_of_legs(legs: &[LegPoints; 2], up: Vec3) -> Vec3 {
     feet.into_iter().filter(|&f| heard(f)).sum::<Vec3>() + knees
 }
 
+/// Where an arm leaves the trunk, its elbow and its wrist.
+struct ArmPoints {
+    root: Vec3,
+    elbow: Vec3,
+    wrist: Vec3,
+}
+
+/// The way the body faces, as a bent elbow shows it, across `up`, not
+/// normalised: an arm folds its forearm forward, so a bent elbow sticks out
+/// backward of the line from the arm's root to its wrist (its bulge to the
+/// side, along the line between the two arms' roots, is not heard: a hand
+/// on the hip sticks its elbow out sideways, and that turned the hips of
+/// the hands-on-hip test 3.3 % off). Heard only on an upper arm that hangs
+/// down, [`ARM_HANGS`] or more below level: a raised arm folds any way
+/// (hands behind the head), and the root lies under the shoulder, so an arm
+/// held out level looks lower than it is (at 15°, a sitting chibi mannequin
+/// of the varied bench turned round). It adds to the legs' cues and does
+/// not outweigh long feet. Measured: the robot sitting turned right way
+/// round (limb joints 21.2 → 4.5 %), a kneeling cartoon mannequin 28.5 →
+/// 2.6 %; the realistic characters within 0.04 % of the height, the varied
+/// mannequins rigged right unchanged.
+fn elbows_point_back(arms: &[ArmPoints; 2], up: Vec3) -> Vec3 {
+    let flat = |v: Vec3| v - up * v.dot(up);
+    // Only the bulge across the body, front or back: an elbow also sticks
+    // out to the side (a hand on the hip), which says nothing of the front.
+    let side = flat(arms[0].root - arms[1].root).normalize_or_zero();
+    let across = |v: Vec3| v - side * v.dot(side);
+    arms.iter()
+        .filter(|arm| {
+            let upper = arm.elbow - arm.root;
+            upper.dot(up) < -ARM_HANGS * upper.length()
+        })
+        .map(|arm| -across(flat(arm.elbow - (arm.root + arm.wrist) * 0.5)))
+        .sum()
+}
+
+/// See [`elbows_point_back`]: the sine of the angle below level an upper arm
+/// must hang at (30°).
+const ARM_HANGS: f32 = 0.5;
+
 /// See [`forward_of_legs`]: how far the knees stick out forward, summed over
 /// both legs and as a share of the legs' summed length, before they count as
 /// bent. The runner of the test is at 0.3, the soldier running on its proxy
@@ -755,6 +800,29 @@ mod tests {
         let forward = forward_of_legs(&[front, back], up).normalize();
         let off = forward.angle_between(Vec3::NEG_Z).to_degrees();
         assert!(off < 10.0, "forward {forward:?} is {off:.0} degrees off");
+    }
+
+    #[test]
+    fn bent_elbows_of_hanging_arms_point_back() {
+        // Both upper arms hang down from roots at y = 1.4, the elbows bent
+        // back to z = -0.1, the wrists forward at z = 0.2: forward is +Z.
+        let arm = |x: f32| ArmPoints {
+            root: Vec3::new(x, 1.4, 0.0),
+            elbow: Vec3::new(x, 1.1, -0.1),
+            wrist: Vec3::new(x, 1.0, 0.2),
+        };
+        let forward = elbows_point_back(&[arm(0.2), arm(-0.2)], Vec3::Y);
+        assert!(forward.normalize().dot(Vec3::Z) > 0.99, "{forward}");
+        // Raised arms, the elbows above the roots, are not heard.
+        let raised = |x: f32| ArmPoints {
+            root: Vec3::new(x, 1.4, 0.0),
+            elbow: Vec3::new(x, 1.7, 0.1),
+            wrist: Vec3::new(x, 1.8, -0.2),
+        };
+        assert_eq!(
+            elbows_point_back(&[raised(0.2), raised(-0.2)], Vec3::Y),
+            Vec3::ZERO
+        );
     }
 
     #[test]
