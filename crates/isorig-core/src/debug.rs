@@ -174,15 +174,10 @@ pub fn debug_data(
         .iter()
         .zip(names)
         .map(|(l, n)| {
-            let side = &n[n.len() - 1..];
-            let (distal, proximal) = if n.starts_with("arm") {
-                ("wrist", "elbow")
-            } else {
-                ("ankle", "knee")
-            };
+            let [distal, proximal] = limb_joint_names(n);
             let rows = [(distal, l.distal.section), (proximal, l.proximal.section)]
                 .into_iter()
-                .filter_map(|(j, row)| row.map(|r| (format!("{j}_{side}"), r)))
+                .filter_map(|(j, row)| row.map(|r| (j.clone(), r)))
                 .collect();
             (n.to_string(), rows)
         })
@@ -191,14 +186,9 @@ pub fn debug_data(
         .iter()
         .zip(names)
         .flat_map(|(l, n)| {
-            let side = &n[n.len() - 1..];
-            let (distal, proximal) = if n.starts_with("arm") {
-                ("wrist", "elbow")
-            } else {
-                ("ankle", "knee")
-            };
+            let [distal, proximal] = limb_joint_names(n);
             [(distal, l.distal.rule), (proximal, l.proximal.rule)]
-                .map(|(j, rule)| (format!("{j}_{side}"), rule.name().to_string()))
+                .map(|(j, rule)| (j, rule.name().to_string()))
         })
         .collect();
     DebugData {
@@ -218,6 +208,18 @@ pub fn debug_data(
         from_head: fields.from_head.clone(),
         step,
     }
+}
+
+/// The distal and proximal joint of the limb named `limb` (`arm_l`, ...):
+/// `["wrist_l", "elbow_l"]`, or an ankle and a knee for a leg.
+fn limb_joint_names(limb: &str) -> [String; 2] {
+    let side = &limb[limb.len() - 1..];
+    let (distal, proximal) = if limb.starts_with("arm") {
+        ("wrist", "elbow")
+    } else {
+        ("ankle", "knee")
+    };
+    [format!("{distal}_{side}"), format!("{proximal}_{side}")]
 }
 
 #[cfg(test)]
