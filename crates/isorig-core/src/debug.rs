@@ -177,7 +177,7 @@ pub fn debug_data(
             let [distal, proximal] = limb_joint_names(n);
             let rows = [(distal, l.distal.section), (proximal, l.proximal.section)]
                 .into_iter()
-                .filter_map(|(j, row)| row.map(|r| (j.clone(), r)))
+                .filter_map(|(j, row)| row.map(|r| (j, r)))
                 .collect();
             (n.to_string(), rows)
         })

@@ -17,7 +17,8 @@ pub enum Method {
     /// The default: the paper's centrelines and angle minima, with the cue that
     /// marks each joint best where the limb is straight (for wrists where the flat
     /// hand turns round into the forearm, for elbows where the forearm's and the
-    /// upper arm's straight runs meet, for knees the least round section). See
+    /// upper arm's straight runs meet, for knees the leg's waist between calf and
+    /// thigh, else the least round section). See
     /// [`crate::limbs::rules`].
     Isorig,
     /// Hao et al. 2011: isolines from each limb end, angle minima, else circularity minima.

@@ -158,10 +158,10 @@ pub fn find_joint(
                 let after = angles.get(i + 1).copied().unwrap_or(f32::INFINITY);
                 before >= angles[i] && after >= angles[i]
             };
-            let bend = match criterion {
-                Criterion::BendThenCircularity { .. } => local_minimum(i),
-                _ => true,
-            };
+            // The isorig knee's rule: a bend must be a local minimum, and a
+            // straight limb's waist comes before its least round section.
+            let isorig = matches!(criterion, Criterion::BendThenCircularity { .. });
+            let bend = !isorig || local_minimum(i);
             // A slope that runs out of the range may end, within a window's
             // length, in a bend too sharp to be anything but the joint (the
             // range, measured in body lengths, falls short when a deep crouch
@@ -183,10 +183,7 @@ pub fn find_joint(
                 (j, Rule::AngleMinimum)
             } else if angles[i] < threshold_deg && bend {
                 (i, Rule::AngleMinimum)
-            } else if let Some(i) = (matches!(criterion, Criterion::BendThenCircularity { .. }))
-                .then(|| waist(line, &in_range))
-                .flatten()
-            {
+            } else if let Some(i) = isorig.then(|| waist(line, &in_range)).flatten() {
                 (i, Rule::Waist)
             } else {
                 (
