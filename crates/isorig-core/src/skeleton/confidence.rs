@@ -32,7 +32,10 @@
 //! alone, its limb's centreline stopping short of it. The trunk's joints
 //! are sure only as far as the figure has the proportions they were
 //! measured on: its head's share of its length past [`HEAD_SHARE`] (a
-//! chibi's, a cartoon's) lowers them as a cue past its range would.
+//! chibi's, a cartoon's) lowers them as a cue past its range would. So are
+//! the limb joints, whose rules' ranges were fitted on adults: arms past
+//! [`ARMS_TO_LEGS`] of the legs (a chibi's stub legs) lower them
+//! ([`limb_prior_fits`]).
 //!
 //! Not counted, measured: the working surface (on the mannequin benches 16
 //! of 16 skeletons found on a proxy and 10 of 10 on a cut surface are right;
@@ -42,6 +45,7 @@
 //! proportions its distance says nothing, a right one's at 0.004; where it
 //! is not, the cues see it).
 
+use super::proportions::{arms_to_legs, ARMS_TO_LEGS};
 use super::{joint_index, Assembled, JOINT_NAMES};
 use crate::limbs::joints::Rule;
 use crate::limbs::Limb;
@@ -98,6 +102,31 @@ fn trunk_prior_fits(joints: &[Vec3; 22]) -> f32 {
     }
     let (low, high) = HEAD_SHARE;
     let z = (low - share).max(share - high).max(0.0) / HEAD_SHARE_TOLERANCE;
+    2f32.powf(-z * z)
+}
+
+/// How far past the arms' share of the legs' length that the skeleton's
+/// warning allows ([`ARMS_TO_LEGS`], on the log scale) halves the limb
+/// joints' confidence.
+const ARMS_TO_LEGS_TOLERANCE: f32 = 0.2;
+
+/// How far the figure's limbs lie from the proportions the limb joints'
+/// rules were measured on: 1 while its arms are within [`ARMS_TO_LEGS`] of
+/// its legs' length, halved at each [`ARMS_TO_LEGS_TOLERANCE`] past it (as
+/// a ratio), squared as a cue's. The rules' ranges are shares of the body's
+/// length, fitted on adults; measured on the skeletons of the bench and the
+/// 100 varied mannequins, of the limb joints of figures whose arms come out
+/// at least as long as their legs, 74 % lie more than 5 % of the height off,
+/// against 1 % on the bench's adults (arms 0.40-0.65 of the legs) and 35 %
+/// on the varied mannequins at 0.5-0.9.
+fn limb_prior_fits(joints: &[Vec3; 22]) -> f32 {
+    let ratio = arms_to_legs(joints);
+    if !(ratio.is_finite() && ratio > 0.0) {
+        return 0.0;
+    }
+    let (low, high) = ARMS_TO_LEGS;
+    let past = (low / ratio).ln().max((ratio / high).ln()).max(0.0);
+    let z = past / ARMS_TO_LEGS_TOLERANCE;
     2f32.powf(-z * z)
 }
 
@@ -394,9 +423,12 @@ pub fn assess(evidence: &Evidence) -> Assessment {
     let skeleton = 2f32.powf(-doubts.iter().map(|d| d.z * d.z).sum::<f32>());
     let mut joints = [0.0; 22];
     let trunk_fits = trunk_prior_fits(&evidence.joints);
+    let limb_fits = limb_prior_fits(&evidence.joints);
     for (i, name) in JOINT_NAMES.iter().enumerate() {
         let placed = if TRUNK_JOINTS.contains(name) {
             TRUNK_PROPORTION * trunk_fits
+        } else if LIMB_JOINTS.contains(name) {
+            SURFACE_MARKED * limb_fits
         } else {
             SURFACE_MARKED
         };
@@ -422,6 +454,11 @@ const TRUNK_JOINTS: [&str; 9] = [
     "shoulder_r",
     "hip_l",
     "hip_r",
+];
+
+/// The joints placed along a limb by its rules (see [`limb_prior_fits`]).
+const LIMB_JOINTS: [&str; 8] = [
+    "elbow_l", "elbow_r", "wrist_l", "wrist_r", "knee_l", "knee_r", "ankle_l", "ankle_r",
 ];
 
 /// A cue's value for a skeleton: NaN where its bones have no length (no

@@ -61,6 +61,12 @@ impl Proportions {
     }
 }
 
+/// The arms' length (shoulder to wrist, both) over the legs' (hip to ankle);
+/// NaN where the legs have no length.
+pub fn arms_to_legs(joints: &[Vec3; 22]) -> f32 {
+    Proportions::of(joints).arms_to_legs
+}
+
 /// How far a skeleton's limbs are from a human's proportions (see
 /// [`proportion_warnings`]): 0 when they are within them, more the farther out.
 pub fn disproportion(joints: &[Vec3; 22]) -> f32 {
@@ -104,7 +110,7 @@ pub fn proportion_warnings(joints: &[Vec3; 22]) -> Vec<String> {
 /// See [`proportion_warnings`]: the arms' length over the legs' outside which
 /// a warning is given. The artists' rigs of the bench are at 0.54-0.69, the
 /// skeletons isorig finds right on it at 0.41-0.68.
-const ARMS_TO_LEGS: (f32, f32) = (0.35, 1.0);
+pub const ARMS_TO_LEGS: (f32, f32) = (0.35, 1.0);
 
 #[cfg(test)]
 mod tests {

@@ -307,3 +307,50 @@ fn a_chibis_trunk_joints_are_doubted_and_its_limbs_are_not() {
         adult.confidence.skeleton * TRUNK_PROPORTION
     );
 }
+
+#[test]
+fn limbs_far_longer_than_a_humans_for_the_legs_doubt_their_joints_not_their_ends() {
+    use crate::mannequin::{Figure, Proportions};
+    let figure = |arms: f32| {
+        let joints = Figure::new(
+            Proportions {
+                head: 0.3,
+                legs: 0.3,
+                arms,
+                ..Proportions::ADULT
+            },
+            None,
+            None,
+            None,
+            false,
+        )
+        .rest_joints();
+        (arms_to_legs(&joints), assess_joints(joints))
+    };
+    let (ratio, long) = figure(0.5);
+    assert!(ratio > 1.3, "arms over legs {ratio}");
+    // The figure itself is sound: the doubt is its limb joints' own.
+    assert!(
+        long.confidence.skeleton > 0.9,
+        "{}",
+        long.confidence.skeleton
+    );
+    let of = |a: &Assessment, name: &str| a.confidence.joints[joint_index(name).unwrap()];
+    for name in LIMB_JOINTS {
+        assert!(of(&long, name) < DOUBTFUL, "{name}: {}", of(&long, name));
+    }
+    // The ends are the roles' (not placed by the limb rules) and keep theirs.
+    for name in ["hand_tip_l", "toe_tip_r"] {
+        assert_eq!(of(&long, name), long.confidence.skeleton * SURFACE_MARKED);
+    }
+    // Less far out, less doubt.
+    let (nearer_ratio, nearer) = figure(0.4);
+    assert!(nearer_ratio < ratio);
+    assert!(of(&nearer, "knee_l") > of(&long, "knee_l"));
+    // An adult's limb joints keep the surface's share.
+    let adult = assess_joints(Figure::adult().rest_joints());
+    assert_eq!(
+        of(&adult, "elbow_l"),
+        adult.confidence.skeleton * SURFACE_MARKED
+    );
+}
