@@ -118,7 +118,9 @@ const ARMS_TO_LEGS_TOLERANCE: f32 = 0.2;
 /// 100 varied mannequins, of the limb joints of figures whose arms come out
 /// at least as long as their legs, 74 % lie more than 5 % of the height off,
 /// against 1 % on the bench's adults (arms 0.40-0.65 of the legs) and 35 %
-/// on the varied mannequins at 0.5-0.9.
+/// on the varied mannequins at 0.5-0.9. Arms under the range's low end
+/// (hands found short of their ends) lower them alike; on the bench and
+/// the varied mannequins that side changed no count.
 fn limb_prior_fits(joints: &[Vec3; 22]) -> f32 {
     let ratio = arms_to_legs(joints);
     if !(ratio.is_finite() && ratio > 0.0) {
