@@ -11,7 +11,8 @@ use crate::input::LoadedMesh;
 use std::collections::VecDeque;
 
 /// A figure scoring under this ends the search (a skeleton's confidence,
-/// 2^-doubts, is over one half there: not doubtful).
+/// 2^-doubts times its share among rival readings, is over one half there:
+/// not doubtful).
 pub const PLAUSIBLE: f32 = 1.0;
 
 /// How far out of proportion (see [`crate::skeleton::disproportion`]) counts
@@ -22,8 +23,8 @@ const DISPROPORTION_TOLERANCE: f32 = 0.1;
 pub enum Outcome<R> {
     /// A skeleton; how far it is from human proportions (0 within them;
     /// see [`crate::skeleton::disproportion`]); and how implausible the
-    /// figure is: its roles' charges and the skeleton's own doubts (0 for a
-    /// body that shows nothing a body would not).
+    /// figure is: its roles' charges, the skeleton's own doubts and its
+    /// rival readings' (0 for a body that shows nothing a body would not).
     Rigged { rig: R, off: f32, cost: f32 },
     /// The surface shows no human; `loops`: how many loops it closes
     /// through itself, as far as it can tell.
