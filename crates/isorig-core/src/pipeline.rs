@@ -212,21 +212,6 @@ fn extract_loaded(
     })
 }
 
-/// How implausible a figure is to the search over surfaces: its cost, and
-/// as many doubts again as its rival readings take of the plausibility
-/// (-log2 of its share), the same doubt its confidence reports (see
-/// [`Assessment::with_rivals`]). A reading another one nearly ties with does
-/// not end the search, however cheap: measured (2026-12-21), on the 100
-/// varied mannequins a seated adult with twin tails, named upside down on
-/// its first surface (47 % of the height off), is found right on a proxy
-/// (2.9 %), and nothing got worse; on the bench three poses moved: xbot
-/// kicking and striding (limb joints 1.11 → 1.03 and 1.96 → 1.68 %, trunk
-/// 1.52 → 1.94 and 1.48 → 1.81 %, the stride tried 6 surfaces instead of 1)
-/// and the soldier running (1.70 → 1.84 %).
-fn doubt_with_rivals(cost: f32, role_share: f32) -> f32 {
-    cost - role_share.max(f32::MIN_POSITIVE).log2()
-}
-
 /// A skeleton on one working surface, and what it was made from.
 struct SurfaceRig {
     surface: TriMesh,
@@ -356,8 +341,13 @@ fn rig_surface(
     match rigged {
         Ok(rig) => {
             let off = skeleton::disproportion(&rig.assembled.joints);
-            let cost = doubt_with_rivals(rig.cost, rig.role_share);
-            Outcome::Rigged { rig, off, cost }
+            let (cost, share) = (rig.cost, rig.role_share);
+            Outcome::Rigged {
+                rig,
+                off,
+                cost,
+                share,
+            }
         }
         Err(Error::NotHuman(refusal)) => Outcome::Refused { refusal, loops },
         Err(e) => Outcome::Failed(e),
@@ -594,19 +584,6 @@ mod tests {
             mesh.positions.iter().flat_map(|p| p.to_array()).collect(),
             mesh.triangles.iter().flatten().copied().collect(),
         )
-    }
-
-    #[test]
-    fn a_reading_a_rival_ties_with_does_not_end_the_search() {
-        // Alone, a figure keeps its cost; tied with a rival (half the
-        // plausibility, a confidence of at most one half) it is one doubt
-        // dearer, and even a figure that shows nothing against it is no
-        // longer plausible enough to stop on.
-        assert_eq!(doubt_with_rivals(0.3, 1.0), 0.3);
-        assert!((doubt_with_rivals(0.0, 0.5) - 1.0).abs() < 1e-6);
-        assert!(doubt_with_rivals(0.0, 0.5) >= PLAUSIBLE);
-        assert!(doubt_with_rivals(0.0, 0.9) < PLAUSIBLE);
-        assert!(doubt_with_rivals(0.0, 0.0).is_finite());
     }
 
     #[test]

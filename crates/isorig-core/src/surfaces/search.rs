@@ -11,9 +11,22 @@ use crate::input::LoadedMesh;
 use std::collections::VecDeque;
 
 /// A figure scoring under this ends the search (a skeleton's confidence,
-/// 2^-doubts times its share among rival readings, is over one half there:
-/// not doubtful).
+/// 2^-doubts, is over one half there: not doubtful), unless it is
+/// [`TIED`].
 pub const PLAUSIBLE: f32 = 1.0;
+
+/// A figure whose share of the plausibility among the rival readings of its
+/// roles is at most this is tied with another: the surface cannot tell them
+/// apart, so it does not end the search however plausible it is, and the
+/// figures are compared with the rivals counted (as many doubts again as
+/// -log2 of the share, as the skeleton's confidence counts them). Measured
+/// (2026-12-21): on the 100 varied mannequins a seated adult with twin
+/// tails, named upside down on its first surface (share 0.44, 47 % of the
+/// height off), is found right on a proxy (2.9 %); nothing else changes on
+/// them or on the bench. Counting every share, not only ties, also moved
+/// three bench poses (xbot striding tried 6 surfaces instead of 1, 6.3
+/// times the time, for 1.96 -> 1.68 % and its trunk 1.48 -> 1.81 %).
+const TIED: f32 = 0.5;
 
 /// How far out of proportion (see [`crate::skeleton::disproportion`]) counts
 /// as one tolerance of doubt.
@@ -23,9 +36,15 @@ const DISPROPORTION_TOLERANCE: f32 = 0.1;
 pub enum Outcome<R> {
     /// A skeleton; how far it is from human proportions (0 within them;
     /// see [`crate::skeleton::disproportion`]); and how implausible the
-    /// figure is: its roles' charges, the skeleton's own doubts and its
-    /// rival readings' (0 for a body that shows nothing a body would not).
-    Rigged { rig: R, off: f32, cost: f32 },
+    /// figure is: its roles' charges and the skeleton's own doubts (0 for a
+    /// body that shows nothing a body would not); and its roles' share of
+    /// the plausibility among their rival readings (1 with none).
+    Rigged {
+        rig: R,
+        off: f32,
+        cost: f32,
+        share: f32,
+    },
     /// The surface shows no human; `loops`: how many loops it closes
     /// through itself, as far as it can tell.
     Refused { refusal: Refusal, loops: usize },
@@ -45,8 +64,15 @@ impl<R> Outcome<R> {
     /// What came of the attempt, in a few words (for the debug data).
     pub fn summary(&self) -> String {
         match self {
-            Outcome::Rigged { off, cost, .. } => {
-                format!("rigged: implausibility {cost:.2}, out of proportion by {off:.2}")
+            Outcome::Rigged {
+                off, cost, share, ..
+            } => {
+                let tied = if *share <= TIED {
+                    format!(", tied with another reading ({:.0} %)", 100.0 * share)
+                } else {
+                    String::new()
+                };
+                format!("rigged: implausibility {cost:.2}, out of proportion by {off:.2}{tied}")
             }
             Outcome::Refused { refusal, loops: 0 } => format!("refused: {refusal}"),
             Outcome::Refused { refusal, loops } => {
@@ -108,7 +134,12 @@ impl<R> Search<R> {
                 continue;
             }
             let done = match rig(attempt.kind) {
-                Outcome::Rigged { rig, off, cost } => self.rigged(rig, off, cost),
+                Outcome::Rigged {
+                    rig,
+                    off,
+                    cost,
+                    share,
+                } => self.rigged(rig, off, cost, share),
                 Outcome::Refused { refusal, loops } => {
                     self.refused(attempt.kind, refusal, loops);
                     false
@@ -134,19 +165,26 @@ impl<R> Search<R> {
     }
 
     /// Keep a skeleton if it is the best so far; whether the search is done.
-    fn rigged(&mut self, rig: R, off: f32, cost: f32) -> bool {
+    fn rigged(&mut self, rig: R, off: f32, cost: f32, share: f32) -> bool {
         // Out of proportion by a tenth counts as one of the figure's doubts
         // past its range by one tolerance (see the skeleton's confidence).
         let disproportion = (off / DISPROPORTION_TOLERANCE).powi(2);
         let score = cost + disproportion;
-        if self.best.as_ref().is_none_or(|(best, _)| score < *best) {
-            self.best = Some((score, rig));
+        let tied = share <= TIED;
+        let rank = if tied {
+            score - share.max(f32::MIN_POSITIVE).log2()
+        } else {
+            score
+        };
+        if self.best.as_ref().is_none_or(|(best, _)| rank < *best) {
+            self.best = Some((rank, rig));
         }
         // A plausible figure ends the search; one that is not (armour taken
         // for a hand, a head taken for a foot, or roles that bridges between
-        // pieces make lopsided) is kept while the other surfaces are tried,
-        // and the most plausible one is used.
-        if score < PLAUSIBLE {
+        // pieces make lopsided), or that ties with another reading, is kept
+        // while the other surfaces are tried, and the most plausible one is
+        // used.
+        if score < PLAUSIBLE && !tied {
             return true;
         }
         if off == 0.0 {
@@ -197,5 +235,63 @@ impl<R> Search<R> {
             self.solid_loops
         };
         Err(Error::NotHuman(refusal.with_loops(loops)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::{load_obj, LoadLimits};
+    use crate::surfaces::attempts::Applies;
+
+    /// A search over three surfaces whose figures are given: each
+    /// `(cost, share)`, and which figure it returns (its index).
+    fn search(figures: &[(f32, f32)]) -> (usize, usize) {
+        let kinds = [
+            SurfaceKind::Bridged { wider: 0 },
+            SurfaceKind::Bridged { wider: 1 },
+            SurfaceKind::Bridged { wider: 2 },
+        ];
+        let plan = kinds[..figures.len()]
+            .iter()
+            .map(|&kind| Attempt {
+                kind,
+                applies: Applies::Always,
+                turn: Turn::InOrder,
+                rescues: "",
+            })
+            .collect();
+        let tetrahedron =
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+        let loaded = load_obj(tetrahedron.as_bytes(), LoadLimits::default()).unwrap();
+        let mut tried = 0;
+        let chosen = Search::new(plan)
+            .run(&loaded, |_| {
+                let (cost, share) = figures[tried];
+                tried += 1;
+                Outcome::Rigged {
+                    rig: tried - 1,
+                    off: 0.0,
+                    cost,
+                    share,
+                }
+            })
+            .unwrap();
+        (chosen, tried)
+    }
+
+    #[test]
+    fn a_plausible_figure_ends_the_search() {
+        assert_eq!(search(&[(0.2, 0.9), (0.0, 1.0)]), (0, 1));
+    }
+
+    #[test]
+    fn a_figure_tied_with_another_reading_does_not_end_it() {
+        // The first surface cannot tell two readings apart; the second can,
+        // and its figure, dearer by itself, is the more plausible once the
+        // tie is counted (0.1 + 1.3 doubts against 0.6).
+        assert_eq!(search(&[(0.1, 0.4), (0.6, 1.0)]), (1, 2));
+        // Tied on every surface: the least tied one, all tried.
+        assert_eq!(search(&[(0.1, 0.3), (0.1, 0.5), (0.9, 0.2)]), (1, 3));
     }
 }
