@@ -5,6 +5,7 @@ use crate::centreline::Centreline;
 use crate::features::FeatureFields;
 use crate::isolines;
 use crate::limbs::{joints, Limb};
+use crate::skeleton::limb_joint_names;
 use crate::TriMesh;
 
 /// What the pipeline saw on the way, for inspection and drawing (input frame).
@@ -208,18 +209,6 @@ pub fn debug_data(
         from_head: fields.from_head.clone(),
         step,
     }
-}
-
-/// The distal and proximal joint of the limb named `limb` (`arm_l`, ...):
-/// `["wrist_l", "elbow_l"]`, or an ankle and a knee for a leg.
-fn limb_joint_names(limb: &str) -> [String; 2] {
-    let side = &limb[limb.len() - 1..];
-    let (distal, proximal) = if limb.starts_with("arm") {
-        ("wrist", "elbow")
-    } else {
-        ("ankle", "knee")
-    };
-    [format!("{distal}_{side}"), format!("{proximal}_{side}")]
 }
 
 #[cfg(test)]

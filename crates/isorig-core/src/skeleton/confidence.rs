@@ -46,7 +46,7 @@
 //! is not, the cues see it).
 
 use super::proportions::{arms_to_legs, ARMS_TO_LEGS};
-use super::{joint_index, Assembled, JOINT_NAMES};
+use super::{joint_index, limb_joint_names, Assembled, JOINT_NAMES};
 use crate::limbs::joints::Rule;
 use crate::limbs::Limb;
 use glam::Vec3;
@@ -97,11 +97,14 @@ fn trunk_prior_fits(joints: &[Vec3; 22]) -> f32 {
     let trunk = path(&["neck", "chest", "spine", "pelvis"]);
     let leg = 0.5 * (path(&["hip_l", "knee_l", "ankle_l"]) + path(&["hip_r", "knee_r", "ankle_r"]));
     let share = head / (head + trunk + leg);
-    if !share.is_finite() {
-        return 0.0;
-    }
     let (low, high) = HEAD_SHARE;
-    let z = (low - share).max(share - high).max(0.0) / HEAD_SHARE_TOLERANCE;
+    halved_per_tolerance(past(share, low, high, Scale::Share), HEAD_SHARE_TOLERANCE)
+}
+
+/// 1 at no distance `past` a range, halved at one `tolerance` past it,
+/// squared as a cue's (see [`assess`]); 0 infinitely far.
+fn halved_per_tolerance(past: f32, tolerance: f32) -> f32 {
+    let z = past / tolerance;
     2f32.powf(-z * z)
 }
 
@@ -122,14 +125,9 @@ const ARMS_TO_LEGS_TOLERANCE: f32 = 0.2;
 /// (hands found short of their ends) lower them alike; on the bench and
 /// the varied mannequins that side changed no count.
 fn limb_prior_fits(joints: &[Vec3; 22]) -> f32 {
-    let ratio = arms_to_legs(joints);
-    if !(ratio.is_finite() && ratio > 0.0) {
-        return 0.0;
-    }
     let (low, high) = ARMS_TO_LEGS;
-    let past = (low / ratio).ln().max((ratio / high).ln()).max(0.0);
-    let z = past / ARMS_TO_LEGS_TOLERANCE;
-    2f32.powf(-z * z)
+    let past = past(arms_to_legs(joints), low, high, Scale::Ratio);
+    halved_per_tolerance(past, ARMS_TO_LEGS_TOLERANCE)
 }
 
 /// The length of the path through the named joints, in order; NaN if one
@@ -175,17 +173,12 @@ impl Evidence {
                 continue;
             };
             evidence.girths[k] = median_perimeter(limb);
-            let side = &name[name.len() - 1..];
-            let (distal, proximal) = if k < 2 {
-                ("wrist", "elbow")
-            } else {
-                ("ankle", "knee")
-            };
+            let [distal, proximal] = limb_joint_names(name);
             for (choice, joint) in [(&limb.distal, distal), (&limb.proximal, proximal)] {
                 // A joint at the cut where a hand rests on the body has its
                 // own evidence: the cut.
                 if choice.section.is_none() && choice.rule != Rule::AtCut {
-                    if let Some(i) = joint_index(&format!("{joint}_{side}")) {
+                    if let Some(i) = joint_index(&joint) {
                         evidence.by_proportion[i] = true;
                     }
                 }
@@ -344,21 +337,23 @@ impl Range {
     /// How far `value` lies past the range, on its scale; infinitely far
     /// for a value that is not a number (bones of no length).
     fn past(&self, value: f32) -> f32 {
-        if value.is_nan() {
-            return f32::INFINITY;
-        }
-        let (value, low, high) = match self.scale {
-            Scale::Share => (value, self.low, self.high),
-            Scale::Angle => (value / 180.0, self.low / 180.0, self.high / 180.0),
-            // A length of 0 (or an infinite one) is as far out as can be.
-            Scale::Ratio => (
-                value.max(f32::MIN_POSITIVE).ln(),
-                self.low.ln(),
-                self.high.ln(),
-            ),
-        };
-        (low - value).max(value - high).max(0.0)
+        past(value, self.low, self.high, self.scale)
     }
+}
+
+/// How far `value` lies past `low`..`high` on `scale`; infinitely far for a
+/// value that is not a number (bones of no length).
+fn past(value: f32, low: f32, high: f32, scale: Scale) -> f32 {
+    if value.is_nan() {
+        return f32::INFINITY;
+    }
+    let (value, low, high) = match scale {
+        Scale::Share => (value, low, high),
+        Scale::Angle => (value / 180.0, low / 180.0, high / 180.0),
+        // A length of 0 (or an infinite one) is as far out as can be.
+        Scale::Ratio => (value.max(f32::MIN_POSITIVE).ln(), low.ln(), high.ln()),
+    };
+    (low - value).max(value - high).max(0.0)
 }
 
 /// One cue past its range: its value and how many tolerances past.

@@ -70,6 +70,18 @@ pub const JOINT_PARENTS: [Option<&str>; 22] = [
     Some("ankle_r"),
 ];
 
+/// The distal and proximal joint of the limb named `limb` (`arm_l`, ...):
+/// `["wrist_l", "elbow_l"]`, or an ankle and a knee for a leg.
+pub fn limb_joint_names(limb: &str) -> [String; 2] {
+    let side = &limb[limb.len() - 1..];
+    let (distal, proximal) = if limb.starts_with("arm") {
+        ("wrist", "elbow")
+    } else {
+        ("ankle", "knee")
+    };
+    [format!("{distal}_{side}"), format!("{proximal}_{side}")]
+}
+
 /// Index of a canonical joint in [`JOINT_NAMES`].
 pub fn joint_index(name: &str) -> Option<usize> {
     JOINT_NAMES.iter().position(|n| *n == name)
