@@ -141,14 +141,18 @@ const fn row(kind: SurfaceKind, applies: Applies, turn: Turn, rescues: &'static 
 
 /// Every attempt, in the order they are tried.
 ///
-/// The bridges reaching farther come after the proxy, which rigs most
-/// bodies it is tried on, and before the proxy that closes gaps: an
-/// animated character's armour plates drift off the body, plates joined at
-/// one far point make false extremities and long detours, and the proxy
-/// fuses an arm hanging by the body into the hip. The tree comes again only
-/// at the farthest reach: at twice the reach, the tree of a mannequin in
-/// pieces with its hands against its thighs kept the seam of a hand to its
-/// thigh and dropped its wrist's. There, first the tree that joins pieces at
+/// Every bridged surface comes before the proxies: on a figure in pieces
+/// it costs a tenth of a proxy or less (10-60 ms against 250-900 ms on the
+/// bench's chibis, whose proxies have 36-100k vertices), and the farther
+/// bridges rig the soldier better than the proxy does (measured 2026-12-21:
+/// limb joints 2.26 -> 1.83 % of the height, trunk 3.97 -> 3.13, 7 of 17
+/// poses better and none worse; xbot 1.41 -> 1.44; the other characters
+/// and the varied mannequins the same but one, 2.46 -> 2.97). Armour plates
+/// drift off an animated character's body, and the proxy fuses an arm
+/// hanging by the body into the hip. The tree comes again only at the
+/// farthest reach: at twice the reach, the tree of a mannequin in pieces
+/// with its hands against its thighs kept the seam of a hand to its thigh
+/// and dropped its wrist's. There, first the tree that joins pieces at
 /// their ends before along their sides (xbot's forearms crossed over its
 /// head: each hand lies across the other forearm), then the plain one (the
 /// soldier's compact plates join each other first in the former, and hang
@@ -178,24 +182,6 @@ pub const ATTEMPTS: [Attempt; 15] = {
             InPieces,
             FirstAfterDisproportion,
             "pieces whose bridges close a loop: a hand resting on the head, hands clasped",
-        ),
-        row(
-            Proxy {
-                closes_gaps: false,
-                fine: false,
-            },
-            Always,
-            InOrder,
-            "pieces that do not touch, open scans, large meshes",
-        ),
-        row(
-            Proxy {
-                closes_gaps: false,
-                fine: true,
-            },
-            Always,
-            InOrder,
-            "a hand very near the body, kept apart by finer voxels",
         ),
         row(
             Bridged { wider: 1 },
@@ -232,6 +218,24 @@ pub const ATTEMPTS: [Attempt; 15] = {
             InPieces,
             FirstAfterDisproportion,
             "small plates that chain off the body",
+        ),
+        row(
+            Proxy {
+                closes_gaps: false,
+                fine: false,
+            },
+            Always,
+            InOrder,
+            "pieces that do not touch, open scans, large meshes",
+        ),
+        row(
+            Proxy {
+                closes_gaps: false,
+                fine: true,
+            },
+            Always,
+            InOrder,
+            "a hand very near the body, kept apart by finer voxels",
         ),
         row(
             Proxy {
