@@ -267,6 +267,12 @@ pub struct Options {
     pub proxy_cluster: f32,
     /// Inputs with more vertices than this go through the proxy, for speed.
     pub max_direct_vertices: usize,
+    /// The work the search over working surfaces may spend on proxies and
+    /// cuts, in the vertices of the surfaces it rigs, beyond room for every
+    /// surface made of the input itself (see [`crate::surfaces::Budget`]): a
+    /// surface that would take it past its budget is not rigged, and the
+    /// best skeleton of those rigged is kept.
+    pub search_budget: usize,
     pub limits: LoadLimits,
     /// Keep the isolines and centrelines for inspection.
     pub keep_debug: bool,
@@ -361,6 +367,15 @@ pub(crate) const SKIN_VOXELS: Whole = Whole {
     max: 512,
 };
 
+/// The default [`Options::search_budget`]: about five proxies of a chibi
+/// (36-100k vertices each), about 1.3 s of rigging on the 2-core machine
+/// it was measured on. Measured 2026-12-21: at 250k no skeleton of the
+/// bench or of the 100 varied mannequins changes; at 200k one robot pose
+/// takes another; at 150k six robot poses move both ways, and the cut that
+/// rigs the realistic avatar bending sideways is left out (1.5 -> 4.7 % of
+/// the height).
+pub const SEARCH_BUDGET: usize = 250_000;
+
 impl Default for Options {
     fn default() -> Self {
         Options {
@@ -375,6 +390,7 @@ impl Default for Options {
             bridge_radius: 0.004,
             proxy_cluster: 1.0,
             max_direct_vertices: 60_000,
+            search_budget: SEARCH_BUDGET,
             limits: LoadLimits::default(),
             keep_debug: false,
             skin: SkinOptions::default(),

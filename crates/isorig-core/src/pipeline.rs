@@ -22,7 +22,7 @@ use crate::limbs::{self, Limb};
 use crate::skeleton::confidence::{self, Assessment, Evidence};
 use crate::skeleton::{self, Skeleton};
 use crate::surfaces::search::PLAUSIBLE;
-use crate::surfaces::{self, Outcome, Search, SurfaceKind, WorkingSurface};
+use crate::surfaces::{self, Budget, Outcome, Search, SurfaceKind, WorkingSurface};
 use crate::{Input, TriMesh};
 use std::collections::BTreeMap;
 
@@ -149,11 +149,20 @@ fn extract_loaded(
 ) -> Result<Extraction, Error> {
     let mut stages = StageClock::start(clock);
     let rules = Rules::of(options, loaded.origin);
-    let search = Search::new(surfaces::plan(loaded, options));
+    let budget = Budget::for_input(loaded.mesh.positions.len(), options.search_budget);
+    let search = Search::new(surfaces::plan(loaded, options), budget);
     let mut attempts = Vec::new();
-    let rigged = search.run(loaded, |kind| {
+    let rigged = search.run(loaded, |kind, budget| {
         let start = clock();
-        let outcome = rig_surface(loaded, kind, options, &rules, &mut stages, &mut *progress);
+        let outcome = rig_surface(
+            loaded,
+            kind,
+            options,
+            &rules,
+            budget,
+            &mut stages,
+            &mut *progress,
+        );
         attempts.push(AttemptRecord {
             surface: format!("{kind:?}"),
             ms: clock() - start,
@@ -238,12 +247,13 @@ struct Traced {
 
 /// One attempt of the search: build the surface, find the figure on it
 /// (cutting open the loops a hand resting on the body closes, where it can
-/// count them), and assemble its skeleton.
+/// count them), and assemble its skeleton, as far as the budget goes.
 fn rig_surface(
     loaded: &LoadedMesh,
     kind: SurfaceKind,
     options: &Options,
     rules: &Rules,
+    budget: &mut Budget,
     stages: &mut StageClock,
     progress: &mut dyn FnMut(&str),
 ) -> Outcome<SurfaceRig> {
@@ -262,6 +272,18 @@ fn rig_surface(
     };
     if let Some(refusal) = apart {
         return Outcome::Apart(refusal);
+    }
+    // Cutting a surface's loops and rigging it cut open cost about two
+    // surfaces' work; a surface only worth trying cut open is weighed so
+    // before its loops are counted.
+    let vertices = surface.positions.len();
+    let (fits, needs) = if kind.cut_only() {
+        (budget.allows(2 * vertices), 2 * vertices)
+    } else {
+        (budget.take(vertices), vertices)
+    };
+    if !fits {
+        return Outcome::OverBudget { vertices: needs };
     }
     let loops_counted = kind.cut_only().then(|| loops_through(&surface, &bridges));
     if loops_counted == Some(0) {
@@ -299,7 +321,7 @@ fn rig_surface(
     } else {
         0
     };
-    if loops > 0 {
+    if loops > 0 && budget.take(2 * vertices) {
         let cut = cut_at_contacts(&surface, &geodesic);
         stages.lap("surface");
         if let Some(cut) = cut {

@@ -104,6 +104,11 @@ pub struct LoadedMesh {
     /// The whole mesh with its small holes filled, once a proxy of it came
     /// out empty (`None`: it had none to fill); each proxy tried asks.
     pub mesh_filled: std::cell::OnceCell<Option<TriMesh>>,
+    /// The last solid voxelised closing gaps and left whole, with its gaps
+    /// closed and its voxel's bits: the proxy that closes gaps is made of it,
+    /// and [`crate::surfaces::SurfaceKind::SolidCut`] cuts it, so it is
+    /// voxelised once.
+    pub closed_solid: std::cell::RefCell<Option<(usize, u32, std::rc::Rc<TriMesh>)>>,
     /// Where the input's frame has its origin in the frame of every position
     /// here (`input_positions`, `mesh`, and so whatever the stages make of
     /// them): zero, unless the input lay so far from its origin that single
@@ -257,6 +262,7 @@ fn clean_at(mut input: TriMesh, origin: DVec3) -> Result<LoadedMesh, Error> {
         component_area,
         main_filled: std::cell::OnceCell::new(),
         mesh_filled: std::cell::OnceCell::new(),
+        closed_solid: std::cell::RefCell::new(None),
         origin: origin + shift,
         left_out,
     })

@@ -168,8 +168,20 @@ fn proxy_surface(
     }
     let cell = extent.length() * options.proxy_cell * if fine { FINE_PROXY } else { 1.0 };
     let frame = mesh.principal_frame();
-    let solid = voxel_solid(loaded, extent, frame, cell, close_voxels, open_voxels)?;
+    let solid = if open_voxels == 0 && close_voxels > 0 {
+        closed_solid(loaded, extent, frame, cell, close_voxels)?
+    } else {
+        std::rc::Rc::new(voxel_solid(
+            loaded,
+            extent,
+            frame,
+            cell,
+            close_voxels,
+            open_voxels,
+        )?)
+    };
     if unclustered {
+        let solid = std::rc::Rc::unwrap_or_clone(solid);
         let note = format!(
             "solid ({} vertices, voxel {cell:.4}, gaps closed up to {} voxels; the input has {} pieces)",
             solid.positions.len(),
@@ -206,6 +218,27 @@ fn proxy_surface(
         note,
         apart: None,
     })
+}
+
+/// The input's solid with gaps up to twice `close_voxels` closed, voxelised
+/// once for the proxy that closes gaps and the cut solid (see
+/// [`LoadedMesh::closed_solid`]).
+fn closed_solid(
+    loaded: &LoadedMesh,
+    extent: Vec3,
+    frame: Mat3,
+    cell: f32,
+    close_voxels: usize,
+) -> Result<std::rc::Rc<TriMesh>, Error> {
+    let key = (close_voxels, cell.to_bits());
+    if let Some((closes, bits, solid)) = loaded.closed_solid.borrow().as_ref() {
+        if (*closes, *bits) == key {
+            return Ok(solid.clone());
+        }
+    }
+    let solid = std::rc::Rc::new(voxel_solid(loaded, extent, frame, cell, close_voxels, 0)?);
+    *loaded.closed_solid.borrow_mut() = Some((key.0, key.1, solid.clone()));
+    Ok(solid)
 }
 
 /// The input's solid, meshed; [`Error::EmptySolid`] when it has nothing

@@ -13,4 +13,4 @@ pub mod search;
 
 pub use attempts::{plan, Attempt, SurfaceKind, ATTEMPTS, FINE_PROXY};
 pub use build::{working_surface, WorkingSurface};
-pub use search::{Outcome, Search};
+pub use search::{Budget, Outcome, Search};

@@ -32,6 +32,59 @@ const TIED: f32 = 0.5;
 /// as one tolerance of doubt.
 const DISPROPORTION_TOLERANCE: f32 = 0.1;
 
+/// The work the search may spend, counted in the vertices of the surfaces
+/// it rigs (rigging costs about as much per vertex on every surface, and a
+/// proxy's vertices do not follow the input's: a chibi's proxies have
+/// 36-100k vertices whatever its own count). Counted, not timed, so that a
+/// figure comes out the same on every machine.
+#[derive(Debug, Clone, Copy)]
+pub struct Budget {
+    left: usize,
+    spent: bool,
+}
+
+/// How many surfaces made of the input itself (its pieces bridged, as trees,
+/// the input cut or open) the budget makes room for: the table has ten, and
+/// a figure in pieces is tried on seven of them.
+const INPUT_SURFACES: usize = 10;
+
+impl Budget {
+    pub fn new(vertices: usize) -> Budget {
+        Budget {
+            left: vertices,
+            spent: false,
+        }
+    }
+
+    /// The budget for an input of `vertices`: room for every surface made of
+    /// it ([`INPUT_SURFACES`]), and `beyond` vertices more for the proxies
+    /// and the cuts, whose size does not follow the input's.
+    pub fn for_input(vertices: usize, beyond: usize) -> Budget {
+        Budget::new(
+            INPUT_SURFACES
+                .saturating_mul(vertices)
+                .saturating_add(beyond),
+        )
+    }
+
+    /// Whether a surface of this many vertices may be rigged.
+    pub fn allows(&self, vertices: usize) -> bool {
+        !self.spent || vertices <= self.left
+    }
+
+    /// Whether a surface of this many vertices may be rigged, and if so
+    /// spend them. The first surface always may: a figure larger than the
+    /// budget is still rigged once.
+    pub fn take(&mut self, vertices: usize) -> bool {
+        if !self.allows(vertices) {
+            return false;
+        }
+        self.left = self.left.saturating_sub(vertices);
+        self.spent = true;
+        true
+    }
+}
+
 /// What came of one attempt.
 pub enum Outcome<R> {
     /// A skeleton; how far it is from human proportions (0 within them;
@@ -55,6 +108,10 @@ pub enum Outcome<R> {
     Empty,
     /// A surface only worth trying cut open had no loop to cut.
     Skipped,
+    /// Rigging the surface would take the search past its [`Budget`]: it
+    /// is not rigged, and the search goes on to the next, which may be
+    /// smaller.
+    OverBudget { vertices: usize },
     /// The surface could not be built, or rigging it failed for a reason
     /// other than its shape (a proxy too large for memory).
     Failed(Error),
@@ -81,6 +138,9 @@ impl<R> Outcome<R> {
             Outcome::Apart(refusal) => format!("pieces apart: {refusal}"),
             Outcome::Empty => "empty: nothing inside the proxy".into(),
             Outcome::Skipped => "skipped: no loop to cut".into(),
+            Outcome::OverBudget { vertices } => {
+                format!("not rigged: its {vertices} vertices are past the search's budget")
+            }
             Outcome::Failed(e) => format!("failed: {e}"),
         }
     }
@@ -90,6 +150,8 @@ impl<R> Outcome<R> {
 /// and what the refusals said.
 pub struct Search<R> {
     queue: VecDeque<Attempt>,
+    /// What is left to spend.
+    budget: Budget,
     /// The best skeleton so far, and how far it is from human proportions.
     /// It is kept whole (its surface and fields too) while the others are
     /// built: at most one more working surface's worth of memory.
@@ -110,9 +172,10 @@ pub struct Search<R> {
 }
 
 impl<R> Search<R> {
-    pub fn new(plan: Vec<Attempt>) -> Search<R> {
+    pub fn new(plan: Vec<Attempt>, budget: Budget) -> Search<R> {
         Search {
             queue: plan.into(),
+            budget,
             best: None,
             first_refusal: None,
             missing_limb: false,
@@ -122,18 +185,19 @@ impl<R> Search<R> {
     }
 
     /// Try the attempts in order with `rig` until one shows a human of human
-    /// proportions; where none does, the one nearest them. `loaded` is the
-    /// input, for the words of a refusal.
+    /// proportions; where none does, the one nearest them, of those the
+    /// budget let it rig. `rig` spends from the budget it is given what it rigs. `loaded`
+    /// is the input, for the words of a refusal.
     pub fn run(
         mut self,
         loaded: &LoadedMesh,
-        mut rig: impl FnMut(SurfaceKind) -> Outcome<R>,
+        mut rig: impl FnMut(SurfaceKind, &mut Budget) -> Outcome<R>,
     ) -> Result<R, Error> {
         while let Some(attempt) = self.queue.pop_front() {
             if attempt.turn == Turn::AfterMissingLimb && !self.missing_limb {
                 continue;
             }
-            let done = match rig(attempt.kind) {
+            let done = match rig(attempt.kind, &mut self.budget) {
                 Outcome::Rigged {
                     rig,
                     off,
@@ -153,6 +217,7 @@ impl<R> Search<R> {
                     self.best.is_some()
                 }
                 Outcome::Skipped => false,
+                Outcome::OverBudget { .. } => false,
                 // A failure ends the search, but not a skeleton already found.
                 Outcome::Failed(e) if self.best.is_none() => return Err(e),
                 Outcome::Failed(_) => true,
@@ -244,15 +309,15 @@ mod tests {
     use crate::input::{load_obj, LoadLimits};
     use crate::surfaces::attempts::Applies;
 
-    /// A search over three surfaces whose figures are given: each
-    /// `(cost, share)`, and which figure it returns (its index).
-    fn search(figures: &[(f32, f32)]) -> (usize, usize) {
+    /// A plan of `n` (up to four) bridged surfaces.
+    fn plan(n: usize) -> Vec<Attempt> {
         let kinds = [
             SurfaceKind::Bridged { wider: 0 },
             SurfaceKind::Bridged { wider: 1 },
             SurfaceKind::Bridged { wider: 2 },
+            SurfaceKind::Bridged { wider: 3 },
         ];
-        let plan = kinds[..figures.len()]
+        kinds[..n]
             .iter()
             .map(|&kind| Attempt {
                 kind,
@@ -260,13 +325,20 @@ mod tests {
                 turn: Turn::InOrder,
                 rescues: "",
             })
-            .collect();
-        let tetrahedron =
-            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
-        let loaded = load_obj(tetrahedron.as_bytes(), LoadLimits::default()).unwrap();
+            .collect()
+    }
+
+    fn tetrahedron() -> LoadedMesh {
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+        load_obj(obj.as_bytes(), LoadLimits::default()).unwrap()
+    }
+
+    /// A search over three surfaces whose figures are given: each
+    /// `(cost, share)`, and which figure it returns (its index).
+    fn search(figures: &[(f32, f32)]) -> (usize, usize) {
         let mut tried = 0;
-        let chosen = Search::new(plan)
-            .run(&loaded, |_| {
+        let chosen = Search::new(plan(figures.len()), Budget::new(usize::MAX))
+            .run(&tetrahedron(), |_, _| {
                 let (cost, share) = figures[tried];
                 tried += 1;
                 Outcome::Rigged {
@@ -293,5 +365,40 @@ mod tests {
         assert_eq!(search(&[(0.1, 0.4), (0.6, 1.0)]), (1, 2));
         // Tied on every surface: the least tied one, all tried.
         assert_eq!(search(&[(0.1, 0.3), (0.1, 0.5), (0.9, 0.2)]), (1, 3));
+    }
+
+    #[test]
+    fn a_surface_past_the_budget_is_not_rigged() {
+        // Four doubtful figures, of 100, 100, 300 and 50 vertices, and room
+        // for 250: the third is not rigged, the fourth, smaller, still is,
+        // and the best of the three rigged is kept.
+        let sizes = [100, 100, 300, 50];
+        let costs = [3.0, 2.0, 0.5, 2.5];
+        let (mut tried, mut rigged) = (0, Vec::new());
+        let chosen = Search::new(plan(4), Budget::new(250))
+            .run(&tetrahedron(), |_, budget| {
+                let i = tried;
+                tried += 1;
+                if !budget.take(sizes[i]) {
+                    return Outcome::OverBudget { vertices: sizes[i] };
+                }
+                rigged.push(i);
+                Outcome::Rigged {
+                    rig: i,
+                    off: 0.0,
+                    cost: costs[i],
+                    share: 1.0,
+                }
+            })
+            .unwrap();
+        assert_eq!(rigged, [0, 1, 3]);
+        assert_eq!(chosen, 1);
+    }
+
+    #[test]
+    fn a_figure_larger_than_the_budget_is_still_rigged_once() {
+        let mut budget = Budget::new(10);
+        assert!(budget.take(100), "the first surface");
+        assert!(!budget.take(1), "nothing is left after it");
     }
 }
