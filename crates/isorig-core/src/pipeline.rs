@@ -152,6 +152,7 @@ fn extract_loaded(
     let budget = Budget::for_input(loaded.mesh.positions.len(), options.search_budget);
     let search = Search::new(surfaces::plan(loaded, options), budget);
     let mut attempts = Vec::new();
+    let mut rigged_bridges = RiggedBridges::new();
     let rigged = search.run(loaded, |kind, budget| {
         let start = clock();
         let outcome = rig_surface(
@@ -159,7 +160,7 @@ fn extract_loaded(
             kind,
             options,
             &rules,
-            budget,
+            (budget, &mut rigged_bridges),
             &mut stages,
             &mut *progress,
         );
@@ -245,15 +246,32 @@ struct Traced {
     step: f32,
 }
 
+/// The bridged surfaces rigged so far: each one's reach, its bridges (each
+/// pair lower vertex first, sorted, as the geodesic reads them), and which
+/// attempt it was. They are all the input with bridges, so two with the same
+/// bridges are the same surface.
+type RiggedBridges = Vec<(u8, Vec<(u32, u32)>, SurfaceKind)>;
+
+/// The bridges of a bridged surface, each pair lower vertex first, sorted
+/// and without repeats.
+fn bridge_key(bridges: &[(u32, u32)]) -> Vec<(u32, u32)> {
+    let mut key: Vec<(u32, u32)> = bridges.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+    key.sort_unstable();
+    key.dedup();
+    key
+}
+
 /// One attempt of the search: build the surface, find the figure on it
 /// (cutting open the loops a hand resting on the body closes, where it can
-/// count them), and assemble its skeleton, as far as the budget goes.
+/// count them), and assemble its skeleton, as far as the budget goes. A
+/// bridged surface the same as one rigged before (a tree of pieces that
+/// drops no bridge) is not rigged again.
 fn rig_surface(
     loaded: &LoadedMesh,
     kind: SurfaceKind,
     options: &Options,
     rules: &Rules,
-    budget: &mut Budget,
+    (budget, rigged_bridges): (&mut Budget, &mut RiggedBridges),
     stages: &mut StageClock,
     progress: &mut dyn FnMut(&str),
 ) -> Outcome<SurfaceRig> {
@@ -273,6 +291,19 @@ fn rig_surface(
     if let Some(refusal) = apart {
         return Outcome::Apart(refusal);
     }
+    let reach = match kind {
+        SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider, .. } => Some(wider),
+        _ => None,
+    };
+    let key = reach.map(|_| bridge_key(&bridges));
+    if let (Some(wider), Some(key)) = (reach, &key) {
+        if let Some((_, _, same)) = rigged_bridges
+            .iter()
+            .find(|(w, b, _)| *w == wider && b == key)
+        {
+            return Outcome::Same(*same);
+        }
+    }
     // Cutting a surface's loops and rigging it cut open cost about two
     // surfaces' work; a surface only worth trying cut open is weighed so
     // before its loops are counted.
@@ -284,6 +315,9 @@ fn rig_surface(
     };
     if !fits {
         return Outcome::OverBudget { vertices: needs };
+    }
+    if let (Some(wider), Some(key)) = (reach, key) {
+        rigged_bridges.push((wider, key, kind));
     }
     let loops_counted = kind.cut_only().then(|| loops_through(&surface, &bridges));
     if loops_counted == Some(0) {

@@ -217,3 +217,29 @@ fn a_figure_on_a_large_ground_quad_is_rigged_and_the_ground_left_out() {
         .iter()
         .all(|w| !w.contains("flat piece")));
 }
+
+/// A tree of pieces that drops no bridge is the bridged surface again: the
+/// search says so and does not rig it twice. The mannequin in pieces bent
+/// over is tried on ten surfaces, one of them a tree that drops nothing.
+#[test]
+fn a_bridged_surface_is_rigged_once() {
+    let m = mannequin::build_in_pieces(&Pose::named(PoseName::Bent), 0.02);
+    let result = extract(&m.mesh, &Options::default());
+    let attempts = match &result {
+        Ok(extraction) => extraction.attempts.clone(),
+        Err(e) => panic!("{e}"),
+    };
+    let same: Vec<&str> = attempts
+        .iter()
+        .filter_map(|a| a.outcome.strip_prefix("skipped: the same surface as "))
+        .collect();
+    assert!(!same.is_empty(), "{attempts:#?}");
+    for earlier in same {
+        assert!(
+            attempts
+                .iter()
+                .any(|a| a.surface == earlier && !a.outcome.starts_with("skipped")),
+            "{earlier} was not rigged: {attempts:#?}"
+        );
+    }
+}

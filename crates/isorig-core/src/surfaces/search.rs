@@ -108,6 +108,9 @@ pub enum Outcome<R> {
     Empty,
     /// A surface only worth trying cut open had no loop to cut.
     Skipped,
+    /// The surface is one already rigged (a tree of pieces that drops no
+    /// bridge is the bridged surface again): it would rig alike.
+    Same(SurfaceKind),
     /// Rigging the surface would take the search past its [`Budget`]: it
     /// is not rigged, and the search goes on to the next, which may be
     /// smaller.
@@ -138,6 +141,7 @@ impl<R> Outcome<R> {
             Outcome::Apart(refusal) => format!("pieces apart: {refusal}"),
             Outcome::Empty => "empty: nothing inside the proxy".into(),
             Outcome::Skipped => "skipped: no loop to cut".into(),
+            Outcome::Same(kind) => format!("skipped: the same surface as {kind:?}"),
             Outcome::OverBudget { vertices } => {
                 format!("not rigged: its {vertices} vertices are past the search's budget")
             }
@@ -216,7 +220,7 @@ impl<R> Search<R> {
                     self.empty = true;
                     self.best.is_some()
                 }
-                Outcome::Skipped => false,
+                Outcome::Skipped | Outcome::Same(_) => false,
                 Outcome::OverBudget { .. } => false,
                 // A failure ends the search, but not a skeleton already found.
                 Outcome::Failed(e) if self.best.is_none() => return Err(e),
