@@ -246,11 +246,11 @@ struct Traced {
     step: f32,
 }
 
-/// The bridged surfaces rigged so far: each one's reach, its bridges (each
-/// pair lower vertex first, sorted, as the geodesic reads them), and which
-/// attempt it was. They are all the input with bridges, so two with the same
-/// bridges are the same surface.
-type RiggedBridges = Vec<(u8, Vec<(u32, u32)>, SurfaceKind)>;
+/// The bridged surfaces rigged so far: each one's bridges (each pair lower
+/// vertex first, sorted, as the geodesic reads them), and which attempt it
+/// was. They are all the input with bridges, so two with the same bridges
+/// are the same surface, whatever reach made them.
+type RiggedBridges = Vec<(Vec<(u32, u32)>, SurfaceKind)>;
 
 /// The bridges of a bridged surface, each pair lower vertex first, sorted
 /// and without repeats.
@@ -291,16 +291,13 @@ fn rig_surface(
     if let Some(refusal) = apart {
         return Outcome::Apart(refusal);
     }
-    let reach = match kind {
-        SurfaceKind::Bridged { wider } | SurfaceKind::BridgedTree { wider, .. } => Some(wider),
-        _ => None,
-    };
-    let key = reach.map(|_| bridge_key(&bridges));
-    if let (Some(wider), Some(key)) = (reach, &key) {
-        if let Some((_, _, same)) = rigged_bridges
-            .iter()
-            .find(|(w, b, _)| *w == wider && b == key)
-        {
+    let bridged = matches!(
+        kind,
+        SurfaceKind::Bridged { .. } | SurfaceKind::BridgedTree { .. }
+    );
+    let key = bridged.then(|| bridge_key(&bridges));
+    if let Some(key) = &key {
+        if let Some((_, same)) = rigged_bridges.iter().find(|(b, _)| b == key) {
             return Outcome::Same(*same);
         }
     }
@@ -316,8 +313,8 @@ fn rig_surface(
     if !fits {
         return Outcome::OverBudget { vertices: needs };
     }
-    if let (Some(wider), Some(key)) = (reach, key) {
-        rigged_bridges.push((wider, key, kind));
+    if let Some(key) = key {
+        rigged_bridges.push((key, kind));
     }
     let loops_counted = kind.cut_only().then(|| loops_through(&surface, &bridges));
     if loops_counted == Some(0) {
