@@ -276,7 +276,7 @@ fn a_clean_mannequin_is_trusted_and_its_file_says_so() {
 }
 
 #[test]
-fn a_chibis_trunk_joints_are_doubted_and_its_limbs_are_not() {
+fn a_chibis_trunk_joints_are_doubted_and_said_to_be_and_its_limbs_are_not() {
     use crate::mannequin::{Figure, Proportions};
     let chibi = Figure::new(
         Proportions {
@@ -299,13 +299,21 @@ fn a_chibis_trunk_joints_are_doubted_and_its_limbs_are_not() {
     for name in ["elbow_l", "wrist_r", "knee_l", "ankle_r", "hand_tip_l"] {
         assert_eq!(of(name), a.confidence.skeleton * SURFACE_MARKED, "{name}");
     }
-    // An adult's trunk keeps its confidence.
+    // The skeleton itself is not doubtful, but it says its trunk is.
+    assert!(a.confidence.skeleton >= DOUBTFUL, "{:?}", a.doubts);
+    let warning = a.warning().expect("a doubtful trunk says so");
+    assert!(
+        warning.starts_with("the trunk's joints are doubtful"),
+        "{warning}"
+    );
+    // An adult's trunk keeps its confidence, and says nothing.
     let adult = assess_joints(Figure::adult().rest_joints());
     let pelvis = joint_index("pelvis").unwrap();
     assert_eq!(
         adult.confidence.joints[pelvis],
         adult.confidence.skeleton * TRUNK_PROPORTION
     );
+    assert_eq!(adult.warning(), None);
 }
 
 #[test]
