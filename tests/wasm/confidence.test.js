@@ -27,5 +27,7 @@ describe('confidence tiers', () => {
     expect(splitDoubt(['first', doubt, 'last'])).toEqual({ doubt, others: ['first', 'last'] });
     expect(splitDoubt(['first'])).toEqual({ doubt: null, others: ['first'] });
     expect(splitDoubt([])).toEqual({ doubt: null, others: [] });
+    const trunk = "the trunk's joints are doubtful (confidence 0.00): the head comes out 41 % of the length";
+    expect(splitDoubt(['first', trunk])).toEqual({ doubt: trunk, others: ['first'] });
   });
 });

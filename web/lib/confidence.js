@@ -32,15 +32,19 @@ export function colourOf(tier) {
   return TIERS.find((t) => t.key === tier)?.colour;
 }
 
-/** What the core begins its doubt warning with (confidence.rs `Assessment::warning`). */
-const DOUBT_PREFIX = 'the skeleton is doubtful';
+/**
+ * What the core begins its doubt warnings with (confidence.rs
+ * `Assessment::warning`): of a doubtful skeleton, or of one sure of itself
+ * whose trunk's joints are doubtful (a chibi's head found at a foot).
+ */
+const DOUBT_PREFIXES = ['the skeleton is doubtful', "the trunk's joints are doubtful"];
 
 /**
  * The warnings split into the core's doubt warning (or null) and the others,
  * in their order: the page shows the first as a banner above the rest.
  */
 export function splitDoubt(warnings) {
-  const doubt = warnings.find((w) => w.startsWith(DOUBT_PREFIX)) ?? null;
+  const doubt = warnings.find((w) => DOUBT_PREFIXES.some((p) => w.startsWith(p))) ?? null;
   return { doubt, others: warnings.filter((w) => w !== doubt) };
 }
 
