@@ -638,9 +638,7 @@ impl Assessment {
             self.confidence.skeleton
         ))
     }
-}
 
-impl Assessment {
     /// The trunk's joints doubtful (confidence under [`DOUBTFUL`]) because
     /// the head's share of the figure lies outside an adult's, by which they
     /// are placed: said even of a skeleton that is not doubtful itself.

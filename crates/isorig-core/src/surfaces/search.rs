@@ -190,8 +190,8 @@ impl<R> Search<R> {
 
     /// Try the attempts in order with `rig` until one shows a human of human
     /// proportions; where none does, the one nearest them, of those the
-    /// budget let it rig. `rig` spends from the budget it is given what it rigs. `loaded`
-    /// is the input, for the words of a refusal.
+    /// budget let it rig. `rig` spends what it rigs from the budget it is
+    /// given. `loaded` is the input, for the words of a refusal.
     pub fn run(
         mut self,
         loaded: &LoadedMesh,
@@ -220,8 +220,7 @@ impl<R> Search<R> {
                     self.empty = true;
                     self.best.is_some()
                 }
-                Outcome::Skipped | Outcome::Same(_) => false,
-                Outcome::OverBudget { .. } => false,
+                Outcome::Skipped | Outcome::Same(_) | Outcome::OverBudget { .. } => false,
                 // A failure ends the search, but not a skeleton already found.
                 Outcome::Failed(e) if self.best.is_none() => return Err(e),
                 Outcome::Failed(_) => true,
