@@ -223,10 +223,17 @@ pub struct Found {
 /// The candidate extremities and the assignments of roles worth assembling.
 /// `rule` says how: by the scored search, the paper's rule alone
 /// ([`roles::paper_choice`]), or as a person marked them.
+///
+/// For the search, a maximum on `on_open_edge` (the border of an open
+/// sheet) is no candidate: no end of a body lies on a sheet's edge, while a
+/// cape's corners, a brim's or a hair card's tip lie there, as far from the
+/// body's middle as a hand. On the bench no true tip lies on a border; the
+/// kaykit figures' capes made a candidate in every pose.
 pub fn find_roles(
     geodesic: &Geodesic,
     solver: GeodesicSolver,
     rule: &RoleRule,
+    on_open_edge: &[bool],
 ) -> Result<Found, Error> {
     if let RoleRule::Given(marks) = rule {
         let (candidates, choices) = roles::given::given(geodesic, solver, marks)?;
@@ -239,7 +246,10 @@ pub fn find_roles(
     if n < 20 {
         return Err(Error::NotHuman(Refusal::TooFewVertices(n)));
     }
-    let peaks = ranked_peaks(geodesic)?;
+    let mut peaks = ranked_peaks(geodesic)?;
+    if *rule == RoleRule::Search {
+        peaks.retain(|p| !on_open_edge.get(p.0 as usize).copied().unwrap_or(false));
+    }
     if peaks.len() < 5 {
         return Err(Error::NotHuman(Refusal::ExtremityCount(peaks.len())));
     }

@@ -322,6 +322,11 @@ fn rig_surface(
     }
     progress("geodesic");
     let geodesic = Geodesic::with_bridges(&surface, &bridges);
+    let open_edges = if kind.has_input_borders() {
+        surface.border_vertices()
+    } else {
+        Vec::new()
+    };
     let mut result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
     } else {
@@ -331,6 +336,7 @@ fn rig_surface(
                 geodesic: &geodesic,
                 bridges: &bridges,
                 cuts: None,
+                open_edges: &open_edges,
             },
             options,
             rules,
@@ -363,6 +369,7 @@ fn rig_surface(
                     geodesic: &cut_geodesic,
                     bridges: &[],
                     cuts: Some(&cut.cuts),
+                    open_edges: &[],
                 },
                 options,
                 rules,
@@ -479,7 +486,12 @@ fn rig_figure(
     lap: &mut dyn FnMut(&str),
     progress: &mut dyn FnMut(&str),
 ) -> Result<Figure, Error> {
-    let found = features::find_roles(shape.geodesic, options.solver, &rules.roles);
+    let found = features::find_roles(
+        shape.geodesic,
+        options.solver,
+        &rules.roles,
+        shape.open_edges,
+    );
     lap("geodesic");
     let found = found?;
     let mut figures: Vec<Figure> = Vec::new();
@@ -574,6 +586,10 @@ struct Shape<'a> {
     /// The vertices where the surface was cut open, where a hand or foot
     /// rests on the body.
     cuts: Option<&'a [bool]>,
+    /// The vertices on the input's own open edges, where no end of a body
+    /// lies (see [`features::find_roles`]); empty on a proxy or a surface
+    /// cut open, whose borders are its own.
+    open_edges: &'a [bool],
 }
 
 /// The four limbs of one assignment of roles.
@@ -588,6 +604,7 @@ fn trace(
         geodesic,
         bridges,
         cuts,
+        ..
     } = *shape;
     let step = options.step(fields.body_length);
     let one_piece = bridges.is_empty();

@@ -243,3 +243,64 @@ fn a_bridged_surface_is_rigged_once() {
         );
     }
 }
+
+/// A sheet of `columns` by `rows` quads spanning `corner` to `corner + across + down`.
+fn sheet(corner: Vec3, across: Vec3, down: Vec3, columns: u32, rows: u32) -> TriMesh {
+    let mut s = TriMesh::default();
+    for r in 0..=rows {
+        for c in 0..=columns {
+            s.positions.push(
+                corner + across * (c as f32 / columns as f32) + down * (r as f32 / rows as f32),
+            );
+        }
+    }
+    let at = |r: u32, c: u32| r * (columns + 1) + c;
+    for r in 0..rows {
+        for c in 0..columns {
+            s.triangles.push([at(r, c), at(r + 1, c), at(r + 1, c + 1)]);
+            s.triangles.push([at(r, c), at(r + 1, c + 1), at(r, c + 1)]);
+        }
+    }
+    s
+}
+
+/// A cape as game characters wear it: an open sheet of one layer, its top
+/// sunk into the back between the shoulders, hanging to the knees. Its
+/// corners are as far from the body's middle as a hand, but they lie on the
+/// sheet's open edge, where no end of a body lies: the head, hands and feet
+/// are still found where they are.
+#[test]
+fn a_cape_hanging_from_the_shoulders_is_not_taken_for_a_limb() {
+    let m = mannequin::build(&Pose::named(PoseName::A), 0.02);
+    let joint = |name: &str| m.joints[common::j(name)];
+    let (shoulder_l, shoulder_r) = (joint("shoulder_l"), joint("shoulder_r"));
+    let (chest, knee) = (joint("chest"), joint("knee_l"));
+    // The back: the body's rearmost point at the chest's height.
+    let back = m
+        .mesh
+        .positions
+        .iter()
+        .filter(|p| (p.y - chest.y).abs() < 0.05 && p.x.abs() < 0.1)
+        .map(|p| p.z)
+        .fold(f32::INFINITY, f32::min);
+    let width = (shoulder_l.x - shoulder_r.x).abs();
+    let cape = sheet(
+        Vec3::new(-0.5 * width, chest.y + 0.05, back + 0.02),
+        Vec3::new(width, 0.0, 0.0),
+        Vec3::new(0.0, knee.y - chest.y - 0.05, -0.12),
+        12,
+        24,
+    );
+    let caped = with_copies(&m.mesh, &cape, &[Vec3::ZERO]);
+    let result = extract(&caped, &Options::default()).unwrap();
+    let e = errors(&m, &result, &|p| p, 1.0);
+    for end in ["head_top", "hand_tip", "toe_tip"] {
+        let (name, off) = worst(&e, &[end]);
+        assert!(off < 5.0, "with a cape, {name} is {off:.1} % of height off");
+    }
+    let (name, limb) = worst(&e, &LIMB);
+    assert!(
+        limb < 4.0,
+        "with a cape, {name} is {limb:.2} % of height off"
+    );
+}

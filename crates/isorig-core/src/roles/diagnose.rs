@@ -211,10 +211,14 @@ fn describe(
         _ => return format!("{}: no surface", kind.name()),
     };
     let geodesic = Geodesic::with_bridges(&built.mesh, &built.bridges);
-    let peaks = match features::ranked_peaks(&geodesic) {
+    let mut peaks = match features::ranked_peaks(&geodesic) {
         Ok(p) => p,
         Err(e) => return format!("{}: {e}", kind.name()),
     };
+    if kind.has_input_borders() {
+        let border = built.mesh.border_vertices();
+        peaks.retain(|p| !border[p.0 as usize]);
+    }
     let candidates = super::Candidates::new(&geodesic, GeodesicSolver::Unfolding, &peaks);
     let labels: Vec<Label> = candidates
         .points

@@ -63,6 +63,16 @@ impl SurfaceKind {
     pub fn cut_only(self) -> bool {
         matches!(self, SurfaceKind::InputCut | SurfaceKind::SolidCut)
     }
+
+    /// Surfaces made of the input's own triangles, whose borders are the
+    /// input's: a cape's or a brim's edge. A proxy's clustered mesh has
+    /// cracks of its own (edges on one triangle) that border nothing.
+    pub fn has_input_borders(self) -> bool {
+        matches!(
+            self,
+            SurfaceKind::Input | SurfaceKind::Bridged { .. } | SurfaceKind::BridgedTree { .. }
+        )
+    }
 }
 
 /// An input up to this many times [`Options::max_direct_vertices`] may still
