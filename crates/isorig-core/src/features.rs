@@ -218,6 +218,8 @@ pub struct FeatureFields {
 pub struct Found {
     pub candidates: roles::Candidates,
     pub choices: Vec<roles::Choice>,
+    /// See [`roles::Ranked::more_than_five`].
+    pub more_than_five: Option<f32>,
 }
 
 /// The candidate extremities and the assignments of roles worth assembling.
@@ -240,6 +242,7 @@ pub fn find_roles(
         return Ok(Found {
             candidates,
             choices,
+            more_than_five: None,
         });
     }
     let n = geodesic.vertex_count();
@@ -254,14 +257,18 @@ pub fn find_roles(
         return Err(Error::NotHuman(Refusal::ExtremityCount(peaks.len())));
     }
     let candidates = roles::Candidates::new(geodesic, solver, &peaks);
-    let choices = if *rule == RoleRule::Search {
+    let ranked = if *rule == RoleRule::Search {
         roles::ranked(geodesic, &candidates)?
     } else {
-        roles::paper_choice(geodesic, &candidates)?
+        roles::Ranked {
+            choices: roles::paper_choice(geodesic, &candidates)?,
+            more_than_five: None,
+        }
     };
     Ok(Found {
         candidates,
-        choices,
+        choices: ranked.choices,
+        more_than_five: ranked.more_than_five,
     })
 }
 

@@ -306,7 +306,7 @@ fn describe(
     );
     match super::ranked(&geodesic, &candidates) {
         Ok(ranked) => {
-            for c in ranked {
+            for c in ranked.choices {
                 out += &format!(
                     "\n      search {} {}: {}",
                     show(&c.roles, &labels),

@@ -225,3 +225,64 @@ fn stars_chains_and_blobs_of_balls_are_refused() {
         "a blob of balls",
     );
 }
+
+/// Seven candidates far apart (pairwise 1.0), so every reading names another
+/// body, and one reading charged `charges`.
+fn choice(head: usize, charges: super::score::Charges) -> super::Choice {
+    super::Choice {
+        roles: super::score::Roles {
+            head,
+            hands: [(head + 1) % 7, (head + 2) % 7],
+            feet: [(head + 3) % 7, (head + 4) % 7],
+        },
+        charges,
+    }
+}
+
+#[test]
+fn a_figure_is_refused_as_six_limbed_only_when_no_reading_names_it_whole() {
+    use super::score::Charges;
+    let k = 7;
+    let candidates = super::Candidates {
+        points: (0..k as u32).collect(),
+        persistence: vec![1.0; k],
+        fields: vec![Vec::new(); k],
+        pair: vec![vec![1.0; k]; k],
+    };
+    let sixth_limb = Charges {
+        unexplained: 1.0,
+        ..Charges::default()
+    };
+    let lopsided = Charges {
+        symmetry: 2.0,
+        ..Charges::default()
+    };
+    // The cheapest reading leaves a limb-sized end out; a dearer one names
+    // every end: that one is kept, and the figure is not refused.
+    let kept = super::rivals(
+        &candidates,
+        vec![choice(0, sixth_limb), choice(1, lopsided)],
+    )
+    .expect("a reading names every end");
+    assert_eq!(kept.choices.len(), 1);
+    assert_eq!(kept.choices[0].roles.head, 1);
+    // The cheaper reading stays a rival, at its cost.
+    assert_eq!(kept.more_than_five, Some(1.0));
+    // The cheapest names every end: no such rival.
+    let balanced = Charges {
+        symmetry: 0.5,
+        ..Charges::default()
+    };
+    let kept = super::rivals(
+        &candidates,
+        vec![choice(0, sixth_limb), choice(1, balanced)],
+    )
+    .expect("a reading names every end");
+    assert_eq!(kept.more_than_five, None);
+    // Every reading leaves one out: more than five ends.
+    assert!(super::rivals(
+        &candidates,
+        vec![choice(0, sixth_limb), choice(2, sixth_limb)]
+    )
+    .is_none());
+}
