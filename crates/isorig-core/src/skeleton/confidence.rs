@@ -608,14 +608,21 @@ impl Assessment {
                 (false, false) => {}
             }
         }
-        // Another reading of the roles nearly as plausible: the ends may be
-        // taken for one another whatever the skeleton's own cues say.
+        // Another reading of the roles nearly as plausible, or more: the ends
+        // may be taken for one another whatever the skeleton's own cues say.
         let rivalled = self.roles_share < RIVALLED;
         if rivalled {
+            // The rivals' shares add up: together they may outweigh the
+            // cheapest reading, which is kept as the likeliest single one.
+            let others = if self.roles_share < 0.5 {
+                "other readings of which end is the head, the hands and the feet are together likelier"
+            } else {
+                "another reading of which end is the head, the hands and the feet is nearly as likely"
+            };
             reasons.push(format!(
-                "another reading of which end is the head, the hands and the feet is nearly as likely ({:.0} % against {:.0} %)",
-                100.0 * self.roles_share,
-                100.0 * (1.0 - self.roles_share)
+                "{others} ({:.0} % against this one's {:.0} %)",
+                100.0 * (1.0 - self.roles_share),
+                100.0 * self.roles_share
             ));
         }
         let why = if reasons.is_empty() {
