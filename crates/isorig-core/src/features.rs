@@ -218,8 +218,6 @@ pub struct FeatureFields {
 pub struct Found {
     pub candidates: roles::Candidates,
     pub choices: Vec<roles::Choice>,
-    /// See [`roles::Ranked::more_than_five`].
-    pub more_than_five: Option<f32>,
 }
 
 /// The candidate extremities and the assignments of roles worth assembling.
@@ -242,7 +240,6 @@ pub fn find_roles(
         return Ok(Found {
             candidates,
             choices,
-            more_than_five: None,
         });
     }
     let n = geodesic.vertex_count();
@@ -257,18 +254,14 @@ pub fn find_roles(
         return Err(Error::NotHuman(Refusal::ExtremityCount(peaks.len())));
     }
     let candidates = roles::Candidates::new(geodesic, solver, &peaks);
-    let ranked = if *rule == RoleRule::Search {
+    let choices = if *rule == RoleRule::Search {
         roles::ranked(geodesic, &candidates)?
     } else {
-        roles::Ranked {
-            choices: roles::paper_choice(geodesic, &candidates)?,
-            more_than_five: None,
-        }
+        roles::paper_choice(geodesic, &candidates)?
     };
     Ok(Found {
         candidates,
-        choices: ranked.choices,
-        more_than_five: ranked.more_than_five,
+        choices,
     })
 }
 

@@ -528,14 +528,11 @@ fn rig_figure(
     // another tip of the same head (a second crown of hair) is the same.
     let plausibility = |f: &Figure| 2f32.powf(-f.cost);
     let length = best.traced.fields.body_length;
-    // A cheaper reading of the figure as one of more than five ends is a
-    // rival too, at its roles' cost alone (never assembled, so no dearer).
     let rivals: f32 = figures
         .iter()
         .filter(|f| !same_ends(&f.assembled.joints, &best.assembled.joints, length))
         .map(plausibility)
-        .sum::<f32>()
-        + found.more_than_five.map_or(0.0, |cost| 2f32.powf(-cost));
+        .sum();
     let own = plausibility(&best);
     // Every figure infinitely implausible (joints that are not numbers): no
     // share to tell, and the confidence is 0 anyway.

@@ -306,7 +306,7 @@ fn describe(
     );
     match super::ranked(&geodesic, &candidates) {
         Ok(ranked) => {
-            for c in ranked.choices {
+            for c in ranked {
                 out += &format!(
                     "\n      search {} {}: {}",
                     show(&c.roles, &labels),

@@ -189,62 +189,35 @@ pub const RIVAL_WINDOW: f32 = 4.0;
 /// [`same_body`]), at most [`RIVALS`] and within [`RIVAL_WINDOW`] of the
 /// cheapest. When none passes, the refusal is what the five most persistent
 /// candidates, named by the paper's rule, fail: the cue a figure of five
-/// ends lacks. When every one that passes leaves out an end it cannot
-/// explain as large as a limb, the figure has more than five.
-pub fn ranked(geodesic: &Geodesic, candidates: &Candidates) -> Result<Ranked, Error> {
+/// ends lacks. When the cheapest leaves out an end it cannot explain as
+/// large as a limb, the figure has more than five.
+pub fn ranked(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice>, Error> {
     let joins = reached_joins(geodesic, candidates)?;
-    let all: Vec<Choice> = assignments(&candidates.pair)
+    let mut all: Vec<Choice> = assignments(&candidates.pair)
         .into_iter()
         .filter_map(|roles| charged(candidates, &joins, roles).ok())
         .collect();
-    if all.is_empty() {
-        return Err(Error::NotHuman(paper_refusal(candidates, &joins)));
-    }
-    rivals(candidates, all).ok_or(Error::NotHuman(Refusal::MoreThanFive))
-}
-
-/// What [`ranked`] keeps.
-#[derive(Debug, Clone, Default)]
-pub struct Ranked {
-    /// The readings worth assembling, cheapest first.
-    pub choices: Vec<Choice>,
-    /// The cost of the cheapest reading that leaves out an end as large as
-    /// a limb, where it is cheaper than every reading kept: the figure read
-    /// as one of more than five ends, a rival the confidence counts.
-    pub more_than_five: Option<f32>,
-}
-
-/// Of the assignments that passed the checks, those worth assembling (see
-/// [`ranked`]); `None` when each leaves out an end as large as a limb. A
-/// figure has more than five ends only if no reading explains them all: a
-/// cheaper reading that leaves a limb-sized end out (a chibi's helmet
-/// corner taken for a sixth limb when the head is named inside it) does
-/// not make six-limbed a figure that another reading names whole. It stays
-/// a rival: a reading of the figure as one of more than five ends. Refusing
-/// on the cheapest reading alone refused 17 of the bench's 120 poses, and
-/// 9 this way (2026-12-21).
-fn rivals(candidates: &Candidates, mut all: Vec<Choice>) -> Option<Ranked> {
     all.sort_by(|a, b| a.cost().total_cmp(&b.cost()));
-    let explains = |c: &Choice| c.charges.unexplained < 1.0;
-    let more_than_five = all.first().filter(|c| !explains(c)).map(Choice::cost);
-    all.retain(explains);
-    let best = all.first().copied()?;
-    let mut choices: Vec<Choice> = Vec::new();
+    let Some(best) = all.first().copied() else {
+        return Err(Error::NotHuman(paper_refusal(candidates, &joins)));
+    };
+    if best.charges.unexplained >= 1.0 {
+        return Err(Error::NotHuman(Refusal::MoreThanFive));
+    }
+    let mut out: Vec<Choice> = Vec::new();
     for choice in all {
-        if choices.len() == RIVALS || choice.cost() > best.cost() + RIVAL_WINDOW {
+        if out.len() == RIVALS || choice.cost() > best.cost() + RIVAL_WINDOW {
             break;
         }
-        if !choices
-            .iter()
-            .any(|o| same_body(candidates, &o.roles, &choice.roles))
+        if choice.charges.unexplained < 1.0
+            && !out
+                .iter()
+                .any(|o| same_body(candidates, &o.roles, &choice.roles))
         {
-            choices.push(choice);
+            out.push(choice);
         }
     }
-    Some(Ranked {
-        choices,
-        more_than_five,
-    })
+    Ok(out)
 }
 
 /// The paper's reading alone: the five most persistent candidates named by
