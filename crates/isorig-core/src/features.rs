@@ -224,11 +224,12 @@ pub struct Found {
 /// `rule` says how: by the scored search, the paper's rule alone
 /// ([`roles::paper_choice`]), or as a person marked them.
 ///
-/// For the search, a maximum on `on_open_edge` (the border of an open
-/// sheet) is no candidate: no end of a body lies on a sheet's edge, while a
-/// cape's corners, a brim's or a hair card's tip lie there, as far from the
-/// body's middle as a hand. On the bench no true tip lies on a border; the
-/// kaykit figures' capes made a candidate in every pose.
+/// For the search, a maximum on `on_open_edge` (the edge of an open sheet,
+/// see [`crate::surfaces::sheet_edges`]) is no candidate: no end of a body
+/// lies on a sheet's edge, while a cape's corners, a brim's or a hair
+/// card's tip lie there, as far from the body's middle as a hand. On the
+/// bench no true tip lies on a border; the kaykit figures' capes made a
+/// candidate in every pose.
 pub fn find_roles(
     geodesic: &Geodesic,
     solver: GeodesicSolver,

@@ -323,7 +323,7 @@ fn rig_surface(
     progress("geodesic");
     let geodesic = Geodesic::with_bridges(&surface, &bridges);
     let open_edges = if kind.has_input_borders() {
-        surface.border_vertices()
+        surfaces::sheet_edges(&surface)
     } else {
         Vec::new()
     };
@@ -586,9 +586,10 @@ struct Shape<'a> {
     /// The vertices where the surface was cut open, where a hand or foot
     /// rests on the body.
     cuts: Option<&'a [bool]>,
-    /// The vertices on the input's own open edges, where no end of a body
-    /// lies (see [`features::find_roles`]); empty on a proxy or a surface
-    /// cut open, whose borders are its own.
+    /// The vertices on the edges of the input's own open sheets, where no
+    /// end of a body lies (see [`surfaces::sheet_edges`] and
+    /// [`features::find_roles`]); empty on a proxy or a surface cut open,
+    /// whose borders are its own.
     open_edges: &'a [bool],
 }
 

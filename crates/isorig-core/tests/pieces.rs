@@ -304,3 +304,38 @@ fn a_cape_hanging_from_the_shoulders_is_not_taken_for_a_limb() {
         "with a cape, {name} is {limb:.2} % of height off"
     );
 }
+
+/// A figure whose feet are open at the toes (a hole where each toe tip
+/// was, as a scan or a shoe can be): the rim of a hole is not a sheet's
+/// edge, and the foot's end is still a candidate, whole or in pieces (in
+/// pieces, with every border taken for a sheet's edge, a toe came out 11 %
+/// of the height off and an ankle 13 %).
+#[test]
+fn feet_open_at_the_toes_are_still_found() {
+    for pieces in [false, true] {
+        let m = common::build(&Pose::named(PoseName::A), 0.02, pieces);
+        let toes = [
+            m.joints[common::j("toe_tip_l")],
+            m.joints[common::j("toe_tip_r")],
+        ];
+        let mut mesh = m.mesh.clone();
+        mesh.triangles.retain(|t| {
+            !t.iter().any(|&v| {
+                toes.iter()
+                    .any(|q| mesh.positions[v as usize].distance(*q) < 0.04)
+            })
+        });
+        let result = extract(&mesh, &Options::default()).unwrap();
+        let e = errors(&m, &result, &|p| p, 1.0);
+        let (name, off) = worst(&e, &["head_top", "hand_tip", "toe_tip"]);
+        assert!(
+            off < 5.0,
+            "in pieces {pieces}: {name} is {off:.1} % of height off"
+        );
+        let (name, limb) = worst(&e, &LIMB);
+        assert!(
+            limb < 4.0,
+            "in pieces {pieces}: {name} is {limb:.1} % of height off"
+        );
+    }
+}

@@ -216,7 +216,7 @@ fn describe(
         Err(e) => return format!("{}: {e}", kind.name()),
     };
     if kind.has_input_borders() {
-        let border = built.mesh.border_vertices();
+        let border = surfaces::sheet_edges(&built.mesh);
         peaks.retain(|p| !border[p.0 as usize]);
     }
     let candidates = super::Candidates::new(&geodesic, GeodesicSolver::Unfolding, &peaks);

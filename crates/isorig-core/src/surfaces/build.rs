@@ -29,6 +29,62 @@ pub(crate) fn main_piece(loaded: &LoadedMesh) -> &(TriMesh, usize, bool) {
     })
 }
 
+/// The vertices on the edges of a surface's open sheets. A border (a run of
+/// edges on one triangle each) is a sheet's edge when it is long for the
+/// piece it bounds, at least [`SHEET_OUTLINE`] times the square root of the
+/// piece's area: the outline of a cape, a plate or a brim. The rim of a hole
+/// in a closed piece, or a garment's openings, are short for theirs: a foot
+/// open at its toes keeps its tip.
+pub fn sheet_edges(mesh: &TriMesh) -> Vec<bool> {
+    use crate::mesh::union_find::find_root;
+    let n = mesh.positions.len();
+    let sides = mesh.sides();
+    let border: Vec<(u32, u32)> = sides
+        .chunk_by(|a, b| a == b)
+        .filter(|run| run.len() == 1)
+        .map(|run| run[0])
+        .collect();
+    let mut on_edge = vec![false; n];
+    if border.is_empty() {
+        return on_edge;
+    }
+    let (piece, pieces) = mesh.components();
+    let mut area = vec![0.0f32; pieces];
+    for t in &mesh.triangles {
+        area[piece[t[0] as usize] as usize] += mesh.triangle_area(*t);
+    }
+    // Each border's edges joined where they meet, and its length.
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    for &(a, b) in &border {
+        let (ra, rb) = (find_root(&mut parent, a), find_root(&mut parent, b));
+        if ra != rb {
+            parent[rb as usize] = ra;
+        }
+    }
+    let mut length = vec![0.0f32; n];
+    for &(a, b) in &border {
+        let r = find_root(&mut parent, a) as usize;
+        length[r] += mesh.positions[a as usize].distance(mesh.positions[b as usize]);
+    }
+    for &(a, b) in &border {
+        let r = find_root(&mut parent, a) as usize;
+        let bounds = area[piece[a as usize] as usize];
+        if length[r] >= SHEET_OUTLINE * bounds.sqrt() {
+            on_edge[a as usize] = true;
+            on_edge[b as usize] = true;
+        }
+    }
+    on_edge
+}
+
+/// A border at least this many times the square root of its piece's area
+/// is a sheet's edge. A flat sheet's outline is at least 3.5 times it (a
+/// disc's), a dome's 2.5. Measured on the bench's bind poses: the kaykit
+/// capes 3.3-3.9, armour plates and shoulder pads 2.3-2.6 (the soldier's,
+/// the knight's), clothes' openings 0.2-1.8 (the cartoon boy's shirt and
+/// trousers, the avatar's); the mannequin's foot opened at the toes 0.2.
+const SHEET_OUTLINE: f32 = 2.0;
+
 /// The least area a solid proxy has, as a share of the input's. The mannequin
 /// with its back open (a hole 1.2 m round) left 0.0000 and, closing gaps,
 /// 0.037; figures come out at 0.56-1.0, 120 balls in a blob at 0.39, a chain

@@ -12,5 +12,5 @@ pub mod build;
 pub mod search;
 
 pub use attempts::{plan, Attempt, SurfaceKind, ATTEMPTS, FINE_PROXY};
-pub use build::{working_surface, WorkingSurface};
+pub use build::{sheet_edges, working_surface, WorkingSurface};
 pub use search::{Budget, Outcome, Search};
