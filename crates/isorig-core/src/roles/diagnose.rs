@@ -5,7 +5,10 @@
 //! the search's choice and of the true assignment. Run with
 //! `ISORIG_BENCH=../shared/bench ISORIG_MODELS=cute_character,kaykit_mage
 //! cargo test --release -p isorig-core --lib roles::diagnose -- --ignored --nocapture`;
-//! `ISORIG_PIPELINE=1` adds what the whole pipeline names, and on which surface.
+//! `ISORIG_PIPELINE=1` adds what the whole pipeline names, and on which surface;
+//! `ISORIG_PIECES=1` the piece each candidate lies on (its vertices, its
+//! share of the area, its border edges), which finds capes, brims and
+//! helmets among the candidates.
 
 use super::score::{self, Roles, View};
 use crate::features;
@@ -254,6 +257,9 @@ fn describe(
         100.0 * super::reached_share(&geodesic, &candidates.fields[0]),
         shown.join(" ")
     );
+    if std::env::var("ISORIG_PIECES").is_ok() {
+        out += &pieces_of(&built.mesh, &geodesic, &candidates, &labels);
+    }
     // Each true tip: the nearest surface vertex, and the nearest persistent
     // maximum of all, with its rank and persistence.
     let tips: Vec<String> = [
@@ -333,6 +339,47 @@ fn describe(
                 .collect();
             out += &format!("\n      truth  missing {}", missing.join(","));
         }
+    }
+    out
+}
+
+/// The piece of the surface each candidate lies on: its vertices, its share
+/// of the surface's area and its border edges.
+fn pieces_of(
+    mesh: &crate::TriMesh,
+    geodesic: &Geodesic,
+    candidates: &super::Candidates,
+    labels: &[Label],
+) -> String {
+    let (piece, pieces) = mesh.components();
+    let mut vertices = vec![0usize; pieces];
+    let mut area = vec![0.0f32; pieces];
+    let mut border = vec![0usize; pieces];
+    for &p in &piece {
+        vertices[p as usize] += 1;
+    }
+    for t in &mesh.triangles {
+        area[piece[t[0] as usize] as usize] += mesh.triangle_area(*t);
+    }
+    for run in mesh.sides().chunk_by(|a, b| a == b) {
+        if run.len() == 1 {
+            border[piece[run[0].0 as usize] as usize] += 1;
+        }
+    }
+    let total: f32 = area.iter().sum();
+    let sheet = surfaces::sheet_edges(mesh);
+    let mut out = String::new();
+    for (i, &c) in candidates.points.iter().enumerate() {
+        let p = piece[c as usize] as usize;
+        out += &format!(
+            "\n      piece  {} at {:?}: piece {p} of {pieces}, {} vertices, {:.0} % of the area, {} border edges{}",
+            labels[i].short(),
+            geodesic.position(c),
+            vertices[p],
+            100.0 * area[p] / total.max(f32::MIN_POSITIVE),
+            border[p],
+            if sheet[c as usize] { ", on a sheet's edge" } else { "" }
+        );
     }
     out
 }
