@@ -322,10 +322,18 @@ fn rig_surface(
     }
     progress("geodesic");
     let geodesic = Geodesic::with_bridges(&surface, &bridges);
-    let open_edges = if kind.has_input_borders() {
-        surfaces::sheet_edges(&surface)
+    // A bridged surface is the input's mesh with bridges: its sheets' edges
+    // are found once for all of them.
+    let input_edges;
+    let open_edges: &[bool] = if bridged {
+        loaded
+            .sheet_edges
+            .get_or_init(|| surfaces::sheet_edges(&loaded.mesh))
+    } else if kind.has_input_borders() {
+        input_edges = surfaces::sheet_edges(&surface);
+        &input_edges
     } else {
-        Vec::new()
+        &[]
     };
     let mut result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
@@ -336,7 +344,7 @@ fn rig_surface(
                 geodesic: &geodesic,
                 bridges: &bridges,
                 cuts: None,
-                open_edges: &open_edges,
+                open_edges,
             },
             options,
             rules,

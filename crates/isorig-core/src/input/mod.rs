@@ -109,6 +109,10 @@ pub struct LoadedMesh {
     /// and [`crate::surfaces::SurfaceKind::SolidCut`] cuts it, so it is
     /// voxelised once.
     pub closed_solid: std::cell::RefCell<Option<(usize, u32, std::rc::Rc<TriMesh>)>>,
+    /// The vertices of `mesh` on the edges of its open sheets, once asked
+    /// for (see [`crate::surfaces::sheet_edges`]): every bridged surface is
+    /// `mesh` with bridges, and each asks.
+    pub sheet_edges: std::cell::OnceCell<Vec<bool>>,
     /// Where the input's frame has its origin in the frame of every position
     /// here (`input_positions`, `mesh`, and so whatever the stages make of
     /// them): zero, unless the input lay so far from its origin that single
@@ -263,6 +267,7 @@ fn clean_at(mut input: TriMesh, origin: DVec3) -> Result<LoadedMesh, Error> {
         main_filled: std::cell::OnceCell::new(),
         mesh_filled: std::cell::OnceCell::new(),
         closed_solid: std::cell::RefCell::new(None),
+        sheet_edges: std::cell::OnceCell::new(),
         origin: origin + shift,
         left_out,
     })
