@@ -931,7 +931,8 @@ fn eval_counts_a_failed_pose_as_misses() {
 
 /// A bench of one pose the search named wrongly when this was written: the
 /// varied figure 25 (a cartoon figure in a long coat, its right hand taken
-/// for its head), with its exact joints as ground truth.
+/// for its head; refused since two hands named on one arm are no reading),
+/// with its exact joints as ground truth.
 fn misnamed_bench(s: &Scratch) -> PathBuf {
     use isorig_core::mannequin::Figure;
     use isorig_core::skeleton::JOINT_NAMES;
@@ -974,11 +975,12 @@ fn eval_with_the_ends_from_the_truth_scores_placement_alone() {
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(report["options"]["ends_from_truth"], marked);
         let pose = &report["poses_detail"][0];
-        pose["errors"]["head_top"].as_f64().unwrap()
+        pose["errors"]["head_top"].as_f64()
     };
-    // Whatever the search makes of it, the marks put the head where it is.
+    // Whatever the search makes of it (a wrong reading, or none), the marks
+    // put the head where it is.
     head_error(false);
-    let marked = head_error(true);
+    let marked = head_error(true).expect("the marked pose is rigged");
     assert!(marked < 5.0, "the marked head top is {marked:.1} % off");
     let out = isorig(
         &[

@@ -159,6 +159,14 @@ pub fn check(view: &View, roles: &Roles) -> Result<Separations, Refusal> {
     if arm_to_leg > crotch {
         return Err(Refusal::LimbsDoNotBranch);
     }
+    // The hands' regions join each other where the second arm joins the
+    // trunk, no farther out than either joins a leg's (through the trunk):
+    // two hands named on one arm (a hand and a bump on its upper arm) join
+    // each other nearer its tip.
+    let hands = view.join[roles.hands[0]][roles.hands[1]];
+    if hands > arm_to_leg {
+        return Err(Refusal::LimbsDoNotBranch);
+    }
     Ok(s)
 }
 
@@ -374,5 +382,69 @@ fn place(view: &View, roles: &Roles, s: &Separations, c: usize) -> Place {
     }
     Place::Body {
         out: view.pair[roles.head][c] - base,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Six candidates seen from a head (0): hands 1 and 2, feet 3 and 4,
+    /// and 5, an end that forks off arm 1 at its elbow (a weapon, a sleeve's
+    /// corner). Levels of the head's distance: the armpits 0.30 and 0.28,
+    /// the elbow 0.45, the crotch 0.55.
+    fn forked_arm() -> (Vec<Vec<f32>>, Vec<f32>, Vec<Vec<f32>>) {
+        let reach = [0.0, 0.75, 0.75, 1.0, 1.0, 0.7];
+        let mut pair = vec![vec![0.0f32; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                pair[i][j] = if i == j { 0.0 } else { reach[i] + reach[j] };
+            }
+            pair[0][i] = reach[i];
+            pair[i][0] = reach[i];
+        }
+        let mut join = vec![vec![f32::NEG_INFINITY; 6]; 6];
+        let mut set = |i: usize, j: usize, level: f32| {
+            join[i][j] = level;
+            join[j][i] = level;
+        };
+        for f in [3, 4] {
+            set(1, f, 0.30);
+            set(5, f, 0.30);
+            set(2, f, 0.28);
+        }
+        set(1, 2, 0.28);
+        set(2, 5, 0.28);
+        set(1, 5, 0.45);
+        set(3, 4, 0.55);
+        (pair, vec![0.2; 6], join)
+    }
+
+    #[test]
+    fn two_hands_named_on_one_arm_are_no_reading() {
+        let (pair, persistence, join) = forked_arm();
+        let view = View {
+            pair: &pair,
+            persistence: &persistence,
+            join: &join,
+        };
+        let body = Roles {
+            head: 0,
+            hands: [1, 2],
+            feet: [3, 4],
+        };
+        assert!(check(&view, &body).is_ok());
+        // The fork and the hand of the same arm join each other at its
+        // elbow, farther out than either joins a leg (at the armpit).
+        let one_arm = Roles {
+            head: 0,
+            hands: [1, 5],
+            feet: [3, 4],
+        };
+        assert!(check_limbs(&view, &one_arm).is_ok());
+        assert_eq!(
+            check(&view, &one_arm).err(),
+            Some(Refusal::LimbsDoNotBranch)
+        );
     }
 }
