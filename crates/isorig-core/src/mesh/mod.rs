@@ -19,7 +19,7 @@ mod hash;
 mod holes;
 mod pieces;
 mod topology;
-pub(crate) mod union_find;
+mod union_find;
 
 pub(crate) use clean::drop_unused_vertices;
 pub use clean::weld;

@@ -77,13 +77,22 @@ impl TriMesh {
         Topology::new(self).count(|_| true).handles
     }
 
+    /// The edges of the surface's border: those on one triangle only, as
+    /// (lower, higher) vertex index, sorted.
+    pub fn border_edges(&self) -> Vec<(u32, u32)> {
+        self.sides()
+            .chunk_by(|a, b| a == b)
+            .filter(|run| run.len() == 1)
+            .map(|run| run[0])
+            .collect()
+    }
+
     /// Which vertices lie on the surface's border: on an edge of one triangle only.
     pub fn border_vertices(&self) -> Vec<bool> {
-        let sides = self.sides();
         let mut border = vec![false; self.positions.len()];
-        for run in sides.chunk_by(|a, b| a == b).filter(|run| run.len() == 1) {
-            border[run[0].0 as usize] = true;
-            border[run[0].1 as usize] = true;
+        for (a, b) in self.border_edges() {
+            border[a as usize] = true;
+            border[b as usize] = true;
         }
         border
     }

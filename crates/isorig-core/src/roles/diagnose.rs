@@ -343,28 +343,23 @@ fn describe(
     out
 }
 
-/// The piece of the surface each candidate lies on: its vertices, its share
-/// of the surface's area and its border edges.
+/// The piece of the surface each candidate lies on (0 the largest): its
+/// vertices, its share of the surface's area and its border edges.
 fn pieces_of(
     mesh: &crate::TriMesh,
     geodesic: &Geodesic,
     candidates: &super::Candidates,
     labels: &[Label],
 ) -> String {
-    let (piece, pieces) = mesh.components();
+    let (piece, area) = mesh.components_by_area();
+    let pieces = area.len();
     let mut vertices = vec![0usize; pieces];
-    let mut area = vec![0.0f32; pieces];
     let mut border = vec![0usize; pieces];
     for &p in &piece {
         vertices[p as usize] += 1;
     }
-    for t in &mesh.triangles {
-        area[piece[t[0] as usize] as usize] += mesh.triangle_area(*t);
-    }
-    for run in mesh.sides().chunk_by(|a, b| a == b) {
-        if run.len() == 1 {
-            border[piece[run[0].0 as usize] as usize] += 1;
-        }
+    for (a, _) in mesh.border_edges() {
+        border[piece[a as usize] as usize] += 1;
     }
     let total: f32 = area.iter().sum();
     let sheet = surfaces::sheet_edges(mesh);

@@ -36,23 +36,14 @@ pub(crate) fn main_piece(loaded: &LoadedMesh) -> &(TriMesh, usize, bool) {
 /// in a closed piece, or a garment's openings, are short for theirs: a foot
 /// open at its toes keeps its tip.
 pub fn sheet_edges(mesh: &TriMesh) -> Vec<bool> {
-    use crate::mesh::union_find::find_root;
+    use crate::mesh::find_root;
     let n = mesh.positions.len();
-    let sides = mesh.sides();
-    let border: Vec<(u32, u32)> = sides
-        .chunk_by(|a, b| a == b)
-        .filter(|run| run.len() == 1)
-        .map(|run| run[0])
-        .collect();
+    let border = mesh.border_edges();
     let mut on_edge = vec![false; n];
     if border.is_empty() {
         return on_edge;
     }
-    let (piece, pieces) = mesh.components();
-    let mut area = vec![0.0f32; pieces];
-    for t in &mesh.triangles {
-        area[piece[t[0] as usize] as usize] += mesh.triangle_area(*t);
-    }
+    let (piece, area) = mesh.components_by_area();
     // Each border's edges joined where they meet, and its length.
     let mut parent: Vec<u32> = (0..n as u32).collect();
     for &(a, b) in &border {
