@@ -155,6 +155,10 @@ struct Run {
     case: usize,
     method: Method,
     outcome: Result<Prediction, String>,
+    /// How long the run took, whether it rigged the pose or refused it
+    /// (a refusal's cost counts as much as a skeleton's); none when the file
+    /// could not be read.
+    wall_ms: Option<f64>,
     /// Present when the pose has ground truth (also for a failed run: all misses).
     score: Option<PoseScore>,
 }
@@ -162,7 +166,6 @@ struct Run {
 struct Prediction {
     joints: Joints,
     complete: bool,
-    wall_ms: f64,
     pipeline_ms: Option<f64>,
     warnings: Vec<String>,
     /// The skeleton's confidence in itself, and in each joint.
@@ -180,15 +183,21 @@ fn count_vertex_lines(bytes: &[u8]) -> usize {
         .count()
 }
 
+/// The skeleton of one pose, or why there is none, and how long either
+/// took (in milliseconds, not counting writing the copy).
 fn extract_one(
     bytes: &[u8],
     options: &Options,
     out_file: Option<&Path>,
-) -> Result<Prediction, String> {
+) -> (Result<Prediction, String>, f64) {
     let start = Instant::now();
-    let extraction = files::catch_panic(|| isorig_core::extract(Input::Obj(bytes), options))?
-        .map_err(|e| e.to_string())?;
+    let extraction = files::catch_panic(|| isorig_core::extract(Input::Obj(bytes), options))
+        .and_then(|e| e.map_err(|e| e.to_string()));
     let wall_ms = start.elapsed().as_secs_f64() * 1000.0;
+    (extraction.map(|e| predict(e, out_file)), wall_ms)
+}
+
+fn predict(extraction: isorig_core::Extraction, out_file: Option<&Path>) -> Prediction {
     let skeleton = extraction.skeleton;
     if let Some(path) = out_file {
         let mut json = skeleton.to_json();
@@ -203,10 +212,9 @@ fn extract_one(
         .iter()
         .map(|j| (j.name.to_string(), j.position.map(f64::from)))
         .collect();
-    Ok(Prediction {
+    Prediction {
         complete: score::is_complete(&joints, &JOINT_NAMES),
         joints,
-        wall_ms,
         pipeline_ms: skeleton.timings_ms.get("total").copied(),
         confidence: skeleton.confidence.skeleton.into(),
         joint_confidence: JOINT_NAMES
@@ -215,7 +223,7 @@ fn extract_one(
             .map(|(n, c)| (n.to_string(), c.into()))
             .collect(),
         warnings: skeleton.warnings,
-    })
+    }
 }
 
 /// The head top, hand tips and toe tips of a pose's ground truth, as marks.
@@ -452,7 +460,8 @@ fn model_rows(
                 .collect();
             let ms: Vec<f64> = mine
                 .iter()
-                .filter_map(|r| r.outcome.as_ref().ok().map(|p| p.wall_ms))
+                .filter(|r| r.outcome.is_ok())
+                .filter_map(|r| r.wall_ms)
                 .collect();
             let pipeline_ms: Vec<f64> = mine
                 .iter()
@@ -867,17 +876,24 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
                 },
                 ..a.options.clone()
             };
-            let outcome = match &bytes {
-                Ok(b) => extract_one(
-                    b,
-                    &options,
-                    out_file(a.out_dir.as_deref(), method, case).as_deref(),
+            let (outcome, wall_ms) = match &bytes {
+                Ok(b) => {
+                    let (outcome, ms) = extract_one(
+                        b,
+                        &options,
+                        out_file(a.out_dir.as_deref(), method, case).as_deref(),
+                    );
+                    (outcome, Some(ms))
+                }
+                Err(e) => (
+                    Err(format!("cannot read {}: {e}", case.obj.display())),
+                    None,
                 ),
-                Err(e) => Err(format!("cannot read {}: {e}", case.obj.display())),
             };
+            let took = wall_ms.map_or(String::new(), |ms| format!(" {ms:.0} ms"));
             progress.push(match &outcome {
-                Ok(p) => format!("{} {:.0} ms", method_name(method), p.wall_ms),
-                Err(_) => format!("{} FAILED", method_name(method)),
+                Ok(_) => format!("{}{took}", method_name(method)),
+                Err(_) => format!("{} FAILED{took}", method_name(method)),
             });
             if let Err(e) = &outcome {
                 failures.push(FailureRow {
@@ -898,6 +914,7 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
                 case: ci,
                 method,
                 outcome,
+                wall_ms,
                 score,
             });
         }
@@ -952,7 +969,7 @@ pub fn run(a: &EvalArgs) -> Result<(), Failure> {
                 ok: ok.is_some(),
                 error: r.outcome.as_ref().err().cloned(),
                 complete: ok.is_some_and(|p| p.complete),
-                ms: ok.map(|p| p.wall_ms),
+                ms: r.wall_ms,
                 pipeline_ms: ok.and_then(|p| p.pipeline_ms),
                 warnings: ok.map(|p| p.warnings.clone()).unwrap_or_default(),
                 confidence: ok.map(|p| p.confidence),

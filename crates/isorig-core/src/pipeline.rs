@@ -17,13 +17,13 @@ use crate::features::{self, FeatureFields};
 use crate::geodesic::Geodesic;
 use crate::input::LoadedMesh;
 use crate::limbs::cut_ends::end_cut_limbs;
-use crate::limbs::rules::Rules;
+use crate::limbs::rules::{RoleRule, Rules};
 use crate::limbs::{self, Limb};
 use crate::skeleton::confidence::{self, Assessment, Evidence};
 use crate::skeleton::{self, Skeleton};
 use crate::surfaces::search::PLAUSIBLE;
 use crate::surfaces::{self, Budget, Outcome, Search, SurfaceKind, WorkingSurface};
-use crate::{Input, TriMesh};
+use crate::{mesh, Input, TriMesh};
 use std::collections::BTreeMap;
 
 use crate::options::Options;
@@ -335,8 +335,15 @@ fn rig_surface(
     } else {
         &[]
     };
+    let coarse = (!kind.cut_only())
+        .then(|| coarse_refusal(&surface, kind, options, rules))
+        .flatten();
+    stages.lap("geodesic");
     let mut result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
+    } else if let Some(refusal) = coarse {
+        // Even a coarse copy of this large proxy shows no figure.
+        Err(Error::NotHuman(refusal))
     } else {
         rig_figure(
             &Shape {
@@ -419,6 +426,45 @@ fn rig_surface(
         }
         Err(Error::NotHuman(refusal)) => Outcome::Refused { refusal, loops },
         Err(e) => Outcome::Failed(e),
+    }
+}
+
+/// A proxy of more than twice this many vertices is first looked at
+/// clustered to about this many. A chibi's proxies have 36-126k vertices
+/// whatever its own count (the robot's 1820), and rigging one whole costs
+/// 0.3-1.4 s; where even the coarse copy shows no figure, the whole one is
+/// not rigged. Measured 2026-12-21 (2-core machine): the bench's poses
+/// refused or doubtful took 1511 ms (median) and 28 of 33 over a second,
+/// and take 733 ms, 6 over a second; no skeleton of the bench moved, nor of
+/// the marked bench. Of the 100 varied mannequins two moved, both wrong
+/// before (a cartoon kneeling, 37 % off, now refused; an adult lying, 10.1
+/// -> 12.2 %). At 15k vertices nothing moved either, and it saved less.
+const SCREEN_VERTICES: usize = 10_000;
+
+/// Why a large proxy shows no human, as a coarse copy of it shows (see
+/// [`SCREEN_VERTICES`]); `None` when the copy shows one, or the surface is
+/// not a proxy, or not large, or the roles are not searched for (marked
+/// ends, and the paper's rule, are rigged whole).
+fn coarse_refusal(
+    surface: &TriMesh,
+    kind: SurfaceKind,
+    options: &Options,
+    rules: &Rules,
+) -> Option<Refusal> {
+    let proxy = matches!(kind, SurfaceKind::Proxy { .. } | SurfaceKind::OpenedProxy);
+    let vertices = surface.positions.len();
+    if !proxy || rules.roles != RoleRule::Search || vertices <= 2 * SCREEN_VERTICES {
+        return None;
+    }
+    // Clustering keeps about one vertex per cell: cells this much wider
+    // than the proxy's edges leave about SCREEN_VERTICES.
+    let grow = (vertices as f32 / SCREEN_VERTICES as f32).sqrt();
+    let cell = surface.mean_edge_length() * grow;
+    let coarse = mesh::cluster_vertices(surface, cell, surface.principal_frame());
+    let geodesic = Geodesic::new(&coarse);
+    match features::find_roles(&geodesic, options.solver, &rules.roles, &[]) {
+        Err(Error::NotHuman(refusal)) => Some(refusal),
+        _ => None,
     }
 }
 
@@ -722,5 +768,37 @@ mod tests {
                 Err(Error::BadOption(_))
             ));
         }
+    }
+
+    /// A ball of more than twice [`SCREEN_VERTICES`] shows no figure even
+    /// coarsely, so a proxy of it is refused without being rigged whole; as
+    /// the input's own surface it is not screened.
+    #[test]
+    fn a_large_proxy_that_shows_no_figure_coarsely_is_refused_so() {
+        let ball = crate::geodesic::tests::icosphere(6);
+        assert!(ball.positions.len() > 2 * SCREEN_VERTICES);
+        let rules = Rules::of(&Options::default(), glam::DVec3::ZERO);
+        let proxy = SurfaceKind::Proxy {
+            closes_gaps: false,
+            fine: false,
+        };
+        assert!(coarse_refusal(&ball, proxy, &Options::default(), &rules).is_some());
+        let input = SurfaceKind::Bridged { wider: 0 };
+        assert!(coarse_refusal(&ball, input, &Options::default(), &rules).is_none());
+    }
+
+    /// A figure's proxy of more than twice [`SCREEN_VERTICES`] shows its
+    /// five ends coarsely too, and is rigged whole.
+    #[test]
+    fn a_large_proxy_of_a_figure_passes_the_coarse_look() {
+        let m = mannequin::build(&Pose::named(PoseName::A), 0.006);
+        assert!(m.mesh.positions.len() > 2 * SCREEN_VERTICES);
+        let rules = Rules::of(&Options::default(), glam::DVec3::ZERO);
+        let proxy = SurfaceKind::Proxy {
+            closes_gaps: false,
+            fine: true,
+        };
+        let refusal = coarse_refusal(&m.mesh, proxy, &Options::default(), &rules);
+        assert!(refusal.is_none(), "{refusal:?}");
     }
 }
