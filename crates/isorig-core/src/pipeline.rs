@@ -436,9 +436,11 @@ fn rig_surface(
 /// not rigged. Measured 2026-12-21 (2-core machine): the bench's poses
 /// refused or doubtful took 1511 ms (median) and 28 of 33 over a second,
 /// and take 733 ms, 6 over a second; no skeleton of the bench moved, nor of
-/// the marked bench. Of the 100 varied mannequins two moved, both wrong
-/// before (a cartoon kneeling, 37 % off, now refused; an adult lying, 10.1
-/// -> 12.2 %). At 15k vertices nothing moved either, and it saved less.
+/// the marked bench. Of the 100 varied mannequins one moved, wrong before
+/// (a cartoon kneeling, 37 % off, now refused). At 15k vertices nothing
+/// moved either, and it saved less. Looking coarsely at the whole skeleton,
+/// not only at the roles, saved a little more but refused a varied chibi
+/// rigged right (3.4 %): not kept.
 const SCREEN_VERTICES: usize = 10_000;
 
 /// Why a large proxy shows no human, as a coarse copy of it shows (see
