@@ -274,7 +274,12 @@ pub fn measure(view: &View, roles: &Roles, s: &Separations) -> Measures {
         })
         .collect();
     // The old count of ends: a sixth end about as persistent as the weakest
-    // of the five, away from the head.
+    // of the five, away from the head. A candidate that does not stick out
+    // from this head (its region joins a limb's no lower than its own
+    // level: it lies on the way to that limb, not at an end of the body) is
+    // no end from here, however far it stands from the body's middle: the
+    // far corner of a big helmet resting on a shoulder, seen from its other
+    // corner.
     let weakest = roles
         .limbs()
         .iter()
@@ -282,7 +287,11 @@ pub fn measure(view: &View, roles: &Roles, s: &Separations) -> Measures {
         .fold(f32::INFINITY, f32::min);
     let sixth_end = (0..view.pair.len())
         .filter(|&c| !roles.holds(c))
-        .filter(|&c| !matches!(place(view, roles, s, c), Place::Head { .. }))
+        .filter(|&c| match place(view, roles, s, c) {
+            Place::Head { .. } => false,
+            Place::Body { out } => out > 0.0,
+            Place::Limb | Place::Apart => true,
+        })
         .any(|c| view.persistence[c] > LIMB_SIZED * weakest);
     Measures {
         sixth_end,
@@ -394,7 +403,13 @@ mod tests {
     /// corner). Levels of the head's distance: the armpits 0.30 and 0.28,
     /// the elbow 0.45, the crotch 0.55.
     fn forked_arm() -> (Vec<Vec<f32>>, Vec<f32>, Vec<Vec<f32>>) {
-        let reach = [0.0, 0.75, 0.75, 1.0, 1.0, 0.7];
+        with_sixth(0.7, 0.45)
+    }
+
+    /// As [`forked_arm`], candidate 5 at `reach` from the head, its region
+    /// joining arm 1's at the level `joins_arm`.
+    fn with_sixth(reach_5: f32, joins_arm: f32) -> (Vec<Vec<f32>>, Vec<f32>, Vec<Vec<f32>>) {
+        let reach = [0.0, 0.75, 0.75, 1.0, 1.0, reach_5];
         let mut pair = vec![vec![0.0f32; 6]; 6];
         for i in 0..6 {
             for j in 0..6 {
@@ -415,7 +430,7 @@ mod tests {
         }
         set(1, 2, 0.28);
         set(2, 5, 0.28);
-        set(1, 5, 0.45);
+        set(1, 5, joins_arm);
         set(3, 4, 0.55);
         (pair, vec![0.2; 6], join)
     }
@@ -446,5 +461,36 @@ mod tests {
             check(&view, &one_arm).err(),
             Some(Refusal::LimbsDoNotBranch)
         );
+    }
+
+    /// Candidate 5 as far from the body's middle as a limb (persistence 1)
+    /// but, from the head, on the way to arm 1: its region joins the arm's
+    /// above its own level (0.52 against 0.50), as a helmet's far corner
+    /// resting on the shoulder does. The body's reading leaves it out
+    /// without a sixth end; the same candidate sticking out of the arm's
+    /// root (joining at 0.35) is one.
+    #[test]
+    fn a_candidate_on_the_way_to_a_limb_is_no_sixth_end() {
+        let body = Roles {
+            head: 0,
+            hands: [1, 2],
+            feet: [3, 4],
+        };
+        let sixth = |joins_arm: f32| {
+            let (pair, mut persistence, join) = with_sixth(0.5, joins_arm);
+            persistence[5] = 1.0;
+            let view = View {
+                pair: &pair,
+                persistence: &persistence,
+                join: &join,
+            };
+            let s = check(&view, &body).expect("the body's reading passes");
+            let m = measure(&view, &body, &s);
+            (m.sixth_end, m.charges().unexplained)
+        };
+        let (on_the_way, unexplained) = sixth(0.52);
+        assert!(!on_the_way && unexplained < 1.0, "{unexplained}");
+        let (sticking_out, unexplained) = sixth(0.35);
+        assert!(sticking_out && unexplained >= 1.0, "{unexplained}");
     }
 }
