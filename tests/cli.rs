@@ -911,6 +911,12 @@ fn eval_counts_a_failed_pose_as_misses() {
         assert_eq!(m["all"]["misses"], 4);
         assert_eq!(m["all"]["n"], 0);
         assert_eq!(m["limb"]["misses"], 3);
+        // A refusal's cost is reported too: none rigged, one failed.
+        assert!(m["median_ms"].is_null(), "{m}");
+        assert!(
+            m["median_failed_ms"].as_f64().is_some_and(|ms| ms >= 0.0),
+            "{m}"
+        );
     }
     for summary in report["summary"].as_array().unwrap() {
         let all = summary["groups"]
@@ -927,6 +933,11 @@ fn eval_counts_a_failed_pose_as_misses() {
     let detail = report["poses_detail"].as_array().unwrap();
     let cube = detail.iter().find(|p| p["model"] == "cubeman").unwrap();
     assert!(cube["errors"]["elbow_l"].is_null());
+    assert_eq!(cube["ok"], false);
+    assert!(
+        cube["ms"].as_f64().is_some(),
+        "a failed pose's time: {cube}"
+    );
 }
 
 /// A bench of one pose the search named wrongly when this was written: the

@@ -299,6 +299,8 @@ struct ModelRow {
     all: Stats,
     median_ms: Option<f64>,
     median_pipeline_ms: Option<f64>,
+    /// The median time of the poses that failed (a refusal costs time too).
+    median_failed_ms: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -467,6 +469,11 @@ fn model_rows(
                 .iter()
                 .filter_map(|r| r.outcome.as_ref().ok().and_then(|p| p.pipeline_ms))
                 .collect();
+            let failed_ms: Vec<f64> = mine
+                .iter()
+                .filter(|r| r.outcome.is_err())
+                .filter_map(|r| r.wall_ms)
+                .collect();
             ModelRow {
                 method: method_name(method),
                 model: model.to_string(),
@@ -477,6 +484,7 @@ fn model_rows(
                 all: score::stats(score::pooled(&scores, &all_names)),
                 median_ms: score::median(&ms),
                 median_pipeline_ms: score::median(&pipeline_ms),
+                median_failed_ms: score::median(&failed_ms),
             }
         })
         .collect()
@@ -638,6 +646,7 @@ fn render_text(r: &Report, cases: &[Case]) -> String {
             "misses",
             "median ms",
             "pipeline ms",
+            "failed ms",
         ]);
         for m in rows {
             t.row(vec![
@@ -653,6 +662,7 @@ fn render_text(r: &Report, cases: &[Case]) -> String {
                 m.all.misses.to_string(),
                 num(m.median_ms, 0),
                 num(m.median_pipeline_ms, 0),
+                num(m.median_failed_ms, 0),
             ]);
         }
         out.push_str(&t.render());
