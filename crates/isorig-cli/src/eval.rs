@@ -460,19 +460,16 @@ fn model_rows(
                 .collect::<std::collections::BTreeSet<_>>()
                 .into_iter()
                 .collect();
-            let ms: Vec<f64> = mine
-                .iter()
-                .filter(|r| r.outcome.is_ok())
-                .filter_map(|r| r.wall_ms)
-                .collect();
+            // The runs' times, of those that rigged or of those that failed.
+            let wall_ms = |rigged: bool| -> Vec<f64> {
+                mine.iter()
+                    .filter(|r| r.outcome.is_ok() == rigged)
+                    .filter_map(|r| r.wall_ms)
+                    .collect()
+            };
             let pipeline_ms: Vec<f64> = mine
                 .iter()
                 .filter_map(|r| r.outcome.as_ref().ok().and_then(|p| p.pipeline_ms))
-                .collect();
-            let failed_ms: Vec<f64> = mine
-                .iter()
-                .filter(|r| r.outcome.is_err())
-                .filter_map(|r| r.wall_ms)
                 .collect();
             ModelRow {
                 method: method_name(method),
@@ -482,9 +479,9 @@ fn model_rows(
                 failed: mine.iter().filter(|r| r.outcome.is_err()).count(),
                 limb: score::stats(score::pooled(&scores, limb)),
                 all: score::stats(score::pooled(&scores, &all_names)),
-                median_ms: score::median(&ms),
+                median_ms: score::median(&wall_ms(true)),
                 median_pipeline_ms: score::median(&pipeline_ms),
-                median_failed_ms: score::median(&failed_ms),
+                median_failed_ms: score::median(&wall_ms(false)),
             }
         })
         .collect()

@@ -321,6 +321,9 @@ fn rig_surface(
         return Outcome::Skipped;
     }
     progress("geodesic");
+    // A large proxy whose coarse copy shows no figure is not rigged whole.
+    let coarse = coarse_refusal(&surface, kind, options, rules);
+    stages.lap("geodesic");
     let geodesic = Geodesic::with_bridges(&surface, &bridges);
     // A bridged surface is the input's mesh with bridges: its sheets' edges
     // are found once for all of them.
@@ -335,14 +338,9 @@ fn rig_surface(
     } else {
         &[]
     };
-    let coarse = (!kind.cut_only())
-        .then(|| coarse_refusal(&surface, kind, options, rules))
-        .flatten();
-    stages.lap("geodesic");
     let mut result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
     } else if let Some(refusal) = coarse {
-        // Even a coarse copy of this large proxy shows no figure.
         Err(Error::NotHuman(refusal))
     } else {
         rig_figure(

@@ -406,8 +406,8 @@ mod tests {
         with_sixth(0.7, 0.45)
     }
 
-    /// As [`forked_arm`], candidate 5 at `reach` from the head, its region
-    /// joining arm 1's at the level `joins_arm`.
+    /// As [`forked_arm`], candidate 5 at `reach_5` from the head, its
+    /// region joining arm 1's at the level `joins_arm`.
     fn with_sixth(reach_5: f32, joins_arm: f32) -> (Vec<Vec<f32>>, Vec<f32>, Vec<Vec<f32>>) {
         let reach = [0.0, 0.75, 0.75, 1.0, 1.0, reach_5];
         let mut pair = vec![vec![0.0f32; 6]; 6];
