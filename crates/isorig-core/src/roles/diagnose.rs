@@ -185,12 +185,13 @@ fn measured(view: &View, roles: &Roles, labels: &[Label]) -> String {
                 })
                 .collect();
             format!(
-                "{:.2} [sym {:.2} prop {:.2} unexpl {:.2} head {:.2}] diff {:?} a/l {:.2} head {:.2} sep a {:.2},{:.2} l {:.2} | {}",
+                "{:.2} [sym {:.2} prop {:.2} unexpl {:.2} head {:.2}] out {:.3} diff {:?} a/l {:.2} head {:.2} sep a {:.2},{:.2} l {:.2} | {}",
                 c.total(),
                 c.symmetry,
                 c.proportion,
                 c.unexplained,
                 c.head_end,
+                m.outs.iter().copied().fold(f32::INFINITY, f32::min),
                 m.differences.map(|x| (100.0 * x).round() / 100.0),
                 m.arms_to_legs,
                 m.head_share,

@@ -220,6 +220,9 @@ pub struct Measures {
     /// A candidate left out away from the head about as persistent as the
     /// weakest hand or foot chosen.
     pub sixth_end: bool,
+    /// How far each hand and foot sticks out beyond where its limb leaves
+    /// the body, as shares of the body's length (see [`LIMB_OUT`]).
+    pub outs: [f32; 4],
 }
 
 /// Where a left-out candidate lies, from the head's view.
@@ -294,6 +297,7 @@ pub fn measure(view: &View, roles: &Roles, s: &Separations) -> Measures {
         })
         .any(|c| view.persistence[c] > LIMB_SIZED * weakest);
     Measures {
+        outs: outs.map(|x| x / length),
         sixth_end,
         differences,
         arms_to_legs: (outs[0] + outs[1]) / (outs[2] + outs[3]),
