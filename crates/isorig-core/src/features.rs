@@ -248,15 +248,15 @@ pub fn find_roles(
         return Err(Error::NotHuman(Refusal::TooFewVertices(n)));
     }
     let mut peaks = ranked_peaks(geodesic)?;
-    if *rule == RoleRule::Search {
+    if matches!(rule, RoleRule::Search { .. }) {
         peaks.retain(|p| !on_open_edge.get(p.0 as usize).copied().unwrap_or(false));
     }
     if peaks.len() < 5 {
         return Err(Error::NotHuman(Refusal::ExtremityCount(peaks.len())));
     }
     let candidates = roles::Candidates::new(geodesic, solver, &peaks);
-    let choices = if *rule == RoleRule::Search {
-        roles::ranked(geodesic, &candidates)?
+    let choices = if let RoleRule::Search { limb_out } = *rule {
+        roles::ranked(geodesic, &candidates, limb_out)?
     } else {
         roles::paper_choice(geodesic, &candidates)?
     };

@@ -19,6 +19,7 @@ use crate::input::LoadedMesh;
 use crate::limbs::cut_ends::end_cut_limbs;
 use crate::limbs::rules::{RoleRule, Rules};
 use crate::limbs::{self, Limb};
+use crate::roles::score::LimbOut;
 use crate::skeleton::confidence::{self, Assessment, Evidence};
 use crate::skeleton::{self, Skeleton};
 use crate::surfaces::search::PLAUSIBLE;
@@ -148,29 +149,42 @@ fn extract_loaded(
     progress: &mut dyn FnMut(&str),
 ) -> Result<Extraction, Error> {
     let mut stages = StageClock::start(clock);
-    let rules = Rules::of(options, loaded.origin);
-    let budget = Budget::for_input(loaded.mesh.positions.len(), options.search_budget);
-    let search = Search::new(surfaces::plan(loaded, options), budget);
+    let mut rules = Rules::of(options, loaded.origin);
     let mut attempts = Vec::new();
-    let mut rigged_bridges = RiggedBridges::new();
-    let rigged = search.run(loaded, |kind, budget| {
-        let start = clock();
-        let outcome = rig_surface(
+    let mut search = |rules: &Rules, attempts: &mut Vec<AttemptRecord>| {
+        search_surfaces(
             loaded,
-            kind,
             options,
-            &rules,
-            (budget, &mut rigged_bridges),
+            rules,
+            clock,
             &mut stages,
-            &mut *progress,
-        );
-        attempts.push(AttemptRecord {
-            surface: format!("{kind:?}"),
-            ms: clock() - start,
-            outcome: outcome.summary(),
-        });
-        outcome
-    })?;
+            attempts,
+            progress,
+        )
+    };
+    let mut found = search(&rules, &mut attempts);
+    let mut stub_limbs = false;
+    // A figure every surface refuses for the shape of its ends, its ends
+    // searched for, is looked for once more with hands and feet that
+    // barely stick out (a chibi's stub legs under a robe): asked for only
+    // now, so that wherever a figure is found with clear ends the search's
+    // path is the same. The refusal told is the first search's.
+    let refused_for_its_ends = matches!(
+        &found,
+        Err(Error::NotHuman(
+            Refusal::MoreThanFive | Refusal::NoClearLimb(_) | Refusal::LimbsDiffer(_)
+        ))
+    );
+    if refused_for_its_ends && matches!(rules.roles, RoleRule::Search { .. }) {
+        rules.roles = RoleRule::Search {
+            limb_out: LimbOut::Stubs,
+        };
+        if let Ok(stubs) = search(&rules, &mut attempts) {
+            found = Ok(stubs);
+            stub_limbs = true;
+        }
+    }
+    let rigged = found?;
     // Checked once a figure is found: pieces that show none (balls apart)
     // are refused for that, not counted as figures.
     loaded.one_figure()?;
@@ -198,6 +212,9 @@ fn extract_loaded(
         .warnings
         .extend(loaded.left_out.as_ref().map(|l| l.warning()));
     let mut assessment = assessment.with_rivals(role_share);
+    if stub_limbs {
+        assessment = assessment.with_stub_limbs();
+    }
     assessment.roles_marked = rules.roles_marked();
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());
@@ -219,6 +236,45 @@ fn extract_loaded(
         skeleton,
         debug,
         attempts,
+    })
+}
+
+/// The search over working surfaces with `rules`, each attempt recorded.
+fn search_surfaces(
+    loaded: &LoadedMesh,
+    options: &Options,
+    rules: &Rules,
+    clock: Clock,
+    stages: &mut StageClock,
+    attempts: &mut Vec<AttemptRecord>,
+    progress: &mut dyn FnMut(&str),
+) -> Result<SurfaceRig, Error> {
+    let budget = Budget::for_input(loaded.mesh.positions.len(), options.search_budget);
+    let search = Search::new(surfaces::plan(loaded, options), budget);
+    let mut rigged_bridges = RiggedBridges::new();
+    let stubs = match rules.roles {
+        RoleRule::Search {
+            limb_out: LimbOut::Stubs,
+        } => ", stub limbs",
+        _ => "",
+    };
+    search.run(loaded, |kind, budget| {
+        let start = clock();
+        let outcome = rig_surface(
+            loaded,
+            kind,
+            options,
+            rules,
+            (budget, &mut rigged_bridges),
+            stages,
+            &mut *progress,
+        );
+        attempts.push(AttemptRecord {
+            surface: format!("{kind:?}{stubs}"),
+            ms: clock() - start,
+            outcome: outcome.summary(),
+        });
+        outcome
     })
 }
 
@@ -453,7 +509,8 @@ fn coarse_refusal(
 ) -> Option<Refusal> {
     let proxy = matches!(kind, SurfaceKind::Proxy { .. } | SurfaceKind::OpenedProxy);
     let vertices = surface.positions.len();
-    if !proxy || rules.roles != RoleRule::Search || vertices <= 2 * SCREEN_VERTICES {
+    let searched = matches!(rules.roles, RoleRule::Search { .. });
+    if !proxy || !searched || vertices <= 2 * SCREEN_VERTICES {
         return None;
     }
     // Clustering keeps about one vertex per cell: cells this much wider

@@ -11,8 +11,11 @@ pub type JointRule = ((f32, f32), Criterion);
 /// How the head, hands and feet are told among the extremities.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RoleRule {
-    /// The scored search over readings ([`crate::roles::ranked`]).
-    Search,
+    /// The scored search over readings ([`crate::roles::ranked`]), its
+    /// hands and feet sticking out as far as `limb_out` asks.
+    Search {
+        limb_out: crate::roles::score::LimbOut,
+    },
     /// The paper's rule ([`crate::roles::paper_choice`]).
     Paper,
     /// As a person marked them ([`crate::roles::given`]), in the working frame.
@@ -46,7 +49,9 @@ impl Rules {
         let isorig = options.method == Method::Isorig;
         let roles = match options.ends {
             Some(ends) => RoleRule::Given(ends.all().map(|p| (p - origin).as_vec3())),
-            None if isorig => RoleRule::Search,
+            None if isorig => RoleRule::Search {
+                limb_out: Default::default(),
+            },
             None => RoleRule::Paper,
         };
         Rules {

@@ -166,7 +166,7 @@ fn truth(labels: &[Label]) -> Option<Roles> {
 }
 
 fn measured(view: &View, roles: &Roles, labels: &[Label]) -> String {
-    match score::check(view, roles) {
+    match score::check(view, roles, score::LimbOut::Clear) {
         Err(r) => format!("fails: {r}"),
         Ok(s) => {
             let m = score::measure(view, roles, &s);
@@ -311,7 +311,7 @@ fn describe(
         verdict(&rule, &labels),
         measured(&view(&rule), &rule, &labels)
     );
-    match super::ranked(&geodesic, &candidates) {
+    match super::ranked(&geodesic, &candidates, score::LimbOut::Clear) {
         Ok(ranked) => {
             for c in ranked {
                 out += &format!(

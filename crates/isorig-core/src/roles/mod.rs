@@ -25,7 +25,7 @@ mod tests;
 use crate::error::{Error, Refusal};
 use crate::geodesic::{Geodesic, GeodesicSolver};
 use crate::isolines;
-use score::{Charges, Roles, View};
+use score::{Charges, LimbOut, Roles, View};
 
 /// How many of the most persistent maxima are candidates. Five are the
 /// figure's ends; the bench's stylised characters show up to three more of
@@ -191,11 +191,15 @@ pub const RIVAL_WINDOW: f32 = 4.0;
 /// candidates, named by the paper's rule, fail: the cue a figure of five
 /// ends lacks. When the cheapest leaves out an end it cannot explain as
 /// large as a limb, the figure has more than five.
-pub fn ranked(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice>, Error> {
+pub fn ranked(
+    geodesic: &Geodesic,
+    candidates: &Candidates,
+    limb_out: LimbOut,
+) -> Result<Vec<Choice>, Error> {
     let joins = reached_joins(geodesic, candidates)?;
     let mut all: Vec<Choice> = assignments(&candidates.pair)
         .into_iter()
-        .filter_map(|roles| charged(candidates, &joins, roles).ok())
+        .filter_map(|roles| charged(candidates, &joins, roles, limb_out).ok())
         .collect();
     all.sort_by(|a, b| a.cost().total_cmp(&b.cost()));
     let Some(best) = all.first().copied() else {
@@ -226,7 +230,8 @@ pub fn ranked(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice
 /// and its baselines, which do not search.
 pub fn paper_choice(geodesic: &Geodesic, candidates: &Candidates) -> Result<Vec<Choice>, Error> {
     let joins = reached_joins(geodesic, candidates)?;
-    let choice = charged(candidates, &joins, paper_roles(candidates)).map_err(Error::NotHuman)?;
+    let choice = charged(candidates, &joins, paper_roles(candidates), LimbOut::Clear)
+        .map_err(Error::NotHuman)?;
     if choice.charges.unexplained >= 1.0 {
         return Err(Error::NotHuman(Refusal::MoreThanFive));
     }
@@ -258,9 +263,10 @@ fn charged(
     candidates: &Candidates,
     joins: &[Vec<Vec<f32>>],
     roles: Roles,
+    limb_out: LimbOut,
 ) -> Result<Choice, Refusal> {
     let view = candidates.view(joins, &roles);
-    let measures = score::check(&view, &roles)?;
+    let measures = score::check(&view, &roles, limb_out)?;
     Ok(Choice {
         roles,
         charges: score::charges(&view, &roles, &measures),
@@ -302,7 +308,7 @@ pub fn paper_roles(candidates: &Candidates) -> Roles {
 fn paper_refusal(candidates: &Candidates, joins: &[Vec<Vec<f32>>]) -> Refusal {
     let roles = paper_roles(candidates);
     let view = candidates.view(joins, &roles);
-    score::check(&view, &roles)
+    score::check(&view, &roles, LimbOut::Clear)
         .err()
         .unwrap_or(Refusal::MoreThanFive)
 }

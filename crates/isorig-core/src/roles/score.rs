@@ -106,6 +106,35 @@ const HEAD_END: f32 = 0.05;
 /// look short).
 const LIMB_OUT: f32 = 0.12;
 
+/// The same for a figure on stub limbs (see [`LimbOut::Stubs`]): the true
+/// readings of the bench stick out 0.098 at the least (the cartoon boy
+/// crouching, its boots short), the wrong readings the search ranks 0.064.
+const STUB_LIMB_OUT: f32 = 0.06;
+
+/// How far each hand and foot must stick out of the body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LimbOut {
+    /// [`LIMB_OUT`]: five clear ends.
+    #[default]
+    Clear,
+    /// [`STUB_LIMB_OUT`]: stub legs under a robe, a chibi's short boots.
+    /// Asked for only once every surface has refused the figure with
+    /// [`LimbOut::Clear`], so that wherever a figure is found with clear
+    /// ends the search takes the same path (see
+    /// `crate::pipeline::extract_loaded`).
+    Stubs,
+}
+
+impl LimbOut {
+    /// The least share of the body's length a hand or foot sticks out by.
+    fn share(self) -> f32 {
+        match self {
+            LimbOut::Clear => LIMB_OUT,
+            LimbOut::Stubs => STUB_LIMB_OUT,
+        }
+    }
+}
+
 /// Every chosen end stands out from the body's middle by at least this share
 /// of the body's length: smaller ones are bumps (a nose, a knuckle).
 const BUMP: f32 = 0.05;
@@ -147,8 +176,8 @@ impl Separations {
 }
 
 /// The checks every human passes; the refusal says which one failed.
-pub fn check(view: &View, roles: &Roles) -> Result<Separations, Refusal> {
-    let s = check_limbs(view, roles)?;
+pub fn check(view: &View, roles: &Roles, limb_out: LimbOut) -> Result<Separations, Refusal> {
+    let s = check_limbs(view, roles, limb_out)?;
     // The legs join each other (at the crotch) before either joins an arm.
     let crotch = view.join[roles.feet[0]][roles.feet[1]];
     let arm_to_leg = roles
@@ -173,7 +202,7 @@ pub fn check(view: &View, roles: &Roles) -> Result<Separations, Refusal> {
 /// The paper's checks: the five ends stand out, each hand and foot sticks
 /// out of the body, and the arms leave the trunk nearer the head than the
 /// legs do.
-pub fn check_limbs(view: &View, roles: &Roles) -> Result<Separations, Refusal> {
+pub fn check_limbs(view: &View, roles: &Roles, limb_out: LimbOut) -> Result<Separations, Refusal> {
     let s = Separations::of(view, roles);
     let length = s.length;
     if !(length.is_finite() && length > 0.0) {
@@ -193,7 +222,7 @@ pub fn check_limbs(view: &View, roles: &Roles) -> Result<Separations, Refusal> {
     let levels = [s.limb[0], s.limb[1], s.legs(), s.legs()];
     for ((&m, level), name) in roles.limbs().iter().zip(levels).zip(names) {
         let reach = view.pair[roles.head][m];
-        if !level.is_finite() || reach - level < LIMB_OUT * length {
+        if !level.is_finite() || reach - level < limb_out.share() * length {
             return Err(Refusal::NoClearLimb(name));
         }
     }
@@ -439,6 +468,32 @@ mod tests {
         (pair, vec![0.2; 6], join)
     }
 
+    /// Feet that stick out 0.08 of the body's length beyond the crotch (stub
+    /// legs under a robe): no clear feet, but a figure on stub limbs.
+    #[test]
+    fn stub_feet_pass_only_when_stub_limbs_are_asked_for() {
+        let (pair, persistence, mut join) = forked_arm();
+        join[3][4] = 0.92;
+        join[4][3] = 0.92;
+        let view = View {
+            pair: &pair,
+            persistence: &persistence,
+            join: &join,
+        };
+        let body = Roles {
+            head: 0,
+            hands: [1, 2],
+            feet: [3, 4],
+        };
+        assert_eq!(
+            check(&view, &body, LimbOut::Clear).err(),
+            Some(Refusal::NoClearLimb("foot"))
+        );
+        let s = check(&view, &body, LimbOut::Stubs).expect("stub feet pass");
+        let m = measure(&view, &body, &s);
+        assert!((m.outs[2] - 0.08).abs() < 1e-5, "{:?}", m.outs);
+    }
+
     #[test]
     fn two_hands_named_on_one_arm_are_no_reading() {
         let (pair, persistence, join) = forked_arm();
@@ -452,7 +507,7 @@ mod tests {
             hands: [1, 2],
             feet: [3, 4],
         };
-        assert!(check(&view, &body).is_ok());
+        assert!(check(&view, &body, LimbOut::Clear).is_ok());
         // The fork and the hand of the same arm join each other at its
         // elbow, farther out than either joins a leg (at the armpit).
         let one_arm = Roles {
@@ -460,9 +515,9 @@ mod tests {
             hands: [1, 5],
             feet: [3, 4],
         };
-        assert!(check_limbs(&view, &one_arm).is_ok());
+        assert!(check_limbs(&view, &one_arm, LimbOut::Clear).is_ok());
         assert_eq!(
-            check(&view, &one_arm).err(),
+            check(&view, &one_arm, LimbOut::Clear).err(),
             Some(Refusal::LimbsDoNotBranch)
         );
     }
@@ -488,7 +543,7 @@ mod tests {
                 persistence: &persistence,
                 join: &join,
             };
-            let s = check(&view, &body).expect("the body's reading passes");
+            let s = check(&view, &body, LimbOut::Clear).expect("the body's reading passes");
             let m = measure(&view, &body, &s);
             (m.sixth_end, m.charges().unexplained)
         };

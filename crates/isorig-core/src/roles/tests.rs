@@ -81,7 +81,14 @@ fn assert_roles(mesh: &TriMesh, f: &FeatureFields, tips: &Tips, what: &str) {
 /// The feature fields of the cheapest assignment of roles.
 fn find(mesh: &TriMesh) -> Result<FeatureFields, Error> {
     let geodesic = Geodesic::new(mesh);
-    let found = features::find_roles(&geodesic, GeodesicSolver::Unfolding, &RoleRule::Search, &[])?;
+    let found = features::find_roles(
+        &geodesic,
+        GeodesicSolver::Unfolding,
+        &RoleRule::Search {
+            limb_out: Default::default(),
+        },
+        &[],
+    )?;
     let cheapest = found
         .choices
         .first()

@@ -380,6 +380,12 @@ pub struct Confidence {
     pub joints: [f32; 22],
 }
 
+/// Of the figures found only with stub limbs allowed, the share found
+/// right: measured 2026-12-21, 5 of the 13 (the bench's 9 and 4 of the 100
+/// varied mannequins, all refused before) have their limb joints within 8 %
+/// of the height (2.7-6.3 %), the other 8 are 12-73 % off.
+const STUB_LIMBS_RIGHT: f32 = 0.4;
+
 /// Below this share of the plausibility among the readings of the roles, the
 /// doubt says another reading is nearly as likely.
 const RIVALLED: f32 = 0.75;
@@ -397,6 +403,9 @@ pub struct Assessment {
     /// [`crate::roles::given`]): a doubt then does not suggest they were
     /// taken for one another.
     pub roles_marked: bool,
+    /// The figure was found only once hands and feet that barely stick out
+    /// were allowed (see [`Assessment::with_stub_limbs`]).
+    pub stub_limbs: bool,
     /// The head's share of the figure's length, which the trunk's joints'
     /// confidence follows (see [`HEAD_SHARE`]); NaN where the joints are not
     /// all numbers.
@@ -414,6 +423,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
             doubts: Vec::new(),
             roles_share: 1.0,
             roles_marked: false,
+            stub_limbs: false,
             head_share: f32::NAN,
         };
     }
@@ -451,6 +461,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
         doubts,
         roles_share: 1.0,
         roles_marked: false,
+        stub_limbs: false,
         head_share,
     }
 }
@@ -568,6 +579,20 @@ impl Assessment {
         self
     }
 
+    /// The confidence of a figure found only once hands and feet that barely
+    /// stick out of the body were allowed (see
+    /// [`crate::roles::score::LimbOut::Stubs`]): scaled by the share of such
+    /// figures found right ([`STUB_LIMBS_RIGHT`]), so that every one is
+    /// doubtful and says why.
+    pub fn with_stub_limbs(mut self) -> Assessment {
+        self.stub_limbs = true;
+        self.confidence.skeleton *= STUB_LIMBS_RIGHT;
+        for joint in &mut self.confidence.joints {
+            *joint *= STUB_LIMBS_RIGHT;
+        }
+        self
+    }
+
     /// What a doubtful skeleton says of itself: its confidence, the cues
     /// past their ranges (the three farthest) and what to check. A skeleton
     /// that is not doubtful says so of its trunk's joints where they are
@@ -625,12 +650,18 @@ impl Assessment {
                 100.0 * self.roles_share
             ));
         }
+        if self.stub_limbs {
+            reasons.push(
+                "its hands or feet barely stick out of the body (it was found only once ends that short were allowed)"
+                    .to_string(),
+            );
+        }
         let why = if reasons.is_empty() {
             "its joints are not all numbers".to_string()
         } else {
             reasons.join(", ")
         };
-        let swapped = if !self.roles_marked && (parts.len() > 1 || rivalled) {
+        let swapped = if !self.roles_marked && (parts.len() > 1 || rivalled || self.stub_limbs) {
             " (the head, hands and feet may have been taken for one another)"
         } else {
             ""

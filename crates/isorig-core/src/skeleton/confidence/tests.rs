@@ -362,3 +362,26 @@ fn limbs_far_longer_than_a_humans_for_the_legs_doubt_their_joints_not_their_ends
         adult.confidence.skeleton * SURFACE_MARKED
     );
 }
+
+#[test]
+fn a_figure_found_only_on_stub_limbs_is_doubtful_and_says_why() {
+    let sure = assess_joints(exact(PoseName::Stride));
+    assert_eq!(sure.confidence.skeleton, 1.0);
+    let stubs = sure.clone().with_stub_limbs();
+    assert!(
+        stubs.confidence.skeleton < DOUBTFUL,
+        "{:?}",
+        stubs.confidence
+    );
+    let knee = joint_index("knee_l").unwrap();
+    assert!(stubs.confidence.joints[knee] < DOUBTFUL);
+    let warning = stubs.warning().expect("a doubtful skeleton says so");
+    assert!(
+        warning.contains("its hands or feet barely stick out of the body"),
+        "{warning}"
+    );
+    assert!(
+        warning.ends_with("(the head, hands and feet may have been taken for one another)"),
+        "{warning}"
+    );
+}
