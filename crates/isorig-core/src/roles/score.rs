@@ -468,6 +468,13 @@ mod tests {
         (pair, vec![0.2; 6], join)
     }
 
+    /// The body's reading of [`forked_arm`]'s candidates.
+    const BODY: Roles = Roles {
+        head: 0,
+        hands: [1, 2],
+        feet: [3, 4],
+    };
+
     /// Feet that stick out 0.08 of the body's length beyond the crotch (stub
     /// legs under a robe): no clear feet, but a figure on stub limbs.
     #[test]
@@ -480,11 +487,7 @@ mod tests {
             persistence: &persistence,
             join: &join,
         };
-        let body = Roles {
-            head: 0,
-            hands: [1, 2],
-            feet: [3, 4],
-        };
+        let body = BODY;
         assert_eq!(
             check(&view, &body, LimbOut::Clear).err(),
             Some(Refusal::NoClearLimb("foot"))
@@ -502,11 +505,7 @@ mod tests {
             persistence: &persistence,
             join: &join,
         };
-        let body = Roles {
-            head: 0,
-            hands: [1, 2],
-            feet: [3, 4],
-        };
+        let body = BODY;
         assert!(check(&view, &body, LimbOut::Clear).is_ok());
         // The fork and the hand of the same arm join each other at its
         // elbow, farther out than either joins a leg (at the armpit).
@@ -530,11 +529,7 @@ mod tests {
     /// root (joining at 0.35) is one.
     #[test]
     fn a_candidate_on_the_way_to_a_limb_is_no_sixth_end() {
-        let body = Roles {
-            head: 0,
-            hands: [1, 2],
-            feet: [3, 4],
-        };
+        let body = BODY;
         let sixth = |joins_arm: f32| {
             let (pair, mut persistence, join) = with_sixth(0.5, joins_arm);
             persistence[5] = 1.0;
