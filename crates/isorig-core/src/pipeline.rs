@@ -165,10 +165,11 @@ fn extract_loaded(
     let mut found = search(&rules, &mut attempts);
     let mut stub_limbs = false;
     // A figure every surface refuses for the shape of its ends, its ends
-    // searched for, is looked for once more with hands and feet that
-    // barely stick out (a chibi's stub legs under a robe): asked for only
-    // now, so that wherever a figure is found with clear ends the search's
-    // path is the same. The refusal told is the first search's.
+    // searched for, is looked for once more, on the input's own surfaces,
+    // with hands and feet that barely stick out (a chibi's stub legs under
+    // a robe): asked for only now, so that wherever a figure is found with
+    // clear ends the search's path is the same. The refusal told is the
+    // first search's.
     let refused_for_its_ends = matches!(
         &found,
         Err(Error::NotHuman(
@@ -252,14 +253,27 @@ fn search_surfaces(
     let budget = Budget::for_input(loaded.mesh.positions.len(), options.search_budget);
     let search = Search::new(surfaces::plan(loaded, options), budget);
     let mut rigged_bridges = RiggedBridges::new();
-    let stubs = match rules.roles {
+    // Stub limbs are looked for on the surfaces made of the input's own
+    // triangles only: a proxy, voxelised, fuses a stub into the body (the
+    // cartoon boy's four proxies show fewer than five ends), and of the
+    // bench's nine figures refused before and found with stub limbs, eight
+    // were found on the input's surfaces. The proxies cost 0.5-3 s more.
+    let stubs_only_on_input = matches!(
+        rules.roles,
         RoleRule::Search {
-            limb_out: LimbOut::Stubs,
-        } => ", stub limbs",
-        _ => "",
+            limb_out: LimbOut::Stubs
+        }
+    );
+    let stubs = if stubs_only_on_input {
+        ", stub limbs"
+    } else {
+        ""
     };
     search.run(loaded, |kind, budget| {
         let start = clock();
+        if stubs_only_on_input && !kind.has_input_borders() {
+            return Outcome::Skipped("stub limbs are looked for on the input's own triangles");
+        }
         let outcome = rig_surface(
             loaded,
             kind,
@@ -374,7 +388,7 @@ fn rig_surface(
     }
     let loops_counted = kind.cut_only().then(|| loops_through(&surface, &bridges));
     if loops_counted == Some(0) {
-        return Outcome::Skipped;
+        return Outcome::Skipped("no loop to cut");
     }
     progress("geodesic");
     // A large proxy whose coarse copy shows no figure is not rigged whole.

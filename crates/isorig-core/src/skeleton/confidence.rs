@@ -381,9 +381,9 @@ pub struct Confidence {
 }
 
 /// Of the figures found only with stub limbs allowed, the share found
-/// right: measured 2026-12-21, 5 of the 13 (the bench's 9 and 4 of the 100
+/// right: measured 2026-12-21, 5 of the 11 (the bench's 8 and 3 of the 100
 /// varied mannequins, all refused before) have their limb joints within 8 %
-/// of the height (2.7-6.3 %), the other 8 are 12-73 % off.
+/// of the height (2.7-6.3 %), the other 6 are 12-73 % off.
 const STUB_LIMBS_RIGHT: f32 = 0.4;
 
 /// Below this share of the plausibility among the readings of the roles, the

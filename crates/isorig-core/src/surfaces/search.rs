@@ -106,8 +106,10 @@ pub enum Outcome<R> {
     /// A proxy with nothing inside (a mesh open wide, or thinner than a
     /// voxel): the next one may close the gaps.
     Empty,
-    /// A surface only worth trying cut open had no loop to cut.
-    Skipped,
+    /// The surface was not rigged, for the reason given: a surface only
+    /// worth trying cut open had no loop to cut, or a proxy in the search
+    /// for stub limbs (see `crate::pipeline::search_surfaces`).
+    Skipped(&'static str),
     /// The surface is one already rigged (a tree of pieces that drops no
     /// bridge is the bridged surface again): it would rig alike.
     Same(SurfaceKind),
@@ -140,7 +142,7 @@ impl<R> Outcome<R> {
             }
             Outcome::Apart(refusal) => format!("pieces apart: {refusal}"),
             Outcome::Empty => "empty: nothing inside the proxy".into(),
-            Outcome::Skipped => "skipped: no loop to cut".into(),
+            Outcome::Skipped(why) => format!("skipped: {why}"),
             Outcome::Same(kind) => format!("skipped: the same surface as {kind:?}"),
             Outcome::OverBudget { vertices } => {
                 format!("not rigged: its {vertices} vertices are past the search's budget")
@@ -220,7 +222,7 @@ impl<R> Search<R> {
                     self.empty = true;
                     self.best.is_some()
                 }
-                Outcome::Skipped | Outcome::Same(_) | Outcome::OverBudget { .. } => false,
+                Outcome::Skipped(_) | Outcome::Same(_) | Outcome::OverBudget { .. } => false,
                 // A failure ends the search, but not a skeleton already found.
                 Outcome::Failed(e) if self.best.is_none() => return Err(e),
                 Outcome::Failed(_) => true,
