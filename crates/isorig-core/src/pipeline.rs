@@ -163,7 +163,6 @@ fn extract_loaded(
         )
     };
     let mut found = search(&rules, &mut attempts);
-    let mut stub_limbs = false;
     // A figure every surface refuses for the shape of its ends, its ends
     // searched for, is looked for once more, on the input's own surfaces,
     // with hands and feet that barely stick out (a chibi's stub legs under
@@ -182,9 +181,9 @@ fn extract_loaded(
         };
         if let Ok(stubs) = search(&rules, &mut attempts) {
             found = Ok(stubs);
-            stub_limbs = true;
         }
     }
+    // Past here the rules ask for stub limbs only where that found the figure.
     let rigged = found?;
     // Checked once a figure is found: pieces that show none (balls apart)
     // are refused for that, not counted as figures.
@@ -213,7 +212,7 @@ fn extract_loaded(
         .warnings
         .extend(loaded.left_out.as_ref().map(|l| l.warning()));
     let mut assessment = assessment.with_rivals(role_share);
-    if stub_limbs {
+    if rules.stub_limbs() {
         assessment = assessment.with_stub_limbs();
     }
     assessment.roles_marked = rules.roles_marked();
@@ -258,31 +257,26 @@ fn search_surfaces(
     // cartoon boy's four proxies show fewer than five ends), and of the
     // bench's nine figures refused before and found with stub limbs, eight
     // were found on the input's surfaces. The proxies cost 0.5-3 s more.
-    let stubs_only_on_input = matches!(
-        rules.roles,
-        RoleRule::Search {
-            limb_out: LimbOut::Stubs
-        }
-    );
-    let stubs = if stubs_only_on_input {
+    let stubs = if rules.stub_limbs() {
         ", stub limbs"
     } else {
         ""
     };
     search.run(loaded, |kind, budget| {
         let start = clock();
-        if stubs_only_on_input && !kind.has_input_borders() {
-            return Outcome::Skipped("stub limbs are looked for on the input's own triangles");
-        }
-        let outcome = rig_surface(
-            loaded,
-            kind,
-            options,
-            rules,
-            (budget, &mut rigged_bridges),
-            stages,
-            &mut *progress,
-        );
+        let outcome = if rules.stub_limbs() && !kind.has_input_borders() {
+            Outcome::Skipped("stub limbs are looked for on the input's own triangles")
+        } else {
+            rig_surface(
+                loaded,
+                kind,
+                options,
+                rules,
+                (budget, &mut rigged_bridges),
+                stages,
+                &mut *progress,
+            )
+        };
         attempts.push(AttemptRecord {
             surface: format!("{kind:?}{stubs}"),
             ms: clock() - start,

@@ -70,6 +70,15 @@ impl Rules {
         matches!(self.roles, RoleRule::Given(_))
     }
 
+    /// The ends are searched for with hands and feet that barely stick out
+    /// allowed ([`crate::roles::score::LimbOut::Stubs`]).
+    pub fn stub_limbs(&self) -> bool {
+        self.roles
+            == RoleRule::Search {
+                limb_out: crate::roles::score::LimbOut::Stubs,
+            }
+    }
+
     /// The distal and proximal joint rules of an arm or a leg.
     pub fn joints(&self, is_arm: bool) -> (JointRule, JointRule) {
         if is_arm {

@@ -487,13 +487,12 @@ mod tests {
             persistence: &persistence,
             join: &join,
         };
-        let body = BODY;
         assert_eq!(
-            check(&view, &body, LimbOut::Clear).err(),
+            check(&view, &BODY, LimbOut::Clear).err(),
             Some(Refusal::NoClearLimb("foot"))
         );
-        let s = check(&view, &body, LimbOut::Stubs).expect("stub feet pass");
-        let m = measure(&view, &body, &s);
+        let s = check(&view, &BODY, LimbOut::Stubs).expect("stub feet pass");
+        let m = measure(&view, &BODY, &s);
         assert!((m.outs[2] - 0.08).abs() < 1e-5, "{:?}", m.outs);
     }
 
@@ -505,8 +504,7 @@ mod tests {
             persistence: &persistence,
             join: &join,
         };
-        let body = BODY;
-        assert!(check(&view, &body, LimbOut::Clear).is_ok());
+        assert!(check(&view, &BODY, LimbOut::Clear).is_ok());
         // The fork and the hand of the same arm join each other at its
         // elbow, farther out than either joins a leg (at the armpit).
         let one_arm = Roles {
@@ -529,7 +527,6 @@ mod tests {
     /// root (joining at 0.35) is one.
     #[test]
     fn a_candidate_on_the_way_to_a_limb_is_no_sixth_end() {
-        let body = BODY;
         let sixth = |joins_arm: f32| {
             let (pair, mut persistence, join) = with_sixth(0.5, joins_arm);
             persistence[5] = 1.0;
@@ -538,8 +535,8 @@ mod tests {
                 persistence: &persistence,
                 join: &join,
             };
-            let s = check(&view, &body, LimbOut::Clear).expect("the body's reading passes");
-            let m = measure(&view, &body, &s);
+            let s = check(&view, &BODY, LimbOut::Clear).expect("the body's reading passes");
+            let m = measure(&view, &BODY, &s);
             (m.sixth_end, m.charges().unexplained)
         };
         let (on_the_way, unexplained) = sixth(0.52);

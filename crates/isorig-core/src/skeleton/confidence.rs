@@ -380,6 +380,16 @@ pub struct Confidence {
     pub joints: [f32; 22],
 }
 
+impl Confidence {
+    /// The skeleton's confidence and every joint's times `by`.
+    fn scale(&mut self, by: f32) {
+        self.skeleton *= by;
+        for joint in &mut self.joints {
+            *joint *= by;
+        }
+    }
+}
+
 /// Of the figures found only with stub limbs allowed, the share found
 /// right: measured 2026-12-21, 5 of the 11 (the bench's 8 and 3 of the 100
 /// varied mannequins, all refused before) have their limb joints within 8 %
@@ -572,10 +582,7 @@ impl Assessment {
     pub fn with_rivals(mut self, share: f32) -> Assessment {
         let share = share.clamp(0.0, 1.0);
         self.roles_share = share;
-        self.confidence.skeleton *= share;
-        for joint in &mut self.confidence.joints {
-            *joint *= share;
-        }
+        self.confidence.scale(share);
         self
     }
 
@@ -586,10 +593,7 @@ impl Assessment {
     /// doubtful and says why.
     pub fn with_stub_limbs(mut self) -> Assessment {
         self.stub_limbs = true;
-        self.confidence.skeleton *= STUB_LIMBS_RIGHT;
-        for joint in &mut self.confidence.joints {
-            *joint *= STUB_LIMBS_RIGHT;
-        }
+        self.confidence.scale(STUB_LIMBS_RIGHT);
         self
     }
 
