@@ -153,10 +153,20 @@ fn verdict(r: &Roles, labels: &[Label]) -> &'static str {
 
 /// The true assignment: for each end, the candidate on that part nearest its tip.
 fn truth(labels: &[Label]) -> Option<Roles> {
+    truth_by(labels, |a, b| labels[a].tip.total_cmp(&labels[b].tip))
+}
+
+/// The true reading with, on each end's part, the most persistent candidate
+/// (candidates are ranked by persistence: the first on the part).
+fn truth_persistent(labels: &[Label]) -> Option<Roles> {
+    truth_by(labels, |a, b| a.cmp(&b))
+}
+
+fn truth_by(labels: &[Label], order: impl Fn(usize, usize) -> std::cmp::Ordering) -> Option<Roles> {
     let best = |part: &str| {
         (0..labels.len())
             .filter(|&i| labels[i].part == part)
-            .min_by(|&a, &b| labels[a].tip.total_cmp(&labels[b].tip))
+            .min_by(|&a, &b| order(a, b))
     };
     Some(Roles {
         head: best("H")?,
@@ -323,6 +333,15 @@ fn describe(
             }
         }
         Err(e) => out += &format!("\n      search refuses: {e}"),
+    }
+    if let (Some(t), Some(u)) = (truth(&labels), truth_persistent(&labels)) {
+        if t != u {
+            out += &format!(
+                "\n      truth' {}: {}",
+                show(&u, &labels),
+                measured(&view(&u), &u, &labels)
+            );
+        }
     }
     match truth(&labels) {
         Some(t) => {

@@ -75,6 +75,9 @@ pub struct Assembled {
     /// The head's girth: the largest perimeter of the trunk's sections above
     /// the neck; NaN where there are none.
     pub head_girth: f32,
+    /// The feet do not say which way the body faces (see [`left_of`]), so
+    /// left and right may be swapped.
+    pub sides_unsure: bool,
 }
 
 /// Point on a centreline at `level`, interpolated between sections.
@@ -230,7 +233,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     }
     let line = TrunkLine::new(parts);
     let trunk = trunk_joints(&line)?;
-    let left = left_of(limbs, trunk.up, &mut warnings);
+    let (left, sides_unsure) = left_of(parts, trunk.up, &mut warnings);
     let sides = Sides {
         arms: left_then_right(limbs, left, 0, 1),
         legs: left_then_right(limbs, left, 2, 3),
@@ -256,6 +259,7 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         limb_names,
         warnings,
         head_girth: head_girth(&line),
+        sides_unsure,
     })
 }
 
@@ -372,27 +376,70 @@ fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
 }
 
 /// The character's left: up × forward, forward from the legs
-/// ([`forward_of_legs`]). Where the legs give no forward, any direction
-/// across `up`, and a warning.
-fn left_of(limbs: &[Limb], up: Vec3, warnings: &mut Vec<String>) -> Vec3 {
-    let legs = [2, 3].map(|i| LegPoints {
-        root: limbs[i].root,
-        knee: limbs[i].proximal.position,
-        ankle: limbs[i].distal.position,
-        tip: limbs[i].tip_point,
-    });
+/// ([`forward_of_legs`]) and the elbows ([`elbows_point_back`]). Where the
+/// legs give no forward, any direction across `up`, and a warning.
+///
+/// Also whether the sides are unsure: a foot's tip is the point farthest
+/// from the body's middle over the surface, which on a short round foot (a
+/// cartoon boy's boot) is as likely its heel as its toes. Read with each
+/// foot's point farthest from its knee in a straight line instead (the
+/// heel lies under the shin, the toes ahead of it), the same cues must
+/// still point the same way; where they point opposite ways the feet do
+/// not say which way the body faces. Measured 2026-12-21 on the poses whose
+/// head, hands and feet were found right: on the bench, of 89, the cartoon
+/// boy's bind and sad poses, both with their sides swapped, and no other;
+/// on the 100 varied mannequins, of 55, one chibi lying on its side, its
+/// sides right. The other reading is not used for the forward itself: it
+/// turned the cartoon boy running round and, on the varied mannequins, one
+/// more figure than it set right.
+fn left_of(parts: &BodyParts, up: Vec3, warnings: &mut Vec<String>) -> (Vec3, bool) {
+    let limbs = parts.limbs;
+    let legs_to = |toes: &dyn Fn(&Limb) -> Vec3| {
+        [2, 3].map(|i| LegPoints {
+            root: limbs[i].root,
+            knee: limbs[i].proximal.position,
+            ankle: limbs[i].distal.position,
+            tip: toes(&limbs[i]),
+        })
+    };
     let arms = [0, 1].map(|i| ArmPoints {
         root: limbs[i].root,
         elbow: limbs[i].proximal.position,
         wrist: limbs[i].distal.position,
     });
-    let forward = forward_of_legs(&legs, up) + elbows_point_back(&arms, up);
+    let elbows = elbows_point_back(&arms, up);
+    let forward = forward_of_legs(&legs_to(&|leg| leg.tip_point), up) + elbows;
+    let by_toes = forward_of_legs(
+        &legs_to(&|leg| farthest_from_knee(parts.positions, leg)),
+        up,
+    ) + elbows;
+    let sides_unsure = forward.dot(by_toes) < 0.0;
     let forward = forward.try_normalize().unwrap_or_else(|| {
         warnings
             .push("the feet give no forward direction; left and right may be swapped".to_string());
         up.any_orthonormal_vector()
     });
-    up.cross(forward)
+    (up.cross(forward), sides_unsure)
+}
+
+/// The point of a leg, between its tip and its knee over the surface (the
+/// whole leg where the knee has no section), farthest from the knee in a
+/// straight line: the toes (see [`left_of`]).
+fn farthest_from_knee(positions: &[Vec3], leg: &Limb) -> Vec3 {
+    let knee = leg.proximal.position;
+    let level = leg
+        .proximal
+        .section
+        .and_then(|k| leg.centreline.sections.get(k))
+        .map_or(f32::INFINITY, |s| s.level);
+    (0..positions.len())
+        .filter(|&v| leg.region[v] && leg.from_tip[v] < level)
+        .map(|v| positions[v])
+        .max_by(|a, b| {
+            a.distance_squared(knee)
+                .total_cmp(&b.distance_squared(knee))
+        })
+        .unwrap_or(leg.tip_point)
 }
 
 /// Indices into `BodyParts::limbs` of the arms and of the legs, left first.
@@ -838,6 +885,75 @@ mod tests {
         assert!(forward.length() > 0.1, "{forward:?}");
         let off = forward.normalize().angle_between(Vec3::NEG_Z).to_degrees();
         assert!(off < 1.0, "{forward:?} is {off:.0} degrees off");
+    }
+
+    /// Four limbs of a figure facing -Z: arms hanging straight, legs straight
+    /// at x = ±0.1 with the knee at 0.5 and the ankle at 0.1, each foot's
+    /// tip at `tip` and another point of it at `other` (both relative to the
+    /// ankle), and the positions their regions index.
+    fn straight_figure(tip: Vec3, other: Vec3) -> (Vec<Vec3>, Vec<Limb>) {
+        let mut positions = Vec::new();
+        let mut limbs: Vec<Limb> = [0.2f32, -0.2]
+            .map(|x| {
+                let mut arm = arm(0.35, Rule::TwoLines);
+                arm.root = Vec3::new(x, 1.4, 0.0);
+                arm.proximal.position = Vec3::new(x, 1.1, 0.0);
+                arm.distal.position = Vec3::new(x, 0.8, 0.0);
+                arm
+            })
+            .into();
+        for x in [0.1f32, -0.1] {
+            let ankle = Vec3::new(x, 0.1, 0.0);
+            let mut leg = arm(0.4, Rule::Waist);
+            leg.root = Vec3::new(x, 0.85, 0.0);
+            leg.proximal.position = Vec3::new(x, 0.5, 0.0);
+            leg.distal.position = ankle;
+            leg.tip_point = ankle + tip;
+            // The tip, the other point of the foot, and the shin, each at
+            // its distance from the tip.
+            positions.extend([ankle + tip, ankle + other, Vec3::new(x, 0.3, 0.0)]);
+            limbs.push(leg);
+        }
+        let n = positions.len();
+        for (k, limb) in limbs.iter_mut().enumerate() {
+            limb.region = (0..n).map(|v| k >= 2 && v / 3 == k - 2).collect();
+            limb.from_tip = (0..n).map(|v| [0.0, 0.15, 0.3][v % 3]).collect();
+        }
+        (positions, limbs)
+    }
+
+    fn sides_of(positions: &[Vec3], limbs: &[Limb]) -> (Vec3, bool) {
+        let torso = Centreline::default();
+        let parts = BodyParts {
+            positions,
+            head_top: Vec3::new(0.0, 1.8, 0.0),
+            from_head: &[],
+            limbs,
+            torso: &torso,
+            body_length: 1.8,
+            leg_separation: 0.9,
+            arm_separation: [0.4, 0.4],
+            elbows_by_proportion: true,
+        };
+        left_of(&parts, Vec3::Y, &mut Vec::new())
+    }
+
+    #[test]
+    fn a_round_foot_whose_tip_is_its_heel_leaves_the_sides_unsure() {
+        // The tip found is the heel, behind the ankle (+Z); the toes, ahead
+        // of it, lie farther from the knee: the two readings of the feet
+        // disagree.
+        let (positions, limbs) =
+            straight_figure(Vec3::new(0.0, -0.1, 0.08), Vec3::new(0.0, -0.1, -0.1));
+        let (_, unsure) = sides_of(&positions, &limbs);
+        assert!(unsure);
+        // A long foot whose tip is its toes: the heel lies nearer the knee,
+        // both readings agree, and the figure, facing -Z, has its left at -X.
+        let (positions, limbs) =
+            straight_figure(Vec3::new(0.0, -0.1, -0.2), Vec3::new(0.0, -0.1, 0.05));
+        let (left, unsure) = sides_of(&positions, &limbs);
+        assert!(!unsure);
+        assert!(left.dot(Vec3::NEG_X) > 0.99, "{left}");
     }
 
     #[test]

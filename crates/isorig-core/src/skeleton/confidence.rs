@@ -158,6 +158,9 @@ pub struct Evidence {
     pub girths: [f32; 4],
     /// The head's girth (see [`Assembled::head_girth`]).
     pub head_girth: f32,
+    /// The feet do not say which way the body faces (see
+    /// [`Assembled::sides_unsure`]).
+    pub sides_unsure: bool,
 }
 
 impl Evidence {
@@ -168,6 +171,7 @@ impl Evidence {
             by_proportion: [false; 22],
             girths: [f32::NAN; 4],
             head_girth: f32::NAN,
+            sides_unsure: false,
         }
     }
 
@@ -176,6 +180,7 @@ impl Evidence {
     pub fn of(assembled: &Assembled, limbs: &[Limb]) -> Evidence {
         let mut evidence = Evidence::of_joints(assembled.joints);
         evidence.head_girth = assembled.head_girth;
+        evidence.sides_unsure = assembled.sides_unsure;
         for (limb, name) in limbs.iter().zip(assembled.limb_names) {
             let Some(k) = LIMBS.iter().position(|n| *n == name) else {
                 continue;
@@ -396,6 +401,14 @@ impl Confidence {
 /// of the height (2.7-6.3 %), the other 6 are 12-73 % off.
 const STUB_LIMBS_RIGHT: f32 = 0.4;
 
+/// Of skeletons whose feet do not say which way the body faces (see
+/// [`crate::skeleton::assemble::Assembled::sides_unsure`]), the share whose
+/// left and right are right. Measured 2026-12-21: 1 of the 3 such figures
+/// whose ends were found right, on the bench and the varied mannequins;
+/// with so few, counted as (1 + 1) / (3 + 2), which leans towards "as
+/// likely as not" and keeps every such skeleton doubtful.
+const SIDES_UNSURE_RIGHT: f32 = 0.4;
+
 /// Below this share of the plausibility among the readings of the roles, the
 /// doubt says another reading is nearly as likely.
 const RIVALLED: f32 = 0.75;
@@ -416,6 +429,8 @@ pub struct Assessment {
     /// The figure was found only once hands and feet that barely stick out
     /// were allowed (see [`Assessment::with_stub_limbs`]).
     pub stub_limbs: bool,
+    /// Its left and right may be swapped ([`Evidence::sides_unsure`]).
+    pub sides_unsure: bool,
     /// The head's share of the figure's length, which the trunk's joints'
     /// confidence follows (see [`HEAD_SHARE`]); NaN where the joints are not
     /// all numbers.
@@ -434,6 +449,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
             roles_share: 1.0,
             roles_marked: false,
             stub_limbs: false,
+            sides_unsure: false,
             head_share: f32::NAN,
         };
     }
@@ -464,16 +480,33 @@ pub fn assess(evidence: &Evidence) -> Assessment {
             SURFACE_MARKED
         };
         let alone = if evidence.by_proportion[i] { 0.5 } else { 1.0 };
-        joints[i] = skeleton * placed * alone;
+        // A swapped figure moves every joint of a side, not the trunk's.
+        let sides = if evidence.sides_unsure && is_sided(name) {
+            SIDES_UNSURE_RIGHT
+        } else {
+            1.0
+        };
+        joints[i] = skeleton * placed * alone * sides;
     }
+    let skeleton = if evidence.sides_unsure {
+        SIDES_UNSURE_RIGHT * skeleton
+    } else {
+        skeleton
+    };
     Assessment {
         confidence: Confidence { skeleton, joints },
         doubts,
         roles_share: 1.0,
         roles_marked: false,
         stub_limbs: false,
+        sides_unsure: evidence.sides_unsure,
         head_share,
     }
+}
+
+/// A joint of one side (`_l`, `_r`), which a swap of the sides moves.
+fn is_sided(name: &str) -> bool {
+    name.ends_with("_l") || name.ends_with("_r")
 }
 
 /// The joints placed by the trunk's proportions (see [`TRUNK_PROPORTION`]).
@@ -660,6 +693,12 @@ impl Assessment {
                     .to_string(),
             );
         }
+        if self.sides_unsure {
+            reasons.push(
+                "its feet do not show which way it faces (read from their tips and from their toes, they point opposite ways), so its left and right may be swapped"
+                    .to_string(),
+            );
+        }
         let why = if reasons.is_empty() {
             "its joints are not all numbers".to_string()
         } else {
@@ -670,6 +709,9 @@ impl Assessment {
         } else {
             ""
         };
+        if self.sides_unsure {
+            parts.push("which side is which (Swap left and right, in the page, mends it)");
+        }
         let check = if parts.is_empty() {
             "every joint".to_string()
         } else {
