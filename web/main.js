@@ -18,7 +18,7 @@ import {
 } from './loaders.js';
 import { WorkerClient, workerStats } from './lib/worker-client.js';
 import { STAGES, progressOfRun } from './lib/stages.js';
-import { TIERS, countTiers, splitDoubt, tierOf } from './lib/confidence.js';
+import { TIERS, countTiers, offersSwap, splitDoubt, tierOf } from './lib/confidence.js';
 import { swapFeatureSides, swapFileSides, swapSideWords, swapSides } from './lib/sides.js';
 import initWasm, { option_specs } from './pkg/isorig_wasm.js';
 /** Larger files are refused before reading (a wasm32 tab has 4 GB in all). */
@@ -333,6 +333,7 @@ function showDoubt(result) {
   const { doubt, others } = splitDoubt(warnings);
   $('doubt-text').textContent = doubt ?? '';
   $('doubt').hidden = !doubt;
+  $('doubt-swap').hidden = !offersSwap(doubt);
   document.body.dataset.doubtful = String(Boolean(doubt));
   const items = others.map((w) => el('li', w));
   if (doubt) {
@@ -807,6 +808,9 @@ $('swap-sides').addEventListener('click', () => {
   showDoubt(app.lastResult);
   rebind();
 });
+
+// The doubt banner's own swap, where the core says the sides may be swapped.
+$('doubt-swap').addEventListener('click', () => $('swap-sides').click());
 
 // ---- the demo mannequin ---------------------------------------------------------
 

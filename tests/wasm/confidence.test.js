@@ -1,6 +1,6 @@
 // The page's reading of the core's confidence: tiers, the doubt warning, counts.
 import { describe, expect, it } from 'vitest';
-import { DOUBTFUL, SURE, countTiers, splitDoubt, tierOf } from '../../web/lib/confidence.js';
+import { DOUBTFUL, SURE, countTiers, offersSwap, splitDoubt, tierOf } from '../../web/lib/confidence.js';
 
 describe('confidence tiers', () => {
   it("split at the core's doubt threshold and at 0.75", () => {
@@ -29,5 +29,14 @@ describe('confidence tiers', () => {
     expect(splitDoubt([])).toEqual({ doubt: null, others: [] });
     const trunk = "the trunk's joints are doubtful (confidence 0.00): the head comes out 41 % of the length";
     expect(splitDoubt(['first', trunk])).toEqual({ doubt: trunk, others: ['first'] });
+  });
+});
+
+describe('offersSwap', () => {
+  it('offers the swap only where the doubt says the sides may be swapped', () => {
+    // As the core words it (confidence.rs, Assessment::warning).
+    expect(offersSwap("the skeleton is doubtful (confidence 0.40): its feet do not show which way it faces (read from their tips and from their toes, they point opposite ways), so its left and right may be swapped; check which side is which (Swap left and right, in the page, mends it)")).toBe(true);
+    expect(offersSwap('the skeleton is doubtful (confidence 0.21): the two legs differ in length by 25 %; check the legs')).toBe(false);
+    expect(offersSwap(null)).toBe(false);
   });
 });

@@ -70,6 +70,12 @@ describe('swapSideWords', () => {
     expect(swapSideWords('leftover brightness')).toBe('leftover brightness');
     expect(swapSideWords(swapSideWords('the left and right legs differ'))).toBe('the left and right legs differ');
   });
+
+  it('leaves both sides named together alone: they name no side', () => {
+    const doubt = 'its left and right may be swapped; check which side is which (Swap left and right, in the page, mends it)';
+    expect(swapSideWords(doubt)).toBe(doubt);
+    expect(swapSideWords('right and left; the left foot')).toBe('right and left; the right foot');
+  });
 });
 
 describe('swapFileSides', () => {

@@ -48,6 +48,15 @@ export function splitDoubt(warnings) {
   return { doubt, others: warnings.filter((w) => w !== doubt) };
 }
 
+/**
+ * Whether the core's doubt warning says left and right may be swapped
+ * (confidence.rs `Assessment::warning`, the feet read two ways): the
+ * banner then offers the swap, the way out of that doubt.
+ */
+export function offersSwap(doubt) {
+  return typeof doubt === 'string' && /\bleft and right may be swapped\b/.test(doubt);
+}
+
 /** How many joints fall in each tier: { sure, unsure, doubtful } (joints without a number left out). */
 export function countTiers(joints) {
   const counts = { sure: 0, unsure: 0, doubtful: 0 };

@@ -47,11 +47,12 @@ export function twinOf(name) {
 /**
  * `text` with the words left and right exchanged (whole words; a capital
  * stays a capital): the core's warnings name the sides it read ("the left
- * elbow was placed by proportion"), which a swap exchanges.
+ * elbow was placed by proportion"), which a swap exchanges. Both named
+ * together ("left and right may be swapped") name no side and stay.
  */
 export function swapSideWords(text) {
   const other = { left: 'right', right: 'left', Left: 'Right', Right: 'Left' };
-  return text.replace(/\b(left|right|Left|Right)\b/g, (word) => other[word]);
+  return text.replace(/\b(left and right|right and left|left|right|Left|Right)\b/g, (word) => other[word] ?? word);
 }
 
 /**
