@@ -1167,3 +1167,52 @@ fn the_summary_says_how_many_surfaces_were_tried() {
         .unwrap_or_else(|| panic!("no count of surfaces tried in: {pieces}"));
     assert!(tried >= 2, "{pieces}");
 }
+
+#[test]
+fn swap_sides_gives_each_left_joint_its_right_twins_place() {
+    let s = Scratch::new("swap-sides");
+    let obj = mannequin::build(&Pose::named(PoseName::T), 0.03)
+        .mesh
+        .to_obj();
+    let input = s.file("t.obj", obj.as_bytes());
+    let extract = |name: &str, swap: bool| {
+        let output = s.dir.join(name);
+        let mut args: Vec<&std::ffi::OsStr> = vec![
+            "extract".as_ref(),
+            input.as_os_str(),
+            "-q".as_ref(),
+            "-o".as_ref(),
+            output.as_os_str(),
+        ];
+        if swap {
+            args.push("--swap-sides".as_ref());
+        }
+        let out = isorig(&args, None);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr_of(&out));
+        let text = std::fs::read_to_string(&output).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()
+    };
+    let plain = extract("plain.json", false);
+    let swapped = extract("swapped.json", true);
+    let joint = |file: &serde_json::Value, name: &str| {
+        file["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|j| j["name"] == name)
+            .map(|j| j["position"].clone())
+            .unwrap()
+    };
+    for (l, r) in [
+        ("elbow_l", "elbow_r"),
+        ("knee_l", "knee_r"),
+        ("hand_tip_l", "hand_tip_r"),
+    ] {
+        assert_eq!(joint(&swapped, l), joint(&plain, r), "{l}");
+        assert_eq!(joint(&swapped, r), joint(&plain, l), "{r}");
+    }
+    assert_eq!(joint(&swapped, "pelvis"), joint(&plain, "pelvis"));
+    assert_eq!(swapped["features"]["hand_l"], plain["features"]["hand_r"]);
+    assert_eq!(swapped["sides_swapped"], true);
+    assert!(plain.get("sides_swapped").is_none(), "{plain}");
+}

@@ -35,7 +35,7 @@ describe('confidence tiers', () => {
 describe('offersSwap', () => {
   it('offers the swap only where the doubt says the sides may be swapped', () => {
     // As the core words it (confidence.rs, Assessment::warning).
-    expect(offersSwap("the skeleton is doubtful (confidence 0.40): its feet do not show which way it faces (read from their tips and from their toes, they point opposite ways), so its left and right may be swapped; check which side is which (Swap left and right, in the page, mends it)")).toBe(true);
+    expect(offersSwap("the skeleton is doubtful (confidence 0.40): its feet do not show which way it faces (read from their tips and from their toes, they point opposite ways), so its left and right may be swapped; check which side is which (Swap left and right in the page, or --swap-sides, mends it)")).toBe(true);
     expect(offersSwap('the skeleton is doubtful (confidence 0.21): the two legs differ in length by 25 %; check the legs')).toBe(false);
     expect(offersSwap(null)).toBe(false);
   });

@@ -72,7 +72,7 @@ describe('swapSideWords', () => {
   });
 
   it('leaves both sides named together alone: they name no side', () => {
-    const doubt = 'its left and right may be swapped; check which side is which (Swap left and right, in the page, mends it)';
+    const doubt = 'its left and right may be swapped; check which side is which (Swap left and right in the page, or --swap-sides, mends it)';
     expect(swapSideWords(doubt)).toBe(doubt);
     expect(swapSideWords('right and left; the left foot')).toBe('right and left; the right foot');
   });

@@ -323,7 +323,11 @@ const ENDS_HELP: &str = "      --ends HEAD;HAND;HAND;FOOT;FOOT
                              the head top, both hand tips and both toe tips,
                              each x,y,z in the input's frame (either hand or
                              foot first), for a figure whose ends come out
-                             wrong: they are taken as given, not searched for";
+                             wrong: they are taken as given, not searched for
+      --swap-sides           left and right the other way round (each _l joint
+                             takes its _r twin's place), for a figure whose
+                             sides come out wrong: the warning \"its left and
+                             right may be swapped\"";
 
 fn unknown(flag: &str, command: &str) -> UsageError {
     UsageError(format!(
@@ -392,6 +396,7 @@ fn parse_extract(mut c: Cursor) -> Result<Command, UsageError> {
                 }
                 "--dump" => dump = Some(PathBuf::from(c.value(&f)?)),
                 "--ends" => options.ends = Some(ends_value(&mut c, &f)?),
+                "--swap-sides" => options.swap_sides = true,
                 "-q" | "--quiet" => quiet = true,
                 _ => {
                     if !pipeline_flag(&mut c, &f, &mut options)? {
@@ -447,6 +452,7 @@ fn parse_rig(mut c: Cursor) -> Result<Command, UsageError> {
                         .map_err(|e| UsageError(e.to_string()))?;
                 }
                 "--ends" => options.ends = Some(ends_value(&mut c, &f)?),
+                "--swap-sides" => options.swap_sides = true,
                 "-q" | "--quiet" => quiet = true,
                 _ => {
                     if !pipeline_flag(&mut c, &f, &mut options)? {

@@ -283,6 +283,10 @@ pub struct Options {
     /// The head, hands and feet as a person marked them, for a figure the
     /// search names wrongly; `None` finds them.
     pub ends: Option<GivenEnds>,
+    /// Left and right the other way round in the result, and the skin bound
+    /// to that: for a figure whose sides come out wrong (see
+    /// [`crate::skeleton::Skeleton::swap_sides`]).
+    pub swap_sides: bool,
 }
 
 /// The head top, the two hand tips and the two toe tips as a person marked
@@ -396,6 +400,7 @@ impl Default for Options {
             skin: SkinOptions::default(),
             bones: BoneNames::Canonical,
             ends: None,
+            swap_sides: false,
         }
     }
 }

@@ -218,6 +218,9 @@ fn extract_loaded(
     assessment.roles_marked = rules.roles_marked();
     skeleton.confidence = assessment.confidence;
     skeleton.warnings.extend(assessment.warning());
+    if options.swap_sides {
+        skeleton.swap_sides();
+    }
     stages.lap("joints");
     skeleton.timings_ms = stages.timings;
     let debug = options.keep_debug.then(|| {

@@ -710,7 +710,9 @@ impl Assessment {
             ""
         };
         if self.sides_unsure {
-            parts.push("which side is which (Swap left and right, in the page, mends it)");
+            parts.push(
+                "which side is which (Swap left and right in the page, or --swap-sides, mends it)",
+            );
         }
         let check = if parts.is_empty() {
             "every joint".to_string()

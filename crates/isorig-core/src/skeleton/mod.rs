@@ -108,6 +108,43 @@ pub struct Features {
     pub foot_r: [f32; 3],
 }
 
+/// `text` with the words left and right exchanged, whole words, a capital
+/// kept; both named together ("left and right may be swapped") name no side
+/// and stay. As the page's `swapSideWords` (`web/lib/sides.js`).
+fn swap_side_words(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while !rest.is_empty() {
+        let word_len = rest
+            .find(|c: char| !c.is_alphanumeric() && c != '_')
+            .unwrap_or(rest.len());
+        if word_len == 0 {
+            let c = rest.chars().next().unwrap_or(' ');
+            out.push(c);
+            rest = &rest[c.len_utf8()..];
+            continue;
+        }
+        let (word, after) = rest.split_at(word_len);
+        let pair = ["left and right", "right and left"]
+            .into_iter()
+            .find(|p| rest.starts_with(p) && !rest[p.len()..].starts_with(char::is_alphanumeric));
+        if let Some(pair) = pair {
+            out.push_str(pair);
+            rest = &rest[pair.len()..];
+            continue;
+        }
+        out.push_str(match word {
+            "left" => "right",
+            "right" => "left",
+            "Left" => "Right",
+            "Right" => "Left",
+            other => other,
+        });
+        rest = after;
+    }
+    out
+}
+
 /// The five extremities in the input's frame, as the skeleton file has them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Extremities {
@@ -146,6 +183,10 @@ pub struct Skeleton {
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
     pub timings_ms: BTreeMap<String, f64>,
+    /// Left and right were swapped as asked ([`Skeleton::swap_sides`]); the
+    /// page's "Swap left and right" writes the same field.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub sides_swapped: bool,
 }
 
 impl Skeleton {
@@ -180,7 +221,40 @@ impl Skeleton {
             confidence: confidence::assess(&confidence::Evidence::of_joints(*positions)).confidence,
             warnings: Vec::new(),
             timings_ms: BTreeMap::new(),
+            sides_swapped: false,
         }
+    }
+
+    /// Left and right the other way round, for a figure whose sides came
+    /// out wrong (the doubt "its left and right may be swapped"): every `_l`
+    /// joint takes its `_r` twin's place and confidence, the hands and feet
+    /// among the extremities change sides, and the warnings name the sides
+    /// the joints now have. Twice is as never.
+    pub fn swap_sides(&mut self) {
+        let at = |joints: &[Joint], name: &str| joints.iter().position(|j| j.name == name);
+        for i in 0..self.joints.len() {
+            let Some(stem) = self.joints[i].name.strip_suffix("_l") else {
+                continue;
+            };
+            if let Some(twin) = at(&self.joints, &format!("{stem}_r")) {
+                let left = self.joints[i].position;
+                self.joints[i].position = self.joints[twin].position;
+                self.joints[twin].position = left;
+            }
+            if let (Some(a), Some(b)) = (
+                joint_index(self.joints[i].name),
+                joint_index(&format!("{stem}_r")),
+            ) {
+                self.confidence.joints.swap(a, b);
+            }
+        }
+        let f = &mut self.features;
+        std::mem::swap(&mut f.hand_l, &mut f.hand_r);
+        std::mem::swap(&mut f.foot_l, &mut f.foot_r);
+        for warning in &mut self.warnings {
+            *warning = swap_side_words(warning);
+        }
+        self.sides_swapped = !self.sides_swapped;
     }
 
     /// A joint's position in the input's frame, rounded to single precision.
@@ -210,6 +284,68 @@ impl Skeleton {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn swapping_the_sides_exchanges_every_twin_and_twice_is_as_never() {
+        // Each joint at its index along x, so every one is told apart.
+        let positions: [Vec3; 22] = std::array::from_fn(|i| Vec3::new(i as f32, 0.0, 0.0));
+        let features = Features {
+            head: [0.0; 3],
+            hand_l: [1.0, 0.0, 0.0],
+            hand_r: [-1.0, 0.0, 0.0],
+            foot_l: [2.0, 0.0, 0.0],
+            foot_r: [-2.0, 0.0, 0.0],
+        };
+        let mut skeleton = Skeleton::from_positions(&positions, features);
+        skeleton.confidence.joints = std::array::from_fn(|i| i as f32 / 22.0);
+        skeleton.warnings = vec![
+            "the left knee was placed by proportion".to_string(),
+            "its left and right may be swapped".to_string(),
+        ];
+        let before = skeleton.clone();
+        skeleton.swap_sides();
+        let at = |s: &Skeleton, name: &str| s.joint(name).unwrap();
+        let confidence = |s: &Skeleton, name: &str| s.confidence.joints[joint_index(name).unwrap()];
+        for (l, r) in [
+            ("elbow_l", "elbow_r"),
+            ("hip_l", "hip_r"),
+            ("hand_tip_l", "hand_tip_r"),
+        ] {
+            assert_eq!(at(&skeleton, l), at(&before, r), "{l}");
+            assert_eq!(at(&skeleton, r), at(&before, l), "{r}");
+            assert_eq!(confidence(&skeleton, l), confidence(&before, r), "{l}");
+        }
+        for middle in ["pelvis", "neck", "head_top"] {
+            assert_eq!(at(&skeleton, middle), at(&before, middle), "{middle}");
+        }
+        assert_eq!(skeleton.features.hand_l, before.features.hand_r);
+        assert_eq!(skeleton.features.foot_r, before.features.foot_l);
+        assert_eq!(
+            skeleton.warnings[0],
+            "the right knee was placed by proportion"
+        );
+        assert_eq!(skeleton.warnings[1], "its left and right may be swapped");
+        assert!(skeleton.sides_swapped);
+        skeleton.swap_sides();
+        assert!(!skeleton.sides_swapped);
+        for name in JOINT_NAMES {
+            assert_eq!(at(&skeleton, name), at(&before, name), "{name}");
+        }
+        assert_eq!(skeleton.warnings, before.warnings);
+    }
+
+    #[test]
+    fn side_words_are_exchanged_whole_and_a_pair_stays() {
+        assert_eq!(
+            swap_side_words("Left knee bent; the right foot is lifted, leftover"),
+            "Right knee bent; the left foot is lifted, leftover"
+        );
+        assert_eq!(
+            swap_side_words("right and left; the left foot (left)"),
+            "right and left; the right foot (right)"
+        );
+        assert_eq!(swap_side_words("rightly left"), "rightly right");
+    }
 
     #[test]
     fn every_parent_comes_before_its_child() {
