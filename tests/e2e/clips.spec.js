@@ -292,9 +292,12 @@ test('the built-in walk is a clip: timeline, export; bad clip files say why', as
   await expect(page.locator('#clip-select')).toHaveValue('walk');
   await page.locator('#clip-play').click();
   await expect(page.locator('body')).not.toHaveAttribute('data-motion', 'walk');
-  const knee = await boneAt(page, 'ankle_l');
+  // Paused where the walk happened to be: seek to two known times (from
+  // where it paused, 0.55 s could fall on a like pose and the test on luck).
+  await page.locator('#clip-time').fill('0.05');
+  const early = await boneAt(page, 'ankle_l');
   await page.locator('#clip-time').fill('0.55');
-  expect(gap(await boneAt(page, 'ankle_l'), knee)).toBeGreaterThan(0.02);
+  expect(gap(await boneAt(page, 'ankle_l'), early)).toBeGreaterThan(0.02);
   const { bytes } = await exportGlb(page, 'mixamo');
   const gltf = JSON.parse(bytes.subarray(20, 20 + bytes.readUInt32LE(12)).toString('utf8'));
   expect(gltf.animations[0].name).toBe('walk');
