@@ -334,7 +334,8 @@ fn describe(
         }
         Err(e) => out += &format!("\n      search refuses: {e}"),
     }
-    if let (Some(t), Some(u)) = (truth(&labels), truth_persistent(&labels)) {
+    let true_reading = truth(&labels);
+    if let (Some(t), Some(u)) = (true_reading, truth_persistent(&labels)) {
         if t != u {
             out += &format!(
                 "\n      truth' {}: {}",
@@ -343,7 +344,7 @@ fn describe(
             );
         }
     }
-    match truth(&labels) {
+    match true_reading {
         Some(t) => {
             out += &format!(
                 "\n      truth  {}: {}",

@@ -46,7 +46,7 @@
 //! is not, the cues see it).
 
 use super::proportions::{arms_to_legs, ARMS_TO_LEGS};
-use super::{joint_index, limb_joint_names, Assembled, JOINT_NAMES};
+use super::{joint_index, limb_joint_names, twin_of, Assembled, JOINT_NAMES};
 use crate::limbs::joints::Rule;
 use crate::limbs::Limb;
 use glam::Vec3;
@@ -481,7 +481,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
         };
         let alone = if evidence.by_proportion[i] { 0.5 } else { 1.0 };
         // A swapped figure moves every joint of a side, not the trunk's.
-        let sides = if evidence.sides_unsure && is_sided(name) {
+        let sides = if evidence.sides_unsure && twin_of(i).is_some() {
             SIDES_UNSURE_RIGHT
         } else {
             1.0
@@ -502,11 +502,6 @@ pub fn assess(evidence: &Evidence) -> Assessment {
         sides_unsure: evidence.sides_unsure,
         head_share,
     }
-}
-
-/// A joint of one side (`_l`, `_r`), which a swap of the sides moves.
-fn is_sided(name: &str) -> bool {
-    name.ends_with("_l") || name.ends_with("_r")
 }
 
 /// The joints placed by the trunk's proportions (see [`TRUNK_PROPORTION`]).

@@ -87,6 +87,18 @@ pub fn joint_index(name: &str) -> Option<usize> {
     JOINT_NAMES.iter().position(|n| *n == name)
 }
 
+/// The index of a joint's twin on the other side (`elbow_l` and `elbow_r`);
+/// None for a joint of the middle.
+pub fn twin_of(index: usize) -> Option<usize> {
+    let name = JOINT_NAMES.get(index)?;
+    let (stem, other) = match (name.strip_suffix("_l"), name.strip_suffix("_r")) {
+        (Some(stem), _) => (stem, "r"),
+        (_, Some(stem)) => (stem, "l"),
+        _ => return None,
+    };
+    joint_index(&format!("{stem}_{other}"))
+}
+
 /// One joint of the output skeleton.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Joint {
@@ -231,22 +243,15 @@ impl Skeleton {
     /// among the extremities change sides, and the warnings name the sides
     /// the joints now have. Twice is as never.
     pub fn swap_sides(&mut self) {
-        let at = |joints: &[Joint], name: &str| joints.iter().position(|j| j.name == name);
-        for i in 0..self.joints.len() {
-            let Some(stem) = self.joints[i].name.strip_suffix("_l") else {
+        // The joints and their confidences are in JOINT_NAMES order.
+        for i in 0..JOINT_NAMES.len() {
+            let Some(twin) = twin_of(i).filter(|&t| t > i) else {
                 continue;
             };
-            if let Some(twin) = at(&self.joints, &format!("{stem}_r")) {
-                let left = self.joints[i].position;
-                self.joints[i].position = self.joints[twin].position;
-                self.joints[twin].position = left;
-            }
-            if let (Some(a), Some(b)) = (
-                joint_index(self.joints[i].name),
-                joint_index(&format!("{stem}_r")),
-            ) {
-                self.confidence.joints.swap(a, b);
-            }
+            let position = self.joints[i].position;
+            self.joints[i].position = self.joints[twin].position;
+            self.joints[twin].position = position;
+            self.confidence.joints.swap(i, twin);
         }
         let f = &mut self.features;
         std::mem::swap(&mut f.hand_l, &mut f.hand_r);
@@ -332,6 +337,22 @@ mod tests {
             assert_eq!(at(&skeleton, name), at(&before, name), "{name}");
         }
         assert_eq!(skeleton.warnings, before.warnings);
+    }
+
+    #[test]
+    fn each_sided_joint_has_its_twin_and_a_middle_one_none() {
+        let twin = |name: &str| twin_of(joint_index(name).unwrap()).map(|t| JOINT_NAMES[t]);
+        assert_eq!(twin("elbow_l"), Some("elbow_r"));
+        assert_eq!(twin("toe_tip_r"), Some("toe_tip_l"));
+        assert_eq!(twin("pelvis"), None);
+        assert_eq!(twin("head_top"), None);
+        // Eight pairs: shoulders, elbows, wrists, hand tips, hips, knees, ankles, toe tips.
+        assert_eq!(
+            (0..JOINT_NAMES.len())
+                .filter(|&i| twin_of(i).is_some())
+                .count(),
+            16
+        );
     }
 
     #[test]
