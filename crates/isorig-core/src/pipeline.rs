@@ -405,6 +405,9 @@ fn rig_surface(
     } else {
         &[]
     };
+    let small_pieces = loaded
+        .small_pieces
+        .get_or_init(|| skeleton::face::small_pieces(&loaded.mesh, &loaded.component));
     let mut result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
     } else if let Some(refusal) = coarse {
@@ -417,6 +420,7 @@ fn rig_surface(
                 bridges: &bridges,
                 cuts: None,
                 open_edges,
+                small_pieces,
             },
             options,
             rules,
@@ -450,6 +454,7 @@ fn rig_surface(
                     bridges: &[],
                     cuts: Some(&cut.cuts),
                     open_edges: &[],
+                    small_pieces,
                 },
                 options,
                 rules,
@@ -556,10 +561,11 @@ struct Figure {
 /// The trunk's centreline and the named joints, on a surface where the
 /// extremities and limbs were found.
 fn rig_on(
-    surface: &TriMesh,
+    shape: &Shape,
     traced: &Traced,
     rules: &Rules,
 ) -> Result<(Centreline, skeleton::Assembled), Error> {
+    let surface = shape.mesh;
     let Traced {
         fields,
         limbs,
@@ -590,6 +596,11 @@ fn rig_on(
         leg_separation: fields.leg_separation,
         arm_separation: fields.arm_separation,
         elbows_by_proportion: rules.elbows_by_proportion,
+        small_pieces: if rules.reads_face {
+            shape.small_pieces
+        } else {
+            &[]
+        },
     })?;
     Ok((torso, assembled))
 }
@@ -632,7 +643,7 @@ fn rig_figure(
         if first {
             progress("joints");
         }
-        let figure = traced.and_then(|traced| assemble_figure(shape.mesh, traced, rules));
+        let figure = traced.and_then(|traced| assemble_figure(shape, traced, rules));
         lap("joints");
         match figure {
             Ok(figure) => figures.push(figure),
@@ -683,8 +694,8 @@ const SAME_END: f32 = 0.1;
 
 /// The skeleton of one assignment of roles and its score. A skeleton no
 /// human could have is refused like a surface that shows no human.
-fn assemble_figure(surface: &TriMesh, traced: Traced, rules: &Rules) -> Result<Figure, Error> {
-    let (torso, assembled) = rig_on(surface, &traced, rules)?;
+fn assemble_figure(shape: &Shape, traced: Traced, rules: &Rules) -> Result<Figure, Error> {
+    let (torso, assembled) = rig_on(shape, &traced, rules)?;
     if let Some(why) = skeleton::implausible(&assembled.joints) {
         return Err(Error::NotHuman(why));
     }
@@ -713,6 +724,9 @@ struct Shape<'a> {
     /// [`features::find_roles`]); empty on a proxy or a surface cut open,
     /// whose borders are its own.
     open_edges: &'a [bool],
+    /// The input's small pieces (see [`skeleton::face`]): the same on every
+    /// surface made of it.
+    small_pieces: &'a [skeleton::face::Piece],
 }
 
 /// The four limbs of one assignment of roles.

@@ -113,6 +113,9 @@ pub struct LoadedMesh {
     /// for (see [`crate::surfaces::sheet_edges`]): every bridged surface is
     /// `mesh` with bridges, and each asks.
     pub sheet_edges: std::cell::OnceCell<Vec<bool>>,
+    /// The small pieces of `mesh`, whose place on the head shows the face
+    /// (see [`crate::skeleton::face`]), once asked for.
+    pub small_pieces: std::cell::OnceCell<Vec<crate::skeleton::face::Piece>>,
     /// Where the input's frame has its origin in the frame of every position
     /// here (`input_positions`, `mesh`, and so whatever the stages make of
     /// them): zero, unless the input lay so far from its origin that single
@@ -268,6 +271,7 @@ fn clean_at(mut input: TriMesh, origin: DVec3) -> Result<LoadedMesh, Error> {
         mesh_filled: std::cell::OnceCell::new(),
         closed_solid: std::cell::RefCell::new(None),
         sheet_edges: std::cell::OnceCell::new(),
+        small_pieces: std::cell::OnceCell::new(),
         origin: origin + shift,
         left_out,
     })

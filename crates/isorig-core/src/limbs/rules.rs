@@ -34,6 +34,9 @@ pub struct Rules {
     pub head_isolines: bool,
     /// An elbow the arm's straight runs do not show is placed by proportion.
     pub elbows_by_proportion: bool,
+    /// Which way the body faces is also read from its face, the small
+    /// pieces on its head (see [`crate::skeleton::face`]).
+    pub reads_face: bool,
     /// The angle window, in levels.
     pub window: usize,
     /// Distal (wrist) and proximal (elbow) joint of an arm.
@@ -59,6 +62,7 @@ impl Rules {
             reach_past_region: isorig,
             head_isolines: options.method == Method::Circularity,
             elbows_by_proportion: isorig,
+            reads_face: isorig,
             window: options.window,
             arm: joint_rules(options, true),
             leg: joint_rules(options, false),

@@ -62,6 +62,10 @@ pub struct BodyParts<'a> {
     /// the paper's method and its baselines, which place the elbow by the
     /// centreline alone.
     pub elbows_by_proportion: bool,
+    /// The input's small pieces, whose place on the head shows which way it
+    /// faces (see [`super::face`]); empty for a figure of one piece, and for
+    /// the paper's method and its baselines.
+    pub small_pieces: &'a [super::face::Piece],
 }
 
 /// Joint positions in [`JOINT_NAMES`](super::JOINT_NAMES) order, the named
@@ -75,9 +79,29 @@ pub struct Assembled {
     /// The head's girth: the largest perimeter of the trunk's sections above
     /// the neck; NaN where there are none.
     pub head_girth: f32,
-    /// The feet do not say which way the body faces (see [`left_of`]), so
-    /// left and right may be swapped.
-    pub sides_unsure: bool,
+    /// Whether left and right may be swapped, and why (see [`left_of`]).
+    pub sides_doubt: SidesDoubt,
+}
+
+/// Why the body's left and right may be swapped: the cues of which way it
+/// faces disagree (see [`left_of`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SidesDoubt {
+    /// The cues agree, or the one heard is not contradicted.
+    #[default]
+    None,
+    /// The feet, read from their tips and from their toes, point opposite
+    /// ways, and no face settles it.
+    FeetDisagree,
+    /// The face points against both readings of the feet (the feet were
+    /// followed).
+    FaceAgainstFeet,
+}
+
+impl SidesDoubt {
+    pub fn is_doubt(self) -> bool {
+        self != SidesDoubt::None
+    }
 }
 
 /// Point on a centreline at `level`, interpolated between sections.
@@ -233,7 +257,9 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     }
     let line = TrunkLine::new(parts);
     let trunk = trunk_joints(&line)?;
-    let (left, sides_unsure) = left_of(parts, trunk.up, &mut warnings);
+    let head_middle = head_middle(parts, proportion::NECK_OF_ARMPIT * line.armpit)
+        .unwrap_or_else(|| trunk.neck.lerp(parts.head_top, 0.5));
+    let (left, sides_doubt) = left_of(parts, &trunk, head_middle, &mut warnings);
     let sides = Sides {
         arms: left_then_right(limbs, left, 0, 1),
         legs: left_then_right(limbs, left, 2, 3),
@@ -259,8 +285,23 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
         limb_names,
         warnings,
         head_girth: head_girth(&line),
-        sides_unsure,
+        sides_doubt,
     })
+}
+
+/// The middle of the head: the mean of the surface's points nearer the head
+/// top than the neck's level. Not the point halfway from the neck to the
+/// head top, which on a bowed head is its face.
+fn head_middle(parts: &BodyParts, neck_level: f32) -> Option<Vec3> {
+    let (sum, count) = parts
+        .positions
+        .iter()
+        .zip(parts.from_head)
+        .filter(|(_, &d)| d <= neck_level)
+        .fold((Vec3::ZERO, 0usize), |(sum, count), (p, _)| {
+            (sum + *p, count + 1)
+        });
+    (count > 0).then(|| sum / count as f32)
 }
 
 /// The largest perimeter of the trunk's sections above the neck's level.
@@ -379,7 +420,7 @@ fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
 /// ([`forward_of_legs`]) and the elbows ([`elbows_point_back`]). Where the
 /// legs give no forward, any direction across `up`, and a warning.
 ///
-/// Also whether the sides are unsure: a foot's tip is the point farthest
+/// Also whether the sides are in doubt: a foot's tip is the point farthest
 /// from the body's middle over the surface, which on a short round foot (a
 /// cartoon boy's boot) is as likely its heel as its toes. Read with each
 /// foot's point farthest from its knee in a straight line instead (the
@@ -389,10 +430,23 @@ fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
 /// head, hands and feet were found right: on the bench, of 89, the cartoon
 /// boy's bind and sad poses, both with their sides swapped, and no other;
 /// on the 100 varied mannequins, of 55, one chibi lying on its side, its
-/// sides right. The other reading is not used for the forward itself: it
+/// sides right. The other reading is not used for the forward by itself: it
 /// turned the cartoon boy running round and, on the varied mannequins, one
 /// more figure than it set right.
-fn left_of(parts: &BodyParts, up: Vec3, warnings: &mut Vec<String>) -> (Vec3, bool) {
+///
+/// A figure in pieces may show its face ([`super::face`]): where the feet's
+/// two readings disagree, the one the face agrees with is followed and the
+/// sides are not in doubt; where the face points against both, the feet
+/// are followed and the sides doubted. The face is not let outvote both
+/// readings: on the robot, whose head wears a ring of bolts, it points
+/// backward in some poses.
+fn left_of(
+    parts: &BodyParts,
+    trunk: &Trunk,
+    head_middle: Vec3,
+    warnings: &mut Vec<String>,
+) -> (Vec3, SidesDoubt) {
+    let up = trunk.up;
     let limbs = parts.limbs;
     let legs_to = |toes: &dyn Fn(&Limb) -> Vec3| {
         [2, 3].map(|i| LegPoints {
@@ -408,18 +462,33 @@ fn left_of(parts: &BodyParts, up: Vec3, warnings: &mut Vec<String>) -> (Vec3, bo
         wrist: limbs[i].distal.position,
     });
     let elbows = elbows_point_back(&arms, up);
-    let forward = forward_of_legs(&legs_to(&|leg| leg.tip_point), up) + elbows;
+    let by_tips = forward_of_legs(&legs_to(&|leg| leg.tip_point), up) + elbows;
     let by_toes = forward_of_legs(
         &legs_to(&|leg| farthest_from_knee(parts.positions, leg)),
         up,
     ) + elbows;
-    let sides_unsure = forward.dot(by_toes) < 0.0;
+    let hands = [
+        limbs[0].tip_point,
+        limbs[0].distal.position,
+        limbs[1].tip_point,
+        limbs[1].distal.position,
+    ];
+    let head_height = trunk.neck.distance(parts.head_top);
+    let face = super::face::facing(parts.small_pieces, head_middle, head_height, &hands, up);
+    let feet_agree = by_tips.dot(by_toes) >= 0.0;
+    let (forward, doubt) = match face {
+        Some(face) if !feet_agree && by_tips.dot(face) < 0.0 => (by_toes, SidesDoubt::None),
+        Some(_) if !feet_agree => (by_tips, SidesDoubt::None),
+        Some(face) if by_tips.dot(face) < 0.0 => (by_tips, SidesDoubt::FaceAgainstFeet),
+        _ if !feet_agree => (by_tips, SidesDoubt::FeetDisagree),
+        _ => (by_tips, SidesDoubt::None),
+    };
     let forward = forward.try_normalize().unwrap_or_else(|| {
         warnings
             .push("the feet give no forward direction; left and right may be swapped".to_string());
         up.any_orthonormal_vector()
     });
-    (up.cross(forward), sides_unsure)
+    (up.cross(forward), doubt)
 }
 
 /// The point of a leg, between its tip and its knee over the surface (the
@@ -922,7 +991,13 @@ mod tests {
         (positions, limbs)
     }
 
-    fn sides_of(positions: &[Vec3], limbs: &[Limb]) -> (Vec3, bool) {
+    /// Left and right of a figure standing up +Y, its neck at 1.5 and its
+    /// head top at 1.8, with `pieces` on it.
+    fn sides_of(
+        positions: &[Vec3],
+        limbs: &[Limb],
+        pieces: &[super::super::face::Piece],
+    ) -> (Vec3, SidesDoubt) {
         let torso = Centreline::default();
         let parts = BodyParts {
             positions,
@@ -934,8 +1009,26 @@ mod tests {
             leg_separation: 0.9,
             arm_separation: [0.4, 0.4],
             elbows_by_proportion: true,
+            small_pieces: pieces,
         };
-        left_of(&parts, Vec3::Y, &mut Vec::new())
+        let trunk = Trunk {
+            pelvis: Vec3::new(0.0, 0.9, 0.0),
+            spine: Vec3::new(0.0, 1.1, 0.0),
+            chest: Vec3::new(0.0, 1.3, 0.0),
+            neck: Vec3::new(0.0, 1.5, 0.0),
+            head: Vec3::new(0.0, 1.6, 0.0),
+            up: Vec3::Y,
+            torso_length: 0.6,
+        };
+        left_of(&parts, &trunk, Vec3::new(0.0, 1.65, 0.0), &mut Vec::new())
+    }
+
+    /// Two eyes on the head of [`sides_of`]'s figure, on its side `z`.
+    fn eyes(z: f32) -> [super::super::face::Piece; 2] {
+        [-0.05, 0.05].map(|x| super::super::face::Piece {
+            centre: Vec3::new(x, 1.7, z),
+            size: 0.03,
+        })
     }
 
     #[test]
@@ -945,15 +1038,39 @@ mod tests {
         // disagree.
         let (positions, limbs) =
             straight_figure(Vec3::new(0.0, -0.1, 0.08), Vec3::new(0.0, -0.1, -0.1));
-        let (_, unsure) = sides_of(&positions, &limbs);
-        assert!(unsure);
+        let (_, doubt) = sides_of(&positions, &limbs, &[]);
+        assert_eq!(doubt, SidesDoubt::FeetDisagree);
         // A long foot whose tip is its toes: the heel lies nearer the knee,
         // both readings agree, and the figure, facing -Z, has its left at -X.
         let (positions, limbs) =
             straight_figure(Vec3::new(0.0, -0.1, -0.2), Vec3::new(0.0, -0.1, 0.05));
-        let (left, unsure) = sides_of(&positions, &limbs);
-        assert!(!unsure);
+        let (left, doubt) = sides_of(&positions, &limbs, &[]);
+        assert_eq!(doubt, SidesDoubt::None);
         assert!(left.dot(Vec3::NEG_X) > 0.99, "{left}");
+    }
+
+    #[test]
+    fn the_face_settles_what_the_feet_leave_open_and_doubts_what_they_agree_on() {
+        // Feet whose tips are their heels: the face (eyes at -Z) sides with
+        // the toes, and the figure faces -Z, its left at -X, without doubt.
+        let (positions, limbs) =
+            straight_figure(Vec3::new(0.0, -0.1, 0.08), Vec3::new(0.0, -0.1, -0.1));
+        let (left, doubt) = sides_of(&positions, &limbs, &eyes(-0.1));
+        assert_eq!(doubt, SidesDoubt::None);
+        assert!(left.dot(Vec3::NEG_X) > 0.99, "{left}");
+        // The same feet and a face at +Z: it sides with the tips.
+        let (left, doubt) = sides_of(&positions, &limbs, &eyes(0.1));
+        assert_eq!(doubt, SidesDoubt::None);
+        assert!(left.dot(Vec3::X) > 0.99, "{left}");
+        // Long feet that agree on -Z and a face at +Z: the feet are followed
+        // and the sides doubted.
+        let (positions, limbs) =
+            straight_figure(Vec3::new(0.0, -0.1, -0.2), Vec3::new(0.0, -0.1, 0.05));
+        let (left, doubt) = sides_of(&positions, &limbs, &eyes(0.1));
+        assert_eq!(doubt, SidesDoubt::FaceAgainstFeet);
+        assert!(left.dot(Vec3::NEG_X) > 0.99, "{left}");
+        let (_, doubt) = sides_of(&positions, &limbs, &eyes(-0.1));
+        assert_eq!(doubt, SidesDoubt::None);
     }
 
     #[test]

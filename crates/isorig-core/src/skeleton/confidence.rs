@@ -46,7 +46,7 @@
 //! is not, the cues see it).
 
 use super::proportions::{arms_to_legs, ARMS_TO_LEGS};
-use super::{joint_index, limb_joint_names, twin_of, Assembled, JOINT_NAMES};
+use super::{joint_index, limb_joint_names, twin_of, Assembled, SidesDoubt, JOINT_NAMES};
 use crate::limbs::joints::Rule;
 use crate::limbs::Limb;
 use glam::Vec3;
@@ -158,9 +158,9 @@ pub struct Evidence {
     pub girths: [f32; 4],
     /// The head's girth (see [`Assembled::head_girth`]).
     pub head_girth: f32,
-    /// The feet do not say which way the body faces (see
-    /// [`Assembled::sides_unsure`]).
-    pub sides_unsure: bool,
+    /// Whether left and right may be swapped, and why (see
+    /// [`Assembled::sides_doubt`]).
+    pub sides_doubt: SidesDoubt,
 }
 
 impl Evidence {
@@ -171,7 +171,7 @@ impl Evidence {
             by_proportion: [false; 22],
             girths: [f32::NAN; 4],
             head_girth: f32::NAN,
-            sides_unsure: false,
+            sides_doubt: SidesDoubt::None,
         }
     }
 
@@ -180,7 +180,7 @@ impl Evidence {
     pub fn of(assembled: &Assembled, limbs: &[Limb]) -> Evidence {
         let mut evidence = Evidence::of_joints(assembled.joints);
         evidence.head_girth = assembled.head_girth;
-        evidence.sides_unsure = assembled.sides_unsure;
+        evidence.sides_doubt = assembled.sides_doubt;
         for (limb, name) in limbs.iter().zip(assembled.limb_names) {
             let Some(k) = LIMBS.iter().position(|n| *n == name) else {
                 continue;
@@ -401,12 +401,13 @@ impl Confidence {
 /// of the height (2.7-6.3 %), the other 6 are 12-73 % off.
 const STUB_LIMBS_RIGHT: f32 = 0.4;
 
-/// Of skeletons whose feet do not say which way the body faces (see
-/// [`crate::skeleton::assemble::Assembled::sides_unsure`]), the share whose
-/// left and right are right. Measured 2026-12-21: 1 of the 3 such figures
-/// whose ends were found right, on the bench and the varied mannequins;
-/// with so few, counted as (1 + 1) / (3 + 2), which leans towards "as
-/// likely as not" and keeps every such skeleton doubtful.
+/// Of skeletons whose cues of which way the body faces disagree (see
+/// [`crate::skeleton::assemble::Assembled::sides_doubt`]), the share whose
+/// left and right are right. Measured 2026-12-21, for feet that disagree: 1
+/// of the 3 such figures whose ends were found right, on the bench and the
+/// varied mannequins; with so few, counted as (1 + 1) / (3 + 2), which
+/// leans towards "as likely as not" and keeps every such skeleton doubtful.
+/// Taken the same where the face points against the feet.
 const SIDES_UNSURE_RIGHT: f32 = 0.4;
 
 /// Below this share of the plausibility among the readings of the roles, the
@@ -429,8 +430,9 @@ pub struct Assessment {
     /// The figure was found only once hands and feet that barely stick out
     /// were allowed (see [`Assessment::with_stub_limbs`]).
     pub stub_limbs: bool,
-    /// Its left and right may be swapped ([`Evidence::sides_unsure`]).
-    pub sides_unsure: bool,
+    /// Whether its left and right may be swapped, and why
+    /// ([`Evidence::sides_doubt`]).
+    pub sides_doubt: SidesDoubt,
     /// The head's share of the figure's length, which the trunk's joints'
     /// confidence follows (see [`HEAD_SHARE`]); NaN where the joints are not
     /// all numbers.
@@ -449,7 +451,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
             roles_share: 1.0,
             roles_marked: false,
             stub_limbs: false,
-            sides_unsure: false,
+            sides_doubt: SidesDoubt::None,
             head_share: f32::NAN,
         };
     }
@@ -481,14 +483,14 @@ pub fn assess(evidence: &Evidence) -> Assessment {
         };
         let alone = if evidence.by_proportion[i] { 0.5 } else { 1.0 };
         // A swapped figure moves every joint of a side, not the trunk's.
-        let sides = if evidence.sides_unsure && twin_of(i).is_some() {
+        let sides = if evidence.sides_doubt.is_doubt() && twin_of(i).is_some() {
             SIDES_UNSURE_RIGHT
         } else {
             1.0
         };
         joints[i] = skeleton * placed * alone * sides;
     }
-    let skeleton = if evidence.sides_unsure {
+    let skeleton = if evidence.sides_doubt.is_doubt() {
         SIDES_UNSURE_RIGHT * skeleton
     } else {
         skeleton
@@ -499,7 +501,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
         roles_share: 1.0,
         roles_marked: false,
         stub_limbs: false,
-        sides_unsure: evidence.sides_unsure,
+        sides_doubt: evidence.sides_doubt,
         head_share,
     }
 }
@@ -688,11 +690,16 @@ impl Assessment {
                     .to_string(),
             );
         }
-        if self.sides_unsure {
-            reasons.push(
+        match self.sides_doubt {
+            SidesDoubt::None => {}
+            SidesDoubt::FeetDisagree => reasons.push(
                 "its feet do not show which way it faces (read from their tips and from their toes, they point opposite ways), so its left and right may be swapped"
                     .to_string(),
-            );
+            ),
+            SidesDoubt::FaceAgainstFeet => reasons.push(
+                "its face (the small pieces on its head) and its feet point opposite ways, so its left and right may be swapped"
+                    .to_string(),
+            ),
         }
         let why = if reasons.is_empty() {
             "its joints are not all numbers".to_string()
@@ -704,7 +711,7 @@ impl Assessment {
         } else {
             ""
         };
-        if self.sides_unsure {
+        if self.sides_doubt.is_doubt() {
             parts.push(
                 "which side is which (Swap left and right in the page, or --swap-sides, mends it)",
             );

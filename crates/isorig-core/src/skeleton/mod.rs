@@ -8,9 +8,10 @@
 
 mod assemble;
 pub mod confidence;
+pub mod face;
 mod proportions;
 
-pub use assemble::{assemble, Assembled, BodyParts};
+pub use assemble::{assemble, Assembled, BodyParts, SidesDoubt};
 pub use proportions::{disproportion, implausible, proportion_warnings};
 
 use crate::input::{in_input_frame, in_mesh_frame};

@@ -387,35 +387,47 @@ fn a_figure_found_only_on_stub_limbs_is_doubtful_and_says_why() {
 }
 
 #[test]
-fn a_figure_whose_feet_do_not_say_which_way_it_faces_doubts_its_sides() {
+fn a_figure_whose_cues_of_which_way_it_faces_disagree_doubts_its_sides() {
     let joints = exact(PoseName::T);
     let sure = assess_joints(joints);
-    let mut evidence = Evidence::of_joints(joints);
-    evidence.sides_unsure = true;
-    let unsure = assess(&evidence);
-    assert!(
-        unsure.confidence.skeleton < DOUBTFUL,
-        "{:?}",
-        unsure.confidence
-    );
-    // A swap moves every joint of a side; the trunk's stay where they are.
-    for name in ["elbow_l", "knee_r", "hand_tip_l", "shoulder_r"] {
-        let i = joint_index(name).unwrap();
-        assert!(unsure.confidence.joints[i] < DOUBTFUL, "{name}");
-    }
-    for name in ["pelvis", "neck", "head_top"] {
-        let i = joint_index(name).unwrap();
-        assert_eq!(
-            unsure.confidence.joints[i], sure.confidence.joints[i],
-            "{name}"
+    for (doubt, reason) in [
+        (
+            SidesDoubt::FeetDisagree,
+            "read from their tips and from their toes",
+        ),
+        (
+            SidesDoubt::FaceAgainstFeet,
+            "its face (the small pieces on its head) and its feet point opposite ways",
+        ),
+    ] {
+        let mut evidence = Evidence::of_joints(joints);
+        evidence.sides_doubt = doubt;
+        let unsure = assess(&evidence);
+        assert!(
+            unsure.confidence.skeleton < DOUBTFUL,
+            "{:?}",
+            unsure.confidence
         );
+        // A swap moves every joint of a side; the trunk's stay where they are.
+        for name in ["elbow_l", "knee_r", "hand_tip_l", "shoulder_r"] {
+            let i = joint_index(name).unwrap();
+            assert!(unsure.confidence.joints[i] < DOUBTFUL, "{name}");
+        }
+        for name in ["pelvis", "neck", "head_top"] {
+            let i = joint_index(name).unwrap();
+            assert_eq!(
+                unsure.confidence.joints[i], sure.confidence.joints[i],
+                "{name}"
+            );
+        }
+        let warning = unsure.warning().expect("a doubtful skeleton says so");
+        assert!(warning.contains(reason), "{warning}");
+        assert!(
+            warning.contains("its left and right may be swapped"),
+            "{warning}"
+        );
+        assert!(warning.contains("Swap left and right"), "{warning}");
+        // Nothing says the ends were taken for one another.
+        assert!(!warning.contains("taken for one another"), "{warning}");
     }
-    let warning = unsure.warning().expect("a doubtful skeleton says so");
-    assert!(
-        warning.contains("its left and right may be swapped"),
-        "{warning}"
-    );
-    assert!(warning.contains("Swap left and right"), "{warning}");
-    // Nothing says the ends were taken for one another.
-    assert!(!warning.contains("taken for one another"), "{warning}");
 }
