@@ -167,4 +167,26 @@ mod tests {
         assert_eq!(small[0].centre, *mesh.positions.last().unwrap());
         assert_eq!(small[0].size, 0.0);
     }
+
+    #[test]
+    fn the_mannequin_in_pieces_looks_the_way_its_toes_point() {
+        use crate::mannequin::{build_in_pieces, Pose, PoseName};
+        use crate::skeleton::joint_index;
+        for name in [PoseName::A, PoseName::Sitting, PoseName::Crouching] {
+            let figure = build_in_pieces(&Pose::named(name), 0.03);
+            let (component, _) = figure.mesh.components_by_area();
+            let pieces = small_pieces(&figure.mesh, &component);
+            let at = |joint: &str| figure.joints[joint_index(joint).unwrap()];
+            let up = (at("neck") - at("pelvis")).normalize();
+            let flat = |v: Vec3| (v - up * v.dot(up)).normalize();
+            let toes = flat(at("toe_tip_l") - at("ankle_l"));
+            let (neck, top) = (at("neck"), at("head_top"));
+            let pull = facing(&pieces, neck.lerp(top, 0.5), neck.distance(top), &[], up)
+                .unwrap_or_else(|| panic!("{name:?}: its eyes show no face"));
+            assert!(
+                pull.normalize().dot(toes) > 0.9,
+                "{name:?}: the face pulls {pull}, the toes point {toes}"
+            );
+        }
+    }
 }
