@@ -405,9 +405,13 @@ fn rig_surface(
     } else {
         &[]
     };
-    let small_pieces = loaded
-        .small_pieces
-        .get_or_init(|| skeleton::face::small_pieces(&loaded.mesh, &loaded.component));
+    let small_pieces: &[skeleton::face::Piece] = if rules.reads_face {
+        loaded
+            .small_pieces
+            .get_or_init(|| skeleton::face::small_pieces(&loaded.mesh, &loaded.component))
+    } else {
+        &[]
+    };
     let mut result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
     } else if let Some(refusal) = coarse {
@@ -596,11 +600,7 @@ fn rig_on(
         leg_separation: fields.leg_separation,
         arm_separation: fields.arm_separation,
         elbows_by_proportion: rules.elbows_by_proportion,
-        small_pieces: if rules.reads_face {
-            shape.small_pieces
-        } else {
-            &[]
-        },
+        small_pieces: shape.small_pieces,
     })?;
     Ok((torso, assembled))
 }
@@ -725,7 +725,7 @@ struct Shape<'a> {
     /// whose borders are its own.
     open_edges: &'a [bool],
     /// The input's small pieces (see [`skeleton::face`]): the same on every
-    /// surface made of it.
+    /// surface made of it; none where the rules do not read the face.
     small_pieces: &'a [skeleton::face::Piece],
 }
 

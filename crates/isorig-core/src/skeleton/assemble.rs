@@ -257,9 +257,8 @@ pub fn assemble(parts: &BodyParts) -> Result<Assembled, Error> {
     }
     let line = TrunkLine::new(parts);
     let trunk = trunk_joints(&line)?;
-    let head_middle = head_middle(parts, proportion::NECK_OF_ARMPIT * line.armpit)
-        .unwrap_or_else(|| trunk.neck.lerp(parts.head_top, 0.5));
-    let (left, sides_doubt) = left_of(parts, &trunk, head_middle, &mut warnings);
+    let neck_level = proportion::NECK_OF_ARMPIT * line.armpit;
+    let (left, sides_doubt) = left_of(parts, &trunk, neck_level, &mut warnings);
     let sides = Sides {
         arms: left_then_right(limbs, left, 0, 1),
         legs: left_then_right(limbs, left, 2, 3),
@@ -443,7 +442,7 @@ fn trunk_joints(line: &TrunkLine) -> Result<Trunk, Error> {
 fn left_of(
     parts: &BodyParts,
     trunk: &Trunk,
-    head_middle: Vec3,
+    neck_level: f32,
     warnings: &mut Vec<String>,
 ) -> (Vec3, SidesDoubt) {
     let up = trunk.up;
@@ -473,8 +472,16 @@ fn left_of(
         limbs[1].tip_point,
         limbs[1].distal.position,
     ];
-    let head_height = trunk.neck.distance(parts.head_top);
-    let face = super::face::facing(parts.small_pieces, head_middle, head_height, &hands, up);
+    // The head's middle is a pass over the surface: made only for a figure
+    // with pieces to read.
+    let face = (!parts.small_pieces.is_empty())
+        .then(|| {
+            let middle = head_middle(parts, neck_level)
+                .unwrap_or_else(|| trunk.neck.lerp(parts.head_top, 0.5));
+            let height = trunk.neck.distance(parts.head_top);
+            super::face::facing(parts.small_pieces, middle, height, &hands, up)
+        })
+        .flatten();
     let feet_agree = by_tips.dot(by_toes) >= 0.0;
     let (forward, doubt) = match face {
         Some(face) if !feet_agree && by_tips.dot(face) < 0.0 => (by_toes, SidesDoubt::None),
@@ -1020,7 +1027,9 @@ mod tests {
             up: Vec3::Y,
             torso_length: 0.6,
         };
-        left_of(&parts, &trunk, Vec3::new(0.0, 1.65, 0.0), &mut Vec::new())
+        // No surface above the neck: the head's middle is halfway from the
+        // neck to the head top, (0, 1.65, 0).
+        left_of(&parts, &trunk, 0.3, &mut Vec::new())
     }
 
     /// Two eyes on the head of [`sides_of`]'s figure, on its side `z`.
