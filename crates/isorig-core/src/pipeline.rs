@@ -162,7 +162,8 @@ fn extract_loaded(
             progress,
         )
     };
-    let mut found = search(&rules, &mut attempts);
+    let first = search(&rules, &mut attempts);
+    let mut found = first.found;
     // A figure every surface refuses for the shape of its ends, its ends
     // searched for, is looked for once more, on the input's own surfaces,
     // with hands and feet that barely stick out (a chibi's stub legs under
@@ -179,8 +180,22 @@ fn extract_loaded(
         rules.roles = RoleRule::Search {
             limb_out: LimbOut::Stubs,
         };
-        if let Ok(stubs) = search(&rules, &mut attempts) {
+        if let Ok(stubs) = search(&rules, &mut attempts).found {
             found = Ok(stubs);
+        }
+    }
+    // Ends a person marked are not misnamed ends: where no surface shows
+    // the figure and some made it an odd shape (arms or legs too unlike, a
+    // hand resting on the body or a leg folded under it; a trunk far too
+    // short), the figure is rigged anyway, its doubts told in its warnings,
+    // rather than refused again after the person marked it. Only then:
+    // where another surface shows the figure, the refusal still sends the
+    // search on to it (kept from the first, the knight blocking, marked,
+    // came out 5.18 -> 31.97 % off).
+    if found.is_err() && first.odd_shape && rules.roles_marked() {
+        rules.keeps_odd_shapes = true;
+        if let Ok(rigged) = search(&rules, &mut attempts).found {
+            found = Ok(rigged);
         }
     }
     // Past here the rules ask for stub limbs only where that found the figure.
@@ -242,6 +257,15 @@ fn extract_loaded(
     })
 }
 
+/// What the search over working surfaces found.
+struct Searched {
+    found: Result<SurfaceRig, Error>,
+    /// Some surface was refused for the shape of its skeleton: two arms or
+    /// two legs too unlike ([`Refusal::LimbsDiffer`]), or a trunk far too
+    /// short for its legs ([`Refusal::TrunkTooShort`]).
+    odd_shape: bool,
+}
+
 /// The search over working surfaces with `rules`, each attempt recorded.
 fn search_surfaces(
     loaded: &LoadedMesh,
@@ -251,7 +275,7 @@ fn search_surfaces(
     stages: &mut StageClock,
     attempts: &mut Vec<AttemptRecord>,
     progress: &mut dyn FnMut(&str),
-) -> Result<SurfaceRig, Error> {
+) -> Searched {
     let budget = Budget::for_input(loaded.mesh.positions.len(), options.search_budget);
     let search = Search::new(surfaces::plan(loaded, options), budget);
     let mut rigged_bridges = RiggedBridges::new();
@@ -260,12 +284,15 @@ fn search_surfaces(
     // cartoon boy's four proxies show fewer than five ends), and of the
     // bench's nine figures refused before and found with stub limbs, eight
     // were found on the input's surfaces. The proxies cost 0.5-3 s more.
-    let stubs = if rules.stub_limbs() {
+    let pass = if rules.stub_limbs() {
         ", stub limbs"
+    } else if rules.keeps_odd_shapes {
+        ", odd shapes kept"
     } else {
         ""
     };
-    search.run(loaded, |kind, budget| {
+    let mut odd_shape = false;
+    let found = search.run(loaded, |kind, budget| {
         let start = clock();
         let outcome = if rules.stub_limbs() && !kind.has_input_borders() {
             Outcome::Skipped("stub limbs are looked for on the input's own triangles")
@@ -281,12 +308,20 @@ fn search_surfaces(
             )
         };
         attempts.push(AttemptRecord {
-            surface: format!("{kind:?}{stubs}"),
+            surface: format!("{kind:?}{pass}"),
             ms: clock() - start,
             outcome: outcome.summary(),
         });
+        if let Outcome::Refused {
+            refusal: Refusal::LimbsDiffer(_) | Refusal::TrunkTooShort(_),
+            ..
+        } = outcome
+        {
+            odd_shape = true;
+        }
         outcome
-    })
+    });
+    Searched { found, odd_shape }
 }
 
 /// A skeleton on one working surface, and what it was made from.
@@ -697,7 +732,9 @@ const SAME_END: f32 = 0.1;
 fn assemble_figure(shape: &Shape, traced: Traced, rules: &Rules) -> Result<Figure, Error> {
     let (torso, assembled) = rig_on(shape, &traced, rules)?;
     if let Some(why) = skeleton::implausible(&assembled.joints) {
-        return Err(Error::NotHuman(why));
+        if !rules.keeps_odd_shapes {
+            return Err(Error::NotHuman(why));
+        }
     }
     let assessment = confidence::assess(&Evidence::of(&assembled, &traced.limbs));
     let cost = traced.fields.role_cost + assessment.cost();

@@ -111,3 +111,49 @@ fn marks_on_hands_resting_on_the_hips_find_the_wrists() {
         assert!(e < 5.0, "{joint} {e:.1} % of the height off");
     }
 }
+
+#[test]
+fn marks_on_a_figure_whose_arms_differ_rig_it_doubted() {
+    // The T pose with its left arm squashed to 0.3 of its length towards the
+    // shoulder: the two arms differ past anything a search for the ends
+    // would take (it refuses such a figure as misnamed ends), but marked,
+    // the ends are known, so the figure is rigged and told doubtful.
+    let m = common::t_pose();
+    let shoulder = m.joints[j("shoulder_l")].x;
+    let outward = (m.joints[j("hand_tip_l")].x - shoulder).signum();
+    let squash = |p: glam::Vec3| {
+        let out = (p.x - shoulder) * outward;
+        if out > 0.0 {
+            glam::Vec3::new(shoulder + 0.3 * (p.x - shoulder), p.y, p.z)
+        } else {
+            p
+        }
+    };
+    let mesh = common::transformed(&m.mesh, &squash);
+    let mut joints = m.joints;
+    for joint in ["elbow_l", "wrist_l", "hand_tip_l"] {
+        joints[j(joint)] = squash(joints[j(joint)]);
+    }
+    let options = Options {
+        ends: Some(marks_at(&joints)),
+        ..Options::default()
+    };
+    let result = extract(&mesh, &options).expect("the marked figure rigs");
+    let skeleton = &result.skeleton;
+    for tip in ["hand_tip_l", "hand_tip_r"] {
+        let found = skeleton.joint(tip).expect("every joint is present");
+        let off = found.distance(joints[j(tip)]) / m.height;
+        assert!(
+            off < 0.05,
+            "{tip} {:.1} % of the height from its mark",
+            100.0 * off
+        );
+    }
+    assert!(
+        skeleton.confidence.skeleton < 0.5,
+        "trusted at {:.2}",
+        skeleton.confidence.skeleton
+    );
+    let told = skeleton.warnings.iter().any(|w| w.contains("arms differ"));
+    assert!(told, "{:?}", skeleton.warnings);
+}

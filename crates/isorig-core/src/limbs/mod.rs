@@ -103,7 +103,7 @@ pub fn trace_limbs(
     }
     for (pair, name) in [([0, 1], "arms"), ([2, 3], "legs")] {
         let (a, b) = (limb_span(&limbs[pair[0]]), limb_span(&limbs[pair[1]]));
-        if a.max(b) > LIMBS_DIFFER * a.min(b) {
+        if a.max(b) > LIMBS_DIFFER * a.min(b) && !rules.keeps_odd_shapes {
             return Err(Error::NotHuman(Refusal::LimbsDiffer(name)));
         }
     }
@@ -112,10 +112,11 @@ pub fn trace_limbs(
 
 /// Two arms, or two legs, whose spans differ by more than this factor are
 /// refused as misnamed ends ([`Refusal::LimbsDiffer`]), so another surface
-/// is tried. No measurement is recorded for it; the plausibility model's
+/// is tried (for ends a person marked, only until every surface has been:
+/// see [`Rules::keeps_odd_shapes`]). No measurement is recorded for it; the plausibility model's
 /// `Cue::LegsDiffer` judges the same spans, `Cue::ArmsDiffer` barely at
 /// this size (see `docs/rules.md`).
-const LIMBS_DIFFER: f32 = 1.8;
+pub(crate) const LIMBS_DIFFER: f32 = 1.8;
 
 /// Where a foot's toes are, when they are not where its tip was found. The
 /// tip is the foot's point farthest from the body's middle, which on a short
