@@ -162,8 +162,7 @@ fn extract_loaded(
             progress,
         )
     };
-    let first = search(&rules, &mut attempts);
-    let mut found = first.found;
+    let mut found = search(&rules, &mut attempts);
     // A figure every surface refuses for the shape of its ends, its ends
     // searched for, is looked for once more, on the input's own surfaces,
     // with hands and feet that barely stick out (a chibi's stub legs under
@@ -180,22 +179,8 @@ fn extract_loaded(
         rules.roles = RoleRule::Search {
             limb_out: LimbOut::Stubs,
         };
-        if let Ok(stubs) = search(&rules, &mut attempts).found {
+        if let Ok(stubs) = search(&rules, &mut attempts) {
             found = Ok(stubs);
-        }
-    }
-    // Ends a person marked are not misnamed ends: where no surface shows
-    // the figure and some made it an odd shape (arms or legs too unlike, a
-    // hand resting on the body or a leg folded under it; a trunk far too
-    // short), the figure is rigged anyway, its doubts told in its warnings,
-    // rather than refused again after the person marked it. Only then:
-    // where another surface shows the figure, the refusal still sends the
-    // search on to it (kept from the first, the knight blocking, marked,
-    // came out 5.18 -> 31.97 % off).
-    if found.is_err() && first.odd_shape && rules.roles_marked() {
-        rules.keeps_odd_shapes = true;
-        if let Ok(rigged) = search(&rules, &mut attempts).found {
-            found = Ok(rigged);
         }
     }
     // Past here the rules ask for stub limbs only where that found the figure.
@@ -206,11 +191,13 @@ fn extract_loaded(
     let SurfaceRig {
         surface,
         note,
-        traced: Traced {
-            fields,
-            limbs,
-            step,
-        },
+        traced:
+            Traced {
+                fields,
+                limbs,
+                step,
+                ..
+            },
         torso,
         mut assembled,
         assessment,
@@ -257,15 +244,6 @@ fn extract_loaded(
     })
 }
 
-/// What the search over working surfaces found.
-struct Searched {
-    found: Result<SurfaceRig, Error>,
-    /// Some surface was refused for the shape of its skeleton: two arms or
-    /// two legs too unlike ([`Refusal::LimbsDiffer`]), or a trunk far too
-    /// short for its legs ([`Refusal::TrunkTooShort`]).
-    odd_shape: bool,
-}
-
 /// The search over working surfaces with `rules`, each attempt recorded.
 fn search_surfaces(
     loaded: &LoadedMesh,
@@ -275,7 +253,7 @@ fn search_surfaces(
     stages: &mut StageClock,
     attempts: &mut Vec<AttemptRecord>,
     progress: &mut dyn FnMut(&str),
-) -> Searched {
+) -> Result<SurfaceRig, Error> {
     let budget = Budget::for_input(loaded.mesh.positions.len(), options.search_budget);
     let search = Search::new(surfaces::plan(loaded, options), budget);
     let mut rigged_bridges = RiggedBridges::new();
@@ -284,15 +262,12 @@ fn search_surfaces(
     // cartoon boy's four proxies show fewer than five ends), and of the
     // bench's nine figures refused before and found with stub limbs, eight
     // were found on the input's surfaces. The proxies cost 0.5-3 s more.
-    let pass = if rules.stub_limbs() {
+    let stubs = if rules.stub_limbs() {
         ", stub limbs"
-    } else if rules.keeps_odd_shapes {
-        ", odd shapes kept"
     } else {
         ""
     };
-    let mut odd_shape = false;
-    let found = search.run(loaded, |kind, budget| {
+    search.run(loaded, |kind, budget| {
         let start = clock();
         let outcome = if rules.stub_limbs() && !kind.has_input_borders() {
             Outcome::Skipped("stub limbs are looked for on the input's own triangles")
@@ -308,20 +283,12 @@ fn search_surfaces(
             )
         };
         attempts.push(AttemptRecord {
-            surface: format!("{kind:?}{pass}"),
+            surface: format!("{kind:?}{stubs}"),
             ms: clock() - start,
             outcome: outcome.summary(),
         });
-        if let Outcome::Refused {
-            refusal: Refusal::LimbsDiffer(_) | Refusal::TrunkTooShort(_),
-            ..
-        } = outcome
-        {
-            odd_shape = true;
-        }
         outcome
-    });
-    Searched { found, odd_shape }
+    })
 }
 
 /// A skeleton on one working surface, and what it was made from.
@@ -346,6 +313,9 @@ struct Traced {
     limbs: Vec<Limb>,
     /// Isoline spacing on this surface: level k lies at k × step from the head.
     step: f32,
+    /// Why the limbs are of a shape no search would take (two arms or two
+    /// legs of unlike length), for ends a person marked: see [`Figure::odd`].
+    odd: Option<Refusal>,
 }
 
 /// The bridged surfaces rigged so far: each one's bridges (each pair lower
@@ -447,7 +417,7 @@ fn rig_surface(
     } else {
         &[]
     };
-    let mut result = if kind.cut_only() {
+    let result = if kind.cut_only() {
         Err(Error::NotHuman(Refusal::NoLoopCut))
     } else if let Some(refusal) = coarse {
         Err(Error::NotHuman(refusal))
@@ -467,6 +437,10 @@ fn rig_surface(
             &mut *progress,
         )
     };
+    // A figure of an odd shape (marked ends only) counts as its refusal in
+    // the search, and is kept aside in case no surface does better.
+    let (mut result, whole_odd) = set_aside_odd(result);
+    let mut odd = whole_odd.map(|f| surface_rig(f, surface.clone(), note.clone()));
     // A hand resting on the body closes a loop through it: cut the loop
     // open where the head's paths round it meet, and look again. The search
     // sees it as a figure short of a limb; marked ends trace one anyway,
@@ -500,6 +474,13 @@ fn rig_surface(
                 &mut |stage| stages.lap(stage),
                 &mut |_| {},
             );
+            let (again, cut_odd) = set_aside_odd(again);
+            if let Some(figure) = cut_odd {
+                if odd.as_ref().is_none_or(|o| figure.cost < o.cost) {
+                    let cut_note = format!("{note}{}", cut.note);
+                    odd = Some(surface_rig(figure, cut.mesh.clone(), cut_note));
+                }
+            }
             let better = match (&again, &result) {
                 (Ok(cut_open), Ok(whole)) => cut_open.cost < whole.cost,
                 (Ok(_), Err(_)) => true,
@@ -512,17 +493,7 @@ fn rig_surface(
             }
         }
     }
-    let rigged = result.map(|figure| SurfaceRig {
-        surface,
-        note,
-        traced: figure.traced,
-        torso: figure.torso,
-        assembled: figure.assembled,
-        assessment: figure.assessment,
-        role_share: figure.share,
-        cost: figure.cost,
-    });
-    match rigged {
+    match result.map(|figure| surface_rig(figure, surface, note)) {
         Ok(rig) => {
             let off = skeleton::disproportion(&rig.assembled.joints);
             let (cost, share) = (rig.cost, rig.role_share);
@@ -533,8 +504,48 @@ fn rig_surface(
                 share,
             }
         }
-        Err(Error::NotHuman(refusal)) => Outcome::Refused { refusal, loops },
+        Err(Error::NotHuman(refusal)) => match odd {
+            Some(rig) => {
+                let off = skeleton::disproportion(&rig.assembled.joints);
+                let (cost, share) = (rig.cost, rig.role_share);
+                Outcome::OddShape {
+                    rig,
+                    off,
+                    cost,
+                    share,
+                    refusal,
+                    loops,
+                }
+            }
+            None => Outcome::Refused { refusal, loops },
+        },
         Err(e) => Outcome::Failed(e),
+    }
+}
+
+/// A figure of an odd shape (see [`Figure::odd`]) as the refusal the search
+/// sees, and the figure set aside; any other result as it is.
+fn set_aside_odd(result: Result<Figure, Error>) -> (Result<Figure, Error>, Option<Figure>) {
+    match result {
+        Ok(figure) => match figure.odd.clone() {
+            Some(why) => (Err(Error::NotHuman(why)), Some(figure)),
+            None => (Ok(figure), None),
+        },
+        Err(e) => (Err(e), None),
+    }
+}
+
+/// A figure with the surface it was found on.
+fn surface_rig(figure: Figure, surface: TriMesh, note: String) -> SurfaceRig {
+    SurfaceRig {
+        surface,
+        note,
+        traced: figure.traced,
+        torso: figure.torso,
+        assembled: figure.assembled,
+        assessment: figure.assessment,
+        role_share: figure.share,
+        cost: figure.cost,
     }
 }
 
@@ -595,6 +606,12 @@ struct Figure {
     /// assignment assembled on the surface: near 1 when no rival comes
     /// close, 1/2 when one ties.
     share: f32,
+    /// Why the search would refuse this figure for its shape: two arms or
+    /// two legs of unlike length, a trunk far too short for its legs. Only
+    /// for ends a person marked, which are not misnamed: the figure is kept
+    /// aside in case no surface shows one of a plausible shape, and rigged
+    /// doubted rather than refused after the person marked it.
+    odd: Option<Refusal>,
 }
 
 /// The trunk's centreline and the named joints, on a surface where the
@@ -609,6 +626,7 @@ fn rig_on(
         fields,
         limbs,
         step,
+        ..
     } = traced;
     let torso_triangles: Vec<usize> = (0..surface.triangles.len())
         .filter(|&t| {
@@ -687,8 +705,11 @@ fn rig_figure(
             }
         }
     }
-    let Some(at) = (0..figures.len()).min_by(|&a, &b| figures[a].cost.total_cmp(&figures[b].cost))
-    else {
+    let rank = |f: &Figure| (f.odd.is_some(), f.cost);
+    let Some(at) = (0..figures.len()).min_by(|&a, &b| {
+        let (a, b) = (rank(&figures[a]), rank(&figures[b]));
+        a.0.cmp(&b.0).then(a.1.total_cmp(&b.1))
+    }) else {
         return Err(first_refusal.unwrap_or(Error::NotHuman(Refusal::MoreThanFive)));
     };
     let mut best = figures.swap_remove(at);
@@ -728,12 +749,17 @@ fn same_ends(a: &[glam::Vec3; 22], b: &[glam::Vec3; 22], length: f32) -> bool {
 const SAME_END: f32 = 0.1;
 
 /// The skeleton of one assignment of roles and its score. A skeleton no
-/// human could have is refused like a surface that shows no human.
+/// human could have is refused like a surface that shows no human (for
+/// marked ends, kept aside: see [`Figure::odd`]).
 fn assemble_figure(shape: &Shape, traced: Traced, rules: &Rules) -> Result<Figure, Error> {
     let (torso, assembled) = rig_on(shape, &traced, rules)?;
-    if let Some(why) = skeleton::implausible(&assembled.joints) {
-        if !rules.keeps_odd_shapes {
-            return Err(Error::NotHuman(why));
+    let odd = traced
+        .odd
+        .clone()
+        .or_else(|| skeleton::implausible(&assembled.joints));
+    if let Some(why) = &odd {
+        if !rules.roles_marked() {
+            return Err(Error::NotHuman(why.clone()));
         }
     }
     let assessment = confidence::assess(&Evidence::of(&assembled, &traced.limbs));
@@ -745,6 +771,7 @@ fn assemble_figure(shape: &Shape, traced: Traced, rules: &Rules) -> Result<Figur
         assessment,
         cost,
         share: 1.0,
+        odd,
     })
 }
 
@@ -784,6 +811,15 @@ fn trace(
     let one_piece = bridges.is_empty();
     let (mut limbs, crotch) =
         limbs::trace_limbs(surface, geodesic, &fields, one_piece, step, rules)?;
+    // Two arms or legs of unlike length mean misnamed ends, and another
+    // surface may do better; ends a person marked are not misnamed, and
+    // their figure is kept aside (see `Figure::odd`).
+    let odd = limbs::unlike(&limbs).map(Refusal::LimbsDiffer);
+    if let Some(why) = &odd {
+        if !rules.roles_marked() {
+            return Err(Error::NotHuman(why.clone()));
+        }
+    }
     if let Some(cuts) = cuts {
         end_cut_limbs(surface, &fields, &mut limbs, cuts, rules);
     }
@@ -794,6 +830,7 @@ fn trace(
         fields,
         limbs,
         step,
+        odd,
     })
 }
 

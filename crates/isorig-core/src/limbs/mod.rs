@@ -12,7 +12,7 @@ pub mod joints;
 pub mod rules;
 
 use crate::centreline::{self, Centreline};
-use crate::error::{Error, Refusal};
+use crate::error::Error;
 use crate::features::FeatureFields;
 use crate::fused;
 use crate::geodesic::Geodesic;
@@ -101,22 +101,30 @@ pub fn trace_limbs(
             leg.tip_point = toes;
         }
     }
-    for (pair, name) in [([0, 1], "arms"), ([2, 3], "legs")] {
-        let (a, b) = (limb_span(&limbs[pair[0]]), limb_span(&limbs[pair[1]]));
-        if a.max(b) > LIMBS_DIFFER * a.min(b) && !rules.keeps_odd_shapes {
-            return Err(Error::NotHuman(Refusal::LimbsDiffer(name)));
-        }
-    }
     Ok((limbs, crotch))
 }
 
+/// Which pair of limbs, `arms` or `legs`, differ in span past
+/// [`LIMBS_DIFFER`], if either does (the four limbs as [`trace_limbs`]
+/// gives them: two arms, then two legs).
+pub fn unlike(limbs: &[Limb]) -> Option<&'static str> {
+    [([0, 1], "arms"), ([2, 3], "legs")]
+        .into_iter()
+        .find(|(pair, _)| {
+            let (a, b) = (limb_span(&limbs[pair[0]]), limb_span(&limbs[pair[1]]));
+            a.max(b) > LIMBS_DIFFER * a.min(b)
+        })
+        .map(|(_, name)| name)
+}
+
 /// Two arms, or two legs, whose spans differ by more than this factor are
-/// refused as misnamed ends ([`Refusal::LimbsDiffer`]), so another surface
-/// is tried (for ends a person marked, only until every surface has been:
-/// see [`Rules::keeps_odd_shapes`]). No measurement is recorded for it; the plausibility model's
+/// refused as misnamed ends ([`crate::error::Refusal::LimbsDiffer`]), so another surface
+/// is tried (ends a person marked are kept aside instead, in case no
+/// surface does better: see `crate::pipeline::trace`). No measurement is
+/// recorded for it; the plausibility model's
 /// `Cue::LegsDiffer` judges the same spans, `Cue::ArmsDiffer` barely at
 /// this size (see `docs/rules.md`).
-pub(crate) const LIMBS_DIFFER: f32 = 1.8;
+const LIMBS_DIFFER: f32 = 1.8;
 
 /// Where a foot's toes are, when they are not where its tip was found. The
 /// tip is the foot's point farthest from the body's middle, which on a short

@@ -37,12 +37,6 @@ pub struct Rules {
     /// Which way the body faces is also read from its face, the small
     /// pieces on its head (see [`crate::skeleton::face`]).
     pub reads_face: bool,
-    /// A skeleton of an odd shape is kept, and doubted, not refused: two
-    /// arms or two legs that differ past [`super::LIMBS_DIFFER`], a trunk
-    /// far too short for its legs ([`crate::skeleton::implausible`]). For
-    /// ends a person marked, once every surface refused them so (see
-    /// `crate::pipeline::extract_loaded`).
-    pub keeps_odd_shapes: bool,
     /// The angle window, in levels.
     pub window: usize,
     /// Distal (wrist) and proximal (elbow) joint of an arm.
@@ -69,7 +63,6 @@ impl Rules {
             head_isolines: options.method == Method::Circularity,
             elbows_by_proportion: isorig,
             reads_face: isorig,
-            keeps_odd_shapes: false,
             window: options.window,
             arm: joint_rules(options, true),
             leg: joint_rules(options, false),

@@ -101,6 +101,19 @@ pub enum Outcome<R> {
     /// The surface shows no human; `loops`: how many loops it closes
     /// through itself, as far as it can tell.
     Refused { refusal: Refusal, loops: usize },
+    /// A skeleton of a shape the search refuses (`refusal`: two arms or two
+    /// legs of unlike length, a trunk far too short), of ends a person
+    /// marked: the search goes on as from that refusal, and the skeleton is
+    /// kept aside, the one used (the most plausible of them, as
+    /// [`Outcome::Rigged`] ranks) if no surface shows a figure.
+    OddShape {
+        rig: R,
+        off: f32,
+        cost: f32,
+        share: f32,
+        refusal: Refusal,
+        loops: usize,
+    },
     /// The surface is one whose pieces lie apart: not one figure.
     Apart(Refusal),
     /// A proxy with nothing inside (a mesh open wide, or thinner than a
@@ -137,6 +150,9 @@ impl<R> Outcome<R> {
                 format!("rigged: implausibility {cost:.2}, out of proportion by {off:.2}{tied}")
             }
             Outcome::Refused { refusal, loops: 0 } => format!("refused: {refusal}"),
+            Outcome::OddShape { cost, refusal, .. } => {
+                format!("kept aside, as marked: implausibility {cost:.2}, and {refusal}")
+            }
             Outcome::Refused { refusal, loops } => {
                 format!("refused, {loops} loops through itself: {refusal}")
             }
@@ -152,6 +168,23 @@ impl<R> Outcome<R> {
     }
 }
 
+/// How implausible a figure is, its disproportion counted: out of
+/// proportion by a tenth counts as one of the figure's doubts past its range
+/// by one tolerance (see the skeleton's confidence).
+fn score(off: f32, cost: f32) -> f32 {
+    cost + (off / DISPROPORTION_TOLERANCE).powi(2)
+}
+
+/// What figures are compared by: [`score`], and for a figure tied with
+/// another reading ([`TIED`]) as many doubts again as -log2 of its share.
+fn rank(off: f32, cost: f32, share: f32) -> f32 {
+    if share <= TIED {
+        score(off, cost) - share.max(f32::MIN_POSITIVE).log2()
+    } else {
+        score(off, cost)
+    }
+}
+
 /// The state of the search: what is left to try, the best skeleton so far,
 /// and what the refusals said.
 pub struct Search<R> {
@@ -162,6 +195,9 @@ pub struct Search<R> {
     /// It is kept whole (its surface and fields too) while the others are
     /// built: at most one more working surface's worth of memory.
     best: Option<(f32, R)>,
+    /// The best skeleton of an odd shape ([`Outcome::OddShape`]), ranked
+    /// alike: used only if no surface shows a figure.
+    set_aside: Option<(f32, R)>,
     /// If no surface shows a human, the reason given is the first one's: it
     /// is found on the surface nearest the input (the later ones are
     /// fallbacks, and a proxy's reason, such as a hand fused into the body,
@@ -183,6 +219,7 @@ impl<R> Search<R> {
             queue: plan.into(),
             budget,
             best: None,
+            set_aside: None,
             first_refusal: None,
             missing_limb: false,
             solid_loops: 0,
@@ -214,6 +251,21 @@ impl<R> Search<R> {
                     self.refused(attempt.kind, refusal, loops);
                     false
                 }
+                Outcome::OddShape {
+                    rig,
+                    off,
+                    cost,
+                    share,
+                    refusal,
+                    loops,
+                } => {
+                    self.refused(attempt.kind, refusal, loops);
+                    let rank = rank(off, cost, share);
+                    if self.set_aside.as_ref().is_none_or(|(best, _)| rank < *best) {
+                        self.set_aside = Some((rank, rig));
+                    }
+                    false
+                }
                 Outcome::Apart(refusal) => {
                     self.first_refusal.get_or_insert(refusal);
                     false
@@ -236,16 +288,9 @@ impl<R> Search<R> {
 
     /// Keep a skeleton if it is the best so far; whether the search is done.
     fn rigged(&mut self, rig: R, off: f32, cost: f32, share: f32) -> bool {
-        // Out of proportion by a tenth counts as one of the figure's doubts
-        // past its range by one tolerance (see the skeleton's confidence).
-        let disproportion = (off / DISPROPORTION_TOLERANCE).powi(2);
-        let score = cost + disproportion;
+        let score = score(off, cost);
         let tied = share <= TIED;
-        let rank = if tied {
-            score - share.max(f32::MIN_POSITIVE).log2()
-        } else {
-            score
-        };
+        let rank = rank(off, cost, share);
         if self.best.as_ref().is_none_or(|(best, _)| rank < *best) {
             self.best = Some((rank, rig));
         }
@@ -285,9 +330,9 @@ impl<R> Search<R> {
         }
     }
 
-    /// The best skeleton, or why there is none.
+    /// The best skeleton (else the best set aside), or why there is none.
     fn finish(self, loaded: &LoadedMesh) -> Result<R, Error> {
-        if let Some((_, rig)) = self.best {
+        if let Some((_, rig)) = self.best.or(self.set_aside) {
             return Ok(rig);
         }
         if self.first_refusal.is_none() && self.empty {
@@ -370,6 +415,43 @@ mod tests {
         assert_eq!(search(&[(0.1, 0.4), (0.6, 1.0)]), (1, 2));
         // Tied on every surface: the least tied one, all tried.
         assert_eq!(search(&[(0.1, 0.3), (0.1, 0.5), (0.9, 0.2)]), (1, 3));
+    }
+
+    #[test]
+    fn a_figure_of_an_odd_shape_is_used_only_where_no_surface_shows_one() {
+        // Marked ends: an odd figure (cheap as it is) on the first surface,
+        // a refusal, then a plausible-shaped figure dearer than it.
+        let run = |n: usize| {
+            let mut tried = 0;
+            let chosen =
+                Search::new(plan(n), Budget::new(usize::MAX)).run(&tetrahedron(), |_, _| {
+                    tried += 1;
+                    match tried {
+                        1 => Outcome::OddShape {
+                            rig: 1,
+                            off: 0.0,
+                            cost: 0.1,
+                            share: 1.0,
+                            refusal: Refusal::LimbsDiffer("arms"),
+                            loops: 0,
+                        },
+                        2 => Outcome::Refused {
+                            refusal: Refusal::TooFewLimbs,
+                            loops: 0,
+                        },
+                        _ => Outcome::Rigged {
+                            rig: 3,
+                            off: 0.0,
+                            cost: 3.0,
+                            share: 1.0,
+                        },
+                    }
+                });
+            (chosen, tried)
+        };
+        assert_eq!(run(3).0.ok(), Some(3), "the figure of a plausible shape");
+        assert_eq!(run(3).1, 3, "the odd figure does not end the search");
+        assert_eq!(run(2).0.ok(), Some(1), "no other figure: the odd one");
     }
 
     #[test]
