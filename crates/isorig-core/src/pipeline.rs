@@ -202,6 +202,7 @@ fn extract_loaded(
         mut assembled,
         assessment,
         role_share,
+        odd,
         ..
     } = rigged;
     let mut skeleton =
@@ -216,6 +217,9 @@ fn extract_loaded(
     let mut assessment = assessment.with_rivals(role_share);
     if rules.stub_limbs() {
         assessment = assessment.with_stub_limbs();
+    }
+    if let Some(why) = odd {
+        assessment = assessment.with_odd_shape(why);
     }
     assessment.roles_marked = rules.roles_marked();
     skeleton.confidence = assessment.confidence;
@@ -305,6 +309,8 @@ struct SurfaceRig {
     role_share: f32,
     /// How implausible the figure is (see [`Figure::cost`]).
     cost: f32,
+    /// Why the search would refuse it for its shape (see [`Figure::odd`]).
+    odd: Option<Refusal>,
 }
 
 /// The extremities and limbs found on one surface.
@@ -546,6 +552,7 @@ fn surface_rig(figure: Figure, surface: TriMesh, note: String) -> SurfaceRig {
         assessment: figure.assessment,
         role_share: figure.share,
         cost: figure.cost,
+        odd: figure.odd,
     }
 }
 

@@ -154,6 +154,7 @@ fn marks_on_a_figure_whose_arms_differ_rig_it_doubted() {
         "trusted at {:.2}",
         skeleton.confidence.skeleton
     );
-    let told = skeleton.warnings.iter().any(|w| w.contains("arms differ"));
-    assert!(told, "{:?}", skeleton.warnings);
+    let told = |words: &str| skeleton.warnings.iter().any(|w| w.contains(words));
+    assert!(told("arms differ"), "{:?}", skeleton.warnings);
+    assert!(told("rigged as marked, though"), "{:?}", skeleton.warnings);
 }

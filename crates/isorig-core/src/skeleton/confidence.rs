@@ -401,6 +401,14 @@ impl Confidence {
 /// of the height (2.7-6.3 %), the other 6 are 12-73 % off.
 const STUB_LIMBS_RIGHT: f32 = 0.4;
 
+/// Of the figures of ends a person marked that the search would refuse for
+/// their shape (two arms or two legs of unlike length, a trunk far too
+/// short; see `crate::pipeline::Figure::odd`), the share found right:
+/// measured 2026-12-22, 8 of the 19 (the marked bench's 8 and 11 of the 100
+/// varied mannequins, all refused before) have their limb joints within 8 %
+/// of the height (2.2-6.6 %), the other 11 are 8.6-52 % off.
+const ODD_SHAPE_RIGHT: f32 = 0.4;
+
 /// Of skeletons whose cues of which way the body faces disagree (see
 /// [`crate::skeleton::assemble::Assembled::sides_doubt`]), the share whose
 /// left and right are right. Measured 2026-12-21, for feet that disagree: 1
@@ -430,6 +438,9 @@ pub struct Assessment {
     /// The figure was found only once hands and feet that barely stick out
     /// were allowed (see [`Assessment::with_stub_limbs`]).
     pub stub_limbs: bool,
+    /// Why the search would have refused the figure for its shape, rigged
+    /// as it was marked (see [`Assessment::with_odd_shape`]).
+    pub odd_shape: Option<crate::error::Refusal>,
     /// Whether its left and right may be swapped, and why
     /// ([`Evidence::sides_doubt`]).
     pub sides_doubt: SidesDoubt,
@@ -451,6 +462,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
             roles_share: 1.0,
             roles_marked: false,
             stub_limbs: false,
+            odd_shape: None,
             sides_doubt: SidesDoubt::None,
             head_share: f32::NAN,
         };
@@ -501,6 +513,7 @@ pub fn assess(evidence: &Evidence) -> Assessment {
         roles_share: 1.0,
         roles_marked: false,
         stub_limbs: false,
+        odd_shape: None,
         sides_doubt: evidence.sides_doubt,
         head_share,
     }
@@ -627,6 +640,16 @@ impl Assessment {
         self
     }
 
+    /// The confidence of a figure of marked ends that the search would have
+    /// refused for its shape (`why`): scaled by the share of such figures
+    /// found right ([`ODD_SHAPE_RIGHT`]), so that every one is doubtful and
+    /// says why.
+    pub fn with_odd_shape(mut self, why: crate::error::Refusal) -> Assessment {
+        self.odd_shape = Some(why);
+        self.confidence.scale(ODD_SHAPE_RIGHT);
+        self
+    }
+
     /// What a doubtful skeleton says of itself: its confidence, the cues
     /// past their ranges (the three farthest) and what to check. A skeleton
     /// that is not doubtful says so of its trunk's joints where they are
@@ -689,6 +712,11 @@ impl Assessment {
                 "its hands or feet barely stick out of the body (it was found only once ends that short were allowed)"
                     .to_string(),
             );
+        }
+        if let Some(why) = &self.odd_shape {
+            reasons.push(format!(
+                "it is rigged as marked, though the search would refuse it as it is: {why}"
+            ));
         }
         match self.sides_doubt {
             SidesDoubt::None => {}
