@@ -499,10 +499,14 @@ fn rig_surface(
             }
         }
     }
+    // How far out of proportion, how implausible, and how tied a figure is.
+    let judged = |rig: &SurfaceRig| {
+        let off = skeleton::disproportion(&rig.assembled.joints);
+        (off, rig.cost, rig.role_share)
+    };
     match result.map(|figure| surface_rig(figure, surface, note)) {
         Ok(rig) => {
-            let off = skeleton::disproportion(&rig.assembled.joints);
-            let (cost, share) = (rig.cost, rig.role_share);
+            let (off, cost, share) = judged(&rig);
             Outcome::Rigged {
                 rig,
                 off,
@@ -512,8 +516,7 @@ fn rig_surface(
         }
         Err(Error::NotHuman(refusal)) => match odd {
             Some(rig) => {
-                let off = skeleton::disproportion(&rig.assembled.joints);
-                let (cost, share) = (rig.cost, rig.role_share);
+                let (off, cost, share) = judged(&rig);
                 Outcome::OddShape {
                     rig,
                     off,
