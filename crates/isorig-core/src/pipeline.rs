@@ -715,11 +715,8 @@ fn rig_figure(
             }
         }
     }
-    let rank = |f: &Figure| (f.odd.is_some(), f.cost);
-    let Some(at) = (0..figures.len()).min_by(|&a, &b| {
-        let (a, b) = (rank(&figures[a]), rank(&figures[b]));
-        a.0.cmp(&b.0).then(a.1.total_cmp(&b.1))
-    }) else {
+    let Some(at) = (0..figures.len()).min_by(|&a, &b| figures[a].cost.total_cmp(&figures[b].cost))
+    else {
         return Err(first_refusal.unwrap_or(Error::NotHuman(Refusal::MoreThanFive)));
     };
     let mut best = figures.swap_remove(at);
@@ -767,11 +764,7 @@ fn assemble_figure(shape: &Shape, traced: Traced, rules: &Rules) -> Result<Figur
         .odd
         .clone()
         .or_else(|| skeleton::implausible(&assembled.joints));
-    if let Some(why) = &odd {
-        if !rules.roles_marked() {
-            return Err(Error::NotHuman(why.clone()));
-        }
-    }
+    refuse_odd(&odd, rules)?;
     let assessment = confidence::assess(&Evidence::of(&assembled, &traced.limbs));
     let cost = traced.fields.role_cost + assessment.cost();
     Ok(Figure {
@@ -783,6 +776,15 @@ fn assemble_figure(shape: &Shape, traced: Traced, rules: &Rules) -> Result<Figur
         share: 1.0,
         odd,
     })
+}
+
+/// A figure of an odd shape (see [`Figure::odd`]) refused, unless a person
+/// marked its ends.
+fn refuse_odd(odd: &Option<Refusal>, rules: &Rules) -> Result<(), Error> {
+    match odd {
+        Some(why) if !rules.roles_marked() => Err(Error::NotHuman(why.clone())),
+        _ => Ok(()),
+    }
 }
 
 /// A working surface as the figure is looked for on it.
@@ -825,11 +827,7 @@ fn trace(
     // surface may do better; ends a person marked are not misnamed, and
     // their figure is kept aside (see `Figure::odd`).
     let odd = limbs::unlike(&limbs).map(Refusal::LimbsDiffer);
-    if let Some(why) = &odd {
-        if !rules.roles_marked() {
-            return Err(Error::NotHuman(why.clone()));
-        }
-    }
+    refuse_odd(&odd, rules)?;
     if let Some(cuts) = cuts {
         end_cut_limbs(surface, &fields, &mut limbs, cuts, rules);
     }

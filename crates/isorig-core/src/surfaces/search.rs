@@ -150,11 +150,11 @@ impl<R> Outcome<R> {
                 format!("rigged: implausibility {cost:.2}, out of proportion by {off:.2}{tied}")
             }
             Outcome::Refused { refusal, loops: 0 } => format!("refused: {refusal}"),
-            Outcome::OddShape { cost, refusal, .. } => {
-                format!("kept aside, as marked: implausibility {cost:.2}, and {refusal}")
-            }
             Outcome::Refused { refusal, loops } => {
                 format!("refused, {loops} loops through itself: {refusal}")
+            }
+            Outcome::OddShape { cost, refusal, .. } => {
+                format!("kept aside, as marked: implausibility {cost:.2}, and {refusal}")
             }
             Outcome::Apart(refusal) => format!("pieces apart: {refusal}"),
             Outcome::Empty => "empty: nothing inside the proxy".into(),
